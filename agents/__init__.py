@@ -1,0 +1,1 @@
+"""Policies and controllers for biped-envs (controllers, RL agents)."""

@@ -1,0 +1,35 @@
+"""biped-envs: Gymnasium environments for biped balance and gait on MuJoCo.
+
+Importing this package registers the environment ids with Gymnasium; it imports neither
+torch nor stable-baselines3. Each id has a native ``vector_entry_point`` so
+``gym.make_vec(id, num_envs=N)`` returns a :class:`~biped_envs.vector.BipedVectorEnv`
+stepping all N physics states in MuJoCo's native threads.
+"""
+
+from __future__ import annotations
+
+from gymnasium.envs.registration import register, registry
+
+__version__ = "0.1.0"
+
+#: id -> (task factory "module:function", one-line description)
+ENV_IDS: dict[str, tuple[str, str]] = {
+    "biped_envs/AnklePrototype-v0": (
+        "biped_envs.platforms:make_ankle_task",
+        "TEO ankle prototype: 2-DOF inverted pendulum (10 kg, 1 m) on TEO's ankle and foot"),
+    "biped_envs/DoublePendulum-v0": (
+        "biped_envs.platforms:make_dip_task",
+        "lower body as a sagittal double inverted pendulum (ankle + hip, 50 + 20 kg)"),
+}
+
+
+def _register() -> None:
+    for env_id, (factory, _) in ENV_IDS.items():
+        if env_id in registry:
+            continue
+        register(id=env_id, entry_point="biped_envs.factory:make_env",
+                 vector_entry_point="biped_envs.factory:make_vector_env",
+                 kwargs={"task_factory": factory})
+
+
+_register()

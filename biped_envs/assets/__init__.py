@@ -1,0 +1,1 @@
+"""MJCF assets authored for biped-envs (see each file's header for its sources)."""

@@ -1,0 +1,61 @@
+<!--
+  TEO ankle prototype (thesis ch. 2.3 and 4): a 2-DOF inverted pendulum on TEO's ankle.
+  Authored from ../shared/robots.md §2 (all figures there are EST built from TEO's ankle, §1.3-1.6)
+  and SPEC §2 (point mass m = 10 kg at l = 1 m above the ankle axes, joint damping k l^2).
+  Joint order and height as TEO's ankle: pitch (+y) then roll (+x), intersecting 0.123 m above the sole.
+  The foot is TEO's: sole 0.245 x 0.14 m, ankle axis 0.070 m from the heel, foot mass 3.13 kg.
+  Lengths, masses, damping and actuator limits are overwritten at build time from the env kwargs
+  (biped_envs/robots/ankle.py); the values here are the defaults.
+-->
+<mujoco model="teo_ankle_prototype">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.002" integrator="implicitfast" gravity="0 0 -9.8"/>
+  <visual><global offwidth="960" offheight="720"/></visual>
+  <default>
+    <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
+    <joint damping="0.1" armature="0"/>
+  </default>
+  <worldbody>
+    <light name="key" pos="0.5 -1.5 2.5" dir="-0.3 1 -1.6"/>
+    <geom name="floor" type="plane" size="3 3 0.05" contype="1" conaffinity="1" rgba="0.35 0.4 0.45 1"/>
+    <camera name="side" pos="0.4 -2.6 0.7" xyaxes="1 0 0 0 0.26 0.97"/>
+    <body name="foot" pos="0 0 0">
+      <!-- sole box: 0.245 x 0.14, 0.03 thick; its centre 0.0525 m ahead of the ankle axis -->
+      <geom name="sole" type="box" pos="0.0525 0 0.015" size="0.1225 0.07 0.015" mass="2.5"
+            contype="1" conaffinity="1" friction="1 0.005 0.0001" rgba="0.25 0.25 0.3 1"/>
+      <geom name="ankle_block" type="box" pos="0 0 0.075" size="0.04 0.05 0.045" mass="0.63" rgba="0.5 0.5 0.55 1"/>
+      <site name="sole" pos="0.0525 0 0" size="0.01"/>
+      <body name="ankle_pitch_link" pos="0 0 0.123">
+        <joint name="ankle_pitch" type="hinge" axis="0 1 0" range="-0.40317 0.44331"/>
+        <inertial pos="0 0 0" mass="0.01" diaginertia="1e-5 1e-5 1e-5"/>
+        <body name="pendulum" pos="0 0 0">
+          <joint name="ankle_roll" type="hinge" axis="1 0 0" range="-0.34732 0.34732"/>
+          <inertial pos="0 0 1.0" mass="10" diaginertia="1e-4 1e-4 1e-4"/>
+          <geom name="rod" type="capsule" fromto="0 0 0 0 0 1.0" size="0.012" mass="0"/>
+          <geom name="bob" type="sphere" pos="0 0 1.0" size="0.06" mass="0" rgba="0.8 0.3 0.2 1"/>
+          <site name="tip" pos="0 0 1.0" size="0.01"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <!-- normalized control: ctrl in [-1, 1]; torque mode: tau = gear * ctrl (gear = torque limit, N m) -->
+    <motor name="ankle_pitch" joint="ankle_pitch" gear="59.43" ctrlrange="-1 1"/>
+    <motor name="ankle_roll" joint="ankle_roll" gear="49.70" ctrlrange="-1 1"/>
+  </actuator>
+  <sensor>
+    <jointpos name="ankle_pitch_pos" joint="ankle_pitch"/>
+    <jointpos name="ankle_roll_pos" joint="ankle_roll"/>
+    <jointvel name="ankle_pitch_vel" joint="ankle_pitch"/>
+    <jointvel name="ankle_roll_vel" joint="ankle_roll"/>
+    <!-- force plate under the clamped foot (base="fixed"): wrench from the world on the foot, at the sole centre -->
+    <force name="sole_force" site="sole"/>
+    <torque name="sole_torque" site="sole"/>
+    <!-- floor contact of the free foot (base="foot"): world-frame net force and torque about the returned point -->
+    <contact name="foot_contact" geom1="floor" body2="foot" data="found force torque pos" reduce="netforce" num="1"/>
+    <framepos name="sole_pos" objtype="site" objname="sole"/>
+    <framexaxis name="sole_xaxis" objtype="site" objname="sole"/>
+    <framezaxis name="sole_zaxis" objtype="site" objname="sole"/>
+    <subtreecom name="com" body="foot"/>
+  </sensor>
+</mujoco>

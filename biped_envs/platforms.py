@@ -1,0 +1,31 @@
+"""The registered platforms: which robot, which task family, which config."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .robots.ankle import ANKLE_SPEC, AnkleParams, build_ankle_model
+from .robots.dip import DIP_SPEC, JOINT_TO_ABSOLUTE, DIPParams, build_dip_model
+from .tasks.base import Task
+from .tasks.pendulum import Platform, PendulumTask
+
+ANKLE = Platform(
+    name="AnklePrototype-v0", spec=ANKLE_SPEC, params_cls=AnkleParams, build=build_ankle_model,
+    config="envs/ankle_prototype.yaml", to_absolute=np.eye(2),
+    references=("thesis_steps", "min_jerk", "random"), default_reference="thesis_steps",
+)
+DIP = Platform(
+    name="DoublePendulum-v0", spec=DIP_SPEC, params_cls=DIPParams, build=build_dip_model,
+    config="envs/double_pendulum.yaml", to_absolute=JOINT_TO_ABSOLUTE,
+    references=("thesis_smooth", "thesis_steps", "min_jerk", "random"), default_reference="thesis_smooth",
+)
+
+
+def make_ankle_task(**kwargs: Any) -> Task:
+    return PendulumTask(ANKLE, **kwargs)
+
+
+def make_dip_task(**kwargs: Any) -> Task:
+    return PendulumTask(DIP, **kwargs)

@@ -1,0 +1,107 @@
+"""Reference trajectories over a batch: set-point schedules with smooth transitions.
+
+A schedule is a start value r0 (N, J), switch times t_k (N, K) and increments d_k (N, K, J).
+The reference is r(t) = r0 + sum_k d_k s(t - t_k) with a unit transition s:
+
+* ``"filtered"``: the set-point steps seen through a motor model M(s) = w^2 / (s + w)^2
+  (critically damped second order; thesis §2.3: theta_r is the output of the identified
+  motor model M(s) = theta_r / theta_ref; its parameters are not published, so w is EST
+  from config): s(t) = 1 - (1 + w t) e^{-w t}, s' = w^2 t e^{-w t}, s'' = w^2 (1 - w t) e^{-w t}.
+* ``"min_jerk"``: minimum-jerk transitions of duration T (Flash & Hogan 1985):
+  s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = (t - t_k)/T clipped to [0, 1].
+
+Both give the reference and its first two derivatives, so a controller and an RL agent see
+the same (r, r', r'') in their observation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+REFERENCE_KINDS = ("thesis_steps", "thesis_smooth", "min_jerk", "random")
+
+
+@dataclass
+class Schedule:
+    """Batched set-point schedule. Shapes: r0 (N, J), times (N, K), deltas (N, K, J)."""
+
+    r0: np.ndarray
+    times: np.ndarray
+    deltas: np.ndarray
+    transition: str          # "filtered" or "min_jerk"
+    rate: float              # motor-model bandwidth w (rad/s) or 1 / transition duration (1/s)
+
+    def evaluate(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reference, velocity and acceleration (each (n, J)) at times t (n,) for ``rows``."""
+        dt = t[:, None] - self.times[rows]
+        on = dt > 0.0
+        if self.transition == "filtered":
+            w = self.rate
+            x = np.where(on, dt, 0.0)
+            e = np.exp(-w * x)
+            s = np.where(on, 1.0 - (1.0 + w * x) * e, 0.0)
+            ds = np.where(on, w * w * x * e, 0.0)
+            dds = np.where(on, w * w * (1.0 - w * x) * e, 0.0)
+        else:
+            inv = self.rate
+            tau = np.clip(dt * inv, 0.0, 1.0)
+            tau2 = tau * tau
+            s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
+            inside = on & (tau < 1.0)
+            ds = np.where(inside, 30.0 * tau2 * (1.0 - tau) ** 2 * inv, 0.0)
+            dds = np.where(inside, 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) * inv * inv, 0.0)
+        deltas = self.deltas[rows]
+        r = self.r0[rows] + np.einsum("nk,nkj->nj", s, deltas)
+        rd = np.einsum("nk,nkj->nj", ds, deltas)
+        rdd = np.einsum("nk,nkj->nj", dds, deltas)
+        return r, rd, rdd
+
+
+def schedule_from_setpoints(setpoints: np.ndarray, times: np.ndarray, transition: str, rate: float) -> Schedule:
+    """Build a schedule from set points (N, K+1, J) held from times (N, K) on (the first from t=0)."""
+    r0 = setpoints[:, 0]
+    deltas = np.diff(setpoints, axis=1)
+    return Schedule(r0=r0, times=times, deltas=deltas, transition=transition, rate=rate)
+
+
+def thesis_step_setpoints(amplitude: float, period: float, duration: float, njoints: int,
+                          joint_lag: float) -> tuple[np.ndarray, np.ndarray]:
+    """The thesis's ankle test (§3.3.2.3, §4.3): steps between +amplitude and -amplitude.
+
+    Starts at 0, steps to +A at t = 0, then alternates sign every ``period`` until ``duration``.
+    Joint j's schedule lags by j * joint_lag (so the two planes do not move in lockstep).
+    Returns set points (K+1, J) and switch times (K, J).
+    """
+    base = np.arange(0.0, duration - 1e-9, period)
+    values = amplitude * np.where(np.arange(base.size) % 2 == 0, 1.0, -1.0)
+    setpoints = np.zeros((base.size + 1, njoints))
+    setpoints[1:] = values[:, None]
+    times = base[:, None] + joint_lag * np.arange(njoints)[None, :]
+    return setpoints, times
+
+
+def interleave_joints(setpoints: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Turn per-joint schedules (K+1, J) / (K, J) into one joint-separable schedule with K*J
+    switches, each moving one joint: returns set points (K*J+1, J) and times (K*J,)."""
+    k, j = times.shape
+    order = np.argsort(times.ravel(), kind="stable")
+    flat_t = times.ravel()[order]
+    joint_of = np.tile(np.arange(j), k)[order]
+    step_of = np.repeat(np.arange(k), j)[order]
+    pts = [setpoints[0].copy()]
+    cur = setpoints[0].copy()
+    for jj, kk in zip(joint_of, step_of):
+        cur = cur.copy()
+        cur[jj] = setpoints[kk + 1, jj]
+        pts.append(cur)
+    return np.array(pts), flat_t
+
+
+def random_setpoints(rng: np.random.Generator, low: np.ndarray, high: np.ndarray, count: int,
+                     hold: float) -> tuple[np.ndarray, np.ndarray]:
+    """Seeded random set points uniform in [low, high] (per joint), switching every ``hold`` s."""
+    pts = rng.uniform(low, high, size=(count + 1, low.size))
+    times = hold * np.arange(count, dtype=float)
+    return pts, times

@@ -1,0 +1,1 @@
+"""Platforms: frozen RobotSpecs and model builders (MjSpec edits of the MJCF assets)."""

@@ -1,0 +1,1 @@
+"""Tasks: observation, reward terms, termination and reset distribution over a batch axis."""

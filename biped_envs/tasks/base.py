@@ -1,0 +1,53 @@
+"""The task interface the batched core drives (one implementation per task family)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from ..robots.spec import RobotSpec
+
+
+class Task(ABC):
+    """Observation, reward terms, termination and reset distribution over a batch axis.
+
+    Attributes set by implementations: ``model`` (MjModel), ``spec`` (RobotSpec),
+    ``frame_skip``, ``dt`` (control period, s), ``max_steps`` (truncation),
+    ``observation_space`` / ``action_space`` (of one env).
+    """
+
+    model: mujoco.MjModel
+    spec: RobotSpec
+    frame_skip: int
+    dt: float
+    max_steps: int
+    observation_space: spaces.Box
+    action_space: spaces.Box
+
+    @abstractmethod
+    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
+        """Preallocate per-row task state for ``n`` rows driven by ``rngs``."""
+
+    @abstractmethod
+    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Sample row ``row``'s task state; return its initial (qpos, qvel)."""
+
+    @abstractmethod
+    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """Observations (n, obs_dim) of batch ``rows`` from their sensordata (n, nsensordata) at times t (n,)."""
+
+    @abstractmethod
+    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        """Write external wrenches for the step starting at times t into xfrc (N, nbody, 6);
+        rows not ``active`` are about to be reset and must draw no random numbers."""
+
+    @abstractmethod
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """(reward (N,), terminated (N,), info arrays) for the step that ended at times t."""
+
+    def close(self) -> None:
+        """Release resources (renderers etc.)."""

@@ -1,0 +1,269 @@
+"""Tracking and balance tasks of the pendulum platforms (ankle prototype, double pendulum).
+
+One implementation over a leading batch axis serves both the Gymnasium ``Env`` (a batch of
+one) and the native vector env. Everything read comes from MuJoCo sensors.
+
+Observation (float64), J = 2 joints: ``[q (J), qdot (J), r (J), r' (J), r'' (J)]`` —
+joint angles (rad) and velocities (rad/s) from ``jointpos``/``jointvel`` sensors, then the
+reference and its first two derivatives (zero for ``task="balance"``).
+Action (float32, [-1, 1]^J): the MuJoCo ``ctrl`` of the normalized actuators
+(:mod:`biped_envs.robots.actuation`).
+Reward: ``tracking`` (Gaussian kernel of the angle error) + ``zmp_margin`` (bounded kernel of
+the signed ZMP margin to the sole) + ``zmp_outside`` (distance outside the sole) + ``control``
+(mean squared action) + ``alive``, weighted by the config; each term in ``info``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, fields
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from .. import physics, rewards
+from ..references import (REFERENCE_KINDS, Schedule, interleave_joints, random_setpoints,
+                          schedule_from_setpoints, thesis_step_setpoints)
+from ..robots.spec import RobotSpec
+from ..validation import check_bool, check_choice, check_kwargs, check_real
+from .base import Task
+from .settings import TaskSettings, load_task_settings
+
+TASKS = ("track", "balance")
+
+
+@dataclass(frozen=True)
+class Platform:
+    """What differs between the pendulum platforms."""
+
+    name: str
+    spec: RobotSpec
+    params_cls: type
+    build: Callable[[Any], mujoco.MjModel]
+    config: str
+    to_absolute: np.ndarray          # absolute link angles = q @ to_absolute.T
+    references: tuple[str, ...]
+    default_reference: str
+
+
+def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
+    s = model.sensor(name)
+    return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+
+
+class PendulumTask(Task):
+    """Track references or balance upright on a pendulum platform (see module docstring)."""
+
+    def __init__(self, platform: Platform, **kwargs: Any):
+        param_names = {f.name for f in fields(platform.params_cls)}
+        own = {"task", "reference", "pushes", "config", "episode_seconds", "reset_noise_deg"}
+        check_kwargs(f"biped_envs/{platform.name}", kwargs, param_names | own)
+        self.platform = platform
+        self.task = check_choice("task", kwargs.pop("task", "track"), TASKS)
+        default_ref = platform.default_reference
+        self.reference_kind = check_choice("reference", kwargs.pop("reference", default_ref), platform.references)
+        self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", self.task == "balance"))
+        overrides = {}
+        for key in ("episode_seconds", "reset_noise_deg"):
+            if key in kwargs:
+                overrides[key] = check_real(key, kwargs.pop(key), low=0.0, low_open=key == "episode_seconds")
+        config = kwargs.pop("config", platform.config)
+        if not isinstance(config, str):
+            raise TypeError(f"config={config!r} must be a path string")
+        self.settings: TaskSettings = load_task_settings(config, overrides)
+        self.params = platform.params_cls(**kwargs)
+        model = platform.build(self.params)
+        if model.opt.timestep != self.settings.timestep:
+            model = _with_timestep(model, self.settings.timestep)
+        spec = platform.spec
+        self.model = model
+        self.spec = spec
+        self.frame_skip = self.settings.frame_skip
+        self.dt = self.settings.timestep * self.frame_skip
+        self.max_steps = int(round(self.settings.episode_seconds / self.dt))
+        nj = len(spec.joints)
+        self.njoints = nj
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(5 * nj,), dtype=np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
+        self._q = [_sensor_slice(model, f"{j}_pos") for j in spec.joints]
+        self._qd = [_sensor_slice(model, f"{j}_vel") for j in spec.joints]
+        self._joint_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in spec.joints])
+        self.free_foot = getattr(self.params, "base", "fixed") == "foot"
+        foot = spec.feet[0]
+        self.foot = foot
+        self._sole_pos = _sensor_slice(model, "sole_pos")
+        self._sole_x = _sensor_slice(model, "sole_xaxis")
+        self._sole_z = _sensor_slice(model, "sole_zaxis")
+        if self.free_foot:
+            self._contact = _sensor_slice(model, foot.contact_sensor)
+        else:
+            self._plate_f = _sensor_slice(model, "sole_force")
+            self._plate_t = _sensor_slice(model, "sole_torque")
+        total_mass = float(model.body_subtreemass[0])
+        self.min_fz = self.settings.min_normal_force_fraction * total_mass * self.params.gravity
+        self.weights = dict(self.settings.reward_weights)
+        self.push_body = model.body(self.settings.push.body).id if self.pushes_enabled else -1
+        self.schedule: Schedule | None = None
+        self._push_next = None
+
+    # ----------------------------------------------------------------- batch
+    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
+        """Preallocate per-row task state for a batch of ``n``; ``rngs`` are the rows' generators."""
+        self._rngs = rngs
+        nj = self.njoints
+        k = self._schedule_length()
+        transition = "min_jerk" if self.reference_kind in ("thesis_smooth", "min_jerk") else "filtered"
+        ref = self.settings.reference
+        rate = ref.motor_bandwidth if transition == "filtered" else 1.0 / ref.min_jerk_duration
+        self.schedule = Schedule(np.zeros((n, nj)), np.full((n, k), np.inf), np.zeros((n, k, nj)), transition, rate)
+        self._push_next = np.full(n, np.inf)
+        self._push_end = np.zeros(n)
+        self._push_force = np.zeros((n, 3))
+
+    def _schedule_length(self) -> int:
+        ref = self.settings.reference
+        if self.task == "balance":
+            return 1
+        if self.reference_kind == "thesis_steps":
+            pts, times = thesis_step_setpoints(math.radians(ref.amplitude_deg), ref.period,
+                                               self.settings.episode_seconds, self.njoints, ref.joint_lag)
+            return interleave_joints(pts, times)[1].size
+        if self.reference_kind == "thesis_smooth":
+            return len(ref.smooth_times)
+        return ref.random_count
+
+    def _row_setpoints(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        ref = self.settings.reference
+        nj = self.njoints
+        if self.task == "balance":
+            return np.zeros((2, nj)), np.array([np.inf])
+        if self.reference_kind == "thesis_steps":
+            pts, times = thesis_step_setpoints(math.radians(ref.amplitude_deg), ref.period,
+                                               self.settings.episode_seconds, nj, ref.joint_lag)
+            return interleave_joints(pts, times)
+        if self.reference_kind == "thesis_smooth":
+            pts = np.radians(np.stack([ref.smooth_ankle_deg, ref.smooth_hip_deg], axis=1))
+            return pts, np.asarray(ref.smooth_times, dtype=float)
+        low, high = np.radians(ref.random_low_deg), np.radians(ref.random_high_deg)
+        hold = self.settings.episode_seconds / ref.random_count
+        pts, times = random_setpoints(rng, low, high, ref.random_count, hold)
+        if self.reference_kind == "min_jerk":
+            times = times + 0.5 * hold  # hold the first set point, then move smoothly
+        return pts, times
+
+    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Sample row ``row``'s reference and initial joint state; returns (qpos, qvel)."""
+        pts, times = self._row_setpoints(rng)
+        sched = self.schedule
+        sched.r0[row] = pts[0]
+        sched.times[row] = times
+        sched.deltas[row] = np.diff(pts, axis=0)
+        qpos = self.model.qpos0.copy()
+        if self.task == "balance":
+            tilt = math.radians(self.settings.balance_tilt_deg)
+            q = rng.uniform(-tilt, tilt, size=self.njoints)
+            q = np.linalg.solve(self.platform.to_absolute, q)  # tilt the absolute link angles
+        else:
+            noise = math.radians(self.settings.reset_noise_deg)
+            q = pts[0] + rng.uniform(-noise, noise, size=self.njoints)
+        qpos[self._joint_qadr] = q
+        qvel = np.zeros(self.model.nv)
+        if self.pushes_enabled:
+            lo, hi = self.settings.push.interval
+            self._push_next[row] = rng.uniform(lo, hi)
+            self._push_end[row] = 0.0
+        return qpos, qvel
+
+    # -------------------------------------------------------------- readouts
+    def joint_state(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = np.concatenate([sensordata[:, s] for s in self._q], axis=1)
+        qd = np.concatenate([sensordata[:, s] for s in self._qd], axis=1)
+        return q, qd
+
+    def reference(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray]:
+        return self.schedule.evaluate(t, rows)
+
+    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        q, qd = self.joint_state(sensordata)
+        r, rd, rdd = self.reference(t, rows)
+        return np.concatenate([q, qd, r, rd, rdd], axis=1)
+
+    def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """ZMP (N, 2), valid (N,), signed margin to the sole (N,) and the normal force (N,)."""
+        if self.free_foot:
+            c = sensordata[:, self._contact]
+            force, torque, point = c[:, 1:4], c[:, 4:7], c[:, 7:10]
+        else:  # force plate at the sole centre of the clamped, world-aligned foot
+            force, torque = sensordata[:, self._plate_f], sensordata[:, self._plate_t]
+            point = sensordata[:, self._sole_pos]
+        zmp, valid = physics.zmp_from_wrench(point, force, torque, self.min_fz)
+        centre = sensordata[:, self._sole_pos]
+        xaxis = sensordata[:, self._sole_x]
+        heading = np.arctan2(xaxis[:, 1], xaxis[:, 0])
+        d = zmp - centre[:, :2]
+        c, s = np.cos(heading), np.sin(heading)
+        local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+        margin = physics.rectangle_margin(local, self.foot.length, self.foot.width)
+        margin = np.where(valid, margin, physics.NO_SUPPORT_MARGIN)
+        return zmp, valid, margin, force[:, 2]
+
+    # ---------------------------------------------------------------- pushes
+    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        """Write this control step's push forces into ``xfrc`` (N, nbody, 6); rows not
+        ``active`` (about to be reset) draw nothing."""
+        if not self.pushes_enabled:
+            return
+        p = self.settings.push
+        start = (t >= self._push_next) & active
+        for row in np.flatnonzero(start):
+            rng = self._rngs[row]
+            impulse = rng.uniform(*p.impulse)
+            angle = math.radians(rng.uniform(*p.directions))
+            self._push_force[row] = impulse / p.duration * np.array([math.cos(angle), math.sin(angle), 0.0])
+            self._push_end[row] = t[row] + p.duration
+            self._push_next[row] = t[row] + p.duration + rng.uniform(*p.interval)
+        pushing = t < self._push_end - 1e-12
+        xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
+
+    # ------------------------------------------------------------ evaluation
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Reward (N,), terminated (N,) and the info arrays of a step ending at times t."""
+        q, qd = self.joint_state(sensordata)
+        r, _, _ = self.reference(t)
+        err = q - r
+        zmp, valid, margin, fz = self.zmp(sensordata)
+        scales = self.settings.reward_scales
+        terms = {
+            "tracking": rewards.gaussian_kernel(err, math.radians(scales["tracking_deg"])),
+            "zmp_margin": physics.zmp_kernel(margin, scales["zmp_margin"]),
+            "zmp_outside": physics.outside_penalty(margin),
+            "control": rewards.control_cost(action),
+            "alive": np.ones(q.shape[0]),
+        }
+        reward, parts = rewards.compose(terms, self.weights)
+        terminated = np.zeros(q.shape[0], dtype=bool)
+        info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin, "tracking_error": err,
+                "foot_tipping": margin < 0.0, "normal_force": fz}
+        if self.task == "balance":
+            absolute = q @ self.platform.to_absolute.T
+            fallen = np.any(np.abs(absolute) > math.radians(self.settings.fall_deg), axis=1)
+            terminated |= fallen
+            info["fallen"] = fallen
+        if self.free_foot:
+            tipped = sensordata[:, self._sole_z][:, 2] < math.cos(math.radians(self.settings.foot_tip_deg))
+            terminated |= tipped
+            info["foot_tipped"] = tipped
+        info.update(parts)
+        return reward, terminated, info
+
+
+def _with_timestep(model: mujoco.MjModel, timestep: float) -> mujoco.MjModel:
+    """A copy of a (cached, shared) model with another physics time step."""
+    model = copy.deepcopy(model)
+    model.opt.timestep = timestep
+    return model

@@ -1,0 +1,124 @@
+"""The native ``gymnasium.vector.VectorEnv`` face of a task: a :class:`~biped_envs.core.BatchCore` of N.
+
+All N physics states step together in MuJoCo's native thread pool (``mujoco.rollout``).
+Supports Gymnasium's ``NEXT_STEP`` (default) and ``SAME_STEP`` autoreset modes with the same
+semantics as :class:`gymnasium.vector.SyncVectorEnv`:
+
+* NEXT_STEP: a row that ended is reset on the following ``step`` call, which returns its
+  reset observation with reward 0 and ``terminated = truncated = False``.
+* SAME_STEP: a row that ends is reset in the same call; its last observation and info are in
+  ``info["final_obs"]`` (object array) and ``info["final_info"]`` (masked with ``"_final_obs"``
+  / ``"_final_info"``).
+
+Seeding: ``reset(seed=s)`` seeds row i with ``s + i`` (a list seeds row by row), so row i
+reproduces ``gym.make(id).reset(seed=s + i)`` bit for bit.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Sequence
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .core import BatchCore
+from .tasks.base import Task
+from .validation import check_int
+
+
+def _masked(info: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        out[key] = value
+        out[f"_{key}"] = mask
+    return out
+
+
+class BipedVectorEnv(VectorEnv):
+    """N environments of one task stepped as one batch."""
+
+    def __init__(self, task_factory: Callable[..., Task], num_envs: int = 1,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 num_threads: int | None = None, **kwargs: Any):
+        check_int("num_envs", num_envs, low=1)
+        try:
+            autoreset_mode = AutoresetMode(autoreset_mode)
+        except ValueError as exc:
+            raise ValueError(f"autoreset_mode={autoreset_mode!r} is not allowed; choose "
+                             f"{[m.value for m in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)]}") from exc
+        if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode={autoreset_mode.value!r} is not supported; use next_step or same_step")
+        kwargs.pop("render_mode", None)
+        self.task = task_factory(**kwargs)
+        self.core = BatchCore(self.task, num_envs, num_threads)
+        self.num_envs = num_envs
+        self.single_observation_space = self.task.observation_space
+        self.single_action_space = self.task.action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.metadata = {"autoreset_mode": autoreset_mode, "render_modes": [],
+                         "render_fps": int(round(1.0 / self.task.dt))}
+        self.render_mode = None
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._seeded = False
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None,
+              options: dict | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        n = self.num_envs
+        if seed is not None or not self._seeded:
+            if seed is None:
+                seeds = [int(s) for s in np.random.SeedSequence().generate_state(n, dtype=np.uint64)]
+            elif isinstance(seed, (int, np.integer)):
+                seeds = [int(seed) + i for i in range(n)]
+            else:
+                seeds = list(seed)
+                if len(seeds) != n:
+                    raise ValueError(f"seed list has {len(seeds)} entries; expected num_envs={n}")
+            self.core.seed(range(n), seeds)
+            self._seeded = True
+        rows = np.arange(n)
+        if options and "reset_mask" in options:
+            rows = np.flatnonzero(np.asarray(options["reset_mask"], dtype=bool))
+        self.core.reset_rows(rows)
+        self._autoreset[rows] = False
+        zmp, valid, margin, _ = self.task.zmp(self.core.sim.sensordata)
+        info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
+                "physics_error": np.zeros(n, dtype=bool)}
+        return self.core.obs.copy(), _masked(info, np.ones(n, dtype=bool))
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        core = self.core
+        mode = self.metadata["autoreset_mode"]
+        pending = self._autoreset.copy() if mode == AutoresetMode.NEXT_STEP else np.zeros(self.num_envs, bool)
+        obs, reward, terminated, truncated, info = core.step(actions, active=~pending)
+        obs = obs.copy()
+        done = terminated | truncated
+        all_rows = np.ones(self.num_envs, dtype=bool)
+        if pending.any():
+            rows = np.flatnonzero(pending)
+            obs[rows] = core.reset_rows(rows)
+            reward = np.where(pending, 0.0, reward)
+            terminated = terminated & ~pending
+            truncated = truncated & ~pending
+            for key, value in info.items():
+                if key.startswith("reward/"):
+                    info[key] = np.where(pending, 0.0, value)
+        out_info = _masked(info, all_rows)
+        if mode == AutoresetMode.SAME_STEP:
+            if done.any():
+                rows = np.flatnonzero(done)
+                final_obs = np.full(self.num_envs, None, dtype=object)
+                for r in rows:
+                    final_obs[r] = obs[r].copy()
+                out_info["final_obs"] = final_obs
+                out_info["_final_obs"] = done.copy()
+                out_info["final_info"] = _masked({k: v.copy() for k, v in info.items()}, done.copy())
+                out_info["_final_info"] = done.copy()
+                obs[rows] = core.reset_rows(rows)
+        else:
+            self._autoreset = done & ~pending
+        return obs, reward, terminated, truncated, out_info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.core.close()

@@ -1,0 +1,33 @@
+# biped_envs/AnklePrototype-v0 — task settings (env kwargs override the physical parameters).
+timestep: 0.002            # s, physics step
+frame_skip: 5              # control at 100 Hz
+episode_seconds: 10.0      # the thesis's test lasts 10 s (SPEC §2)
+reset_noise_deg: 0.5       # uniform initial-angle noise around the reference start (track task)
+balance_tilt_deg: 5.0      # uniform initial tilt per plane (balance task)
+fall_deg: 20.0             # balance task: |angle| beyond this is a fall
+foot_tip_deg: 10.0         # base="foot": sole tilt beyond this ends the episode
+min_normal_force_fraction: 0.05   # ZMP undefined below this fraction of the weight
+reference:
+  amplitude_deg: 10.0      # thesis: steps between +10 and -10 deg
+  period: 2.0              # s between steps (EST: the published plot's timing is not given)
+  joint_lag: 1.0           # s, the roll plane's schedule lags the pitch plane's
+  motor_bandwidth: 6.0     # rad/s, critically damped motor model M(s) (EST: not published)
+  min_jerk_duration: 1.0   # s per transition for reference="min_jerk"
+  random_low_deg: [-15.0, -12.0]
+  random_high_deg: [15.0, 12.0]
+  random_count: 5
+reward_weights:
+  tracking: 1.0
+  zmp_margin: 0.5
+  zmp_outside: -20.0
+  control: -0.05
+  alive: 0.0
+reward_scales:
+  tracking_deg: 3.0
+  zmp_margin: 0.03         # m
+push:
+  body: pendulum
+  impulse: [2.0, 6.0]      # N s, uniform per push
+  duration: 0.1            # s
+  interval: [2.0, 4.0]     # s between pushes
+  directions: [0.0, 360.0] # deg, uniform horizontal direction
