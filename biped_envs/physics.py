@@ -18,21 +18,25 @@ MuJoCo sign conventions (checked experimentally with MuJoCo 4.0.1, see
 ``tests/test_physics.py``):
 
 * ``contact`` sensor with ``reduce="netforce" data="force torque pos"``: world-frame net
-  force exerted **by match 1 on match 2**, torque about ``pos`` (the force-weighted mean
-  contact point). ``body1="floor-side"/body2="foot"`` (or ``geom1=floor geom2=foot``, or
-  only ``body2="foot"``) gives the ground wrench on the foot directly; ``body1="foot"``
-  (foot first) gives the foot's push on the floor, i.e. minus the ground wrench.
-* ``mj_contactForce``: contact-frame force on ``geom2`` from ``geom1``; world force is
+  force and torque (about ``pos``, the force-weighted mean contact point) exerted **by
+  match 1 on match 2**. ``geom1="floor" body2="foot"`` (or only ``body2="foot"``) gives
+  the ground wrench on the foot directly, ready for :func:`zmp_from_wrench`;
+  ``body1="foot"`` (foot first) gives the foot's push on the floor: negate force and
+  torque (``pos`` is the same).
+* ``mj_contactForce``: contact-frame wrench on ``geom2`` from ``geom1``; world force is
   ``frame.reshape(3, 3).T @ f6[:3]``; negate it when the foot is ``geom1``.
-* ``force`` / ``torque`` sensors on a site: the force and torque (about the site) exerted
-  **on the site's body by its parent body**, expressed in the site frame.
+* ``force`` / ``torque`` sensors on a site: the force and the torque (about the site)
+  exerted **on the site's body by its parent body**, in the site frame (MuJoCo's
+  ``cfrc_int`` of that body).
   - Site on the foot, foot a child of the shin (the usual humanoid tree): the reading
     is the shin's push on the foot, so the wrench *the foot exerts on the leg* is
-    ``-R @ reading``.
+    ``-R @ reading``; the mass below the sensor is ``body_subtreemass[foot]`` with CoM
+    ``subtree_com[foot]``.
   - Site on a body whose parent is the foot: the wrench the foot exerts on the leg is
-    ``+R @ reading``.
-  Rotate with :func:`ft_sensor_wrench_to_world`, remove the foot's weight (and optionally
-  inertia) with :func:`compensate_foot_mass`, then :func:`cop_from_ft`.
+    ``+R @ reading``; the mass below is the foot's own ``body_mass`` at ``xipos``.
+  Rotate with :func:`ft_sensor_wrench_to_world` (``R = site_xmat``), remove the foot's
+  weight (and optionally inertia) with :func:`compensate_foot_mass`, then
+  :func:`cop_from_ft`.
 """
 
 from __future__ import annotations
@@ -209,7 +213,7 @@ def cop_from_ft(
     ``force``/``torque`` must be the **ground reaction on the foot**, about the sensor
     point (world frame) -- i.e. the output of :func:`compensate_foot_mass`. This is
     :func:`zmp_from_wrench` with ``O = sensor_pos``; for a sensor at height ``d`` above
-    the sole straight above ``O_xy`` it reads (SPEC §5, Kajita et al. 2005 textbook)::
+    the sole it reads (SPEC §5; Kajita et al., *Introduction to Humanoid Robotics*)::
 
         p_x = O_x + (-tau_y - f_x d) / f_z
         p_y = O_y + ( tau_x - f_y d) / f_z
@@ -288,17 +292,20 @@ def support_polygon(
 ) -> tuple[FloatArray, NDArray[np.int64]]:
     """Convex hull of the sole corners of the loaded feet (SPEC §5), batched.
 
-    Gift wrapping (Jarvis 1973) vectorised over ``N`` -- the only Python loop is over
-    the at most ``M = 4F`` hull steps. Start at the lowest-x (then lowest-y) loaded corner
-    with incoming direction ``(0, -1)``; from the current vertex ``c`` with incoming edge
-    direction ``u`` the next vertex is the point ``k`` with the smallest counter-clockwise
-    turning angle ``atan2(u x (p_k - c), u . (p_k - c))`` in ``[0, 2 pi)``; among
-    (near-)collinear candidates (angles within 1e-9 rad) the farthest is taken, so
-    collinear points and duplicates (within 1e-9 m of ``c``) never become vertices. The
-    walk stops on returning to the start.
+    Vectorised over ``N`` (batch axis kept innermost; the only Python loop walks the at
+    most ``M = 4F`` hull vertices). Unloaded corners are replaced by the start vertex (so
+    they cannot change the hull) and ``g`` is the mean of the ``M`` points, which lies in
+    the relative interior of the hull. Seen from an extreme vertex ``p_i`` every other
+    point lies in a cone of opening < pi containing ``g - p_i``; with the relative angle
+    ``theta_ij = arg((p_j - p_i) / (g - p_i))`` in ``(-pi, pi]`` the counter-clockwise
+    successor of ``p_i`` is ``argmin_j theta_ij`` (the most clockwise direction: all
+    points lie left of the edge), ties within 1e-9 rad broken by the largest
+    ``|p_j - p_i|`` so that collinear points and duplicates (within 1e-9 m) never become
+    vertices (Jarvis 1973 gift wrapping, with all successors computed at once). The walk
+    starts at the lowest-x (then lowest-y) loaded corner and stops on returning to it.
 
     Args:
-        corners: ``(N, F, 4, 2)`` sole corners (e.g. from :func:`sole_corners`).
+        corners: ``(N, F, 4, 2)`` sole corners (e.g. from :func:`sole_corners`), any order.
         loaded: ``(N, F)`` bool, feet in contact.
 
     Returns:
@@ -309,53 +316,55 @@ def support_polygon(
     c = _f64(corners)
     n, nf = c.shape[0], c.shape[1]
     mpts = 4 * nf
-    p = c.reshape(n, mpts, 2)
-    px, py = p[..., 0], p[..., 1]
-    mask = np.repeat(np.asarray(loaded, dtype=bool).reshape(n, nf), 4, axis=1)
-    rows = np.arange(n)
+    cr = c.reshape(n, mpts, 2)
+    # complex points, batch axis last: z[k, n] = x + i y
+    z = np.empty((mpts, n), dtype=np.complex128)
+    z.real = cr[..., 0].T
+    z.imag = cr[..., 1].T
+    mask = np.repeat(np.asarray(loaded, dtype=bool).reshape(n, nf), 4, axis=1).T  # (M, N)
+    cols = np.arange(n)
 
-    # start: lowest x, then lowest y
-    x = np.where(mask, px, np.inf)
-    y = np.where(mask & (x <= x.min(axis=1, keepdims=True) + _HULL_TOL), py, np.inf)
-    start = np.argmin(y, axis=1)
-    sx, sy = px[rows, start], py[rows, start]
+    x = np.where(mask, z.real, np.inf)
+    y = np.where(mask & (x <= x.min(axis=0) + _HULL_TOL), z.imag, np.inf)
+    start = np.argmin(y, axis=0)
+    zs = z[start, cols]
+    z = np.where(mask, z, zs)
+    g = z.mean(axis=0)
 
-    count = mask.any(axis=1).astype(np.int64)
-    verts = np.zeros((n, mpts, 2))
-    verts[:, 0, 0], verts[:, 0, 1] = sx, sy
-    open_ = count > 0
-    cx, cy = sx.copy(), sy.copy()
-    ux, uy = np.zeros(n), -np.ones(n)
-    two_pi = 2.0 * np.pi
-    tol2 = _HULL_TOL * _HULL_TOL
-    for s in range(1, mpts + 1):
-        vx = px - cx[:, None]
-        vy = py - cy[:, None]
-        d2 = vx * vx + vy * vy
-        ang = np.arctan2(ux[:, None] * vy - uy[:, None] * vx, ux[:, None] * vx + uy[:, None] * vy)
-        ang[ang < -1e-9] += two_pi
-        ang[~mask | (d2 <= tol2)] = np.inf
-        amin = ang.min(axis=1)
-        cand = ang <= (amin + 1e-9)[:, None]
-        k = np.argmax(np.where(cand, d2, -1.0), axis=1)
-        nx, ny = px[rows, k], py[rows, k]
-        # no candidate (single point) or back at the start -> closed
-        back = (nx - sx) ** 2 + (ny - sy) ** 2 <= tol2
-        open_ &= np.isfinite(amin) & ~back
+    # pairwise, layout [j, i, n]: v = z_j - z_i
+    v = np.empty((mpts, mpts, n), dtype=np.complex128)
+    np.subtract(z[:, None, :], z[None, :, :], out=v)
+    r = np.abs(v)
+    np.multiply(v, np.conj(g - z)[None, :, :], out=v)
+    theta = np.angle(v)
+    theta[r <= _HULL_TOL] = np.inf
+    tmin = theta.min(axis=0)
+    cand = theta <= tmin + 1e-9
+    rr = np.where(cand, r, -1.0)
+    sel = rr == rr.max(axis=0)
+    nxt = (sel * np.arange(mpts)[:, None, None]).max(axis=0)  # (M_i, N) successor index
+
+    # walk the successors with flat indices k * N + n
+    count = mask.any(axis=0).astype(np.int64)
+    nxt_flat = (nxt * n + cols).ravel()
+    at_start = (np.abs(z - zs) <= _HULL_TOL).ravel()  # the start and its duplicates
+    idx = np.empty((mpts, n), dtype=np.intp)
+    idx[0] = start * n + cols
+    open_ = np.isfinite(tmin[start, cols]) & (count > 0)
+    cur = idx[0]
+    for s in range(1, mpts):
+        cur = nxt_flat[cur]
+        open_ &= ~at_start[cur]
         if not open_.any():
+            idx[s:] = idx[s - 1]
             break
-        if s == mpts:  # cannot happen for a convex hull of mpts points; be safe
-            break
-        verts[open_, s, 0] = nx[open_]
-        verts[open_, s, 1] = ny[open_]
         count += open_
-        ux = np.where(open_, nx - cx, ux)
-        uy = np.where(open_, ny - cy, uy)
-        cx = np.where(open_, nx, cx)
-        cy = np.where(open_, ny, cy)
-    # padding: repeat the last vertex (rows with count 0 stay zero)
-    idx = np.minimum(np.arange(mpts)[None, :], np.maximum(count - 1, 0)[:, None])
-    verts = np.take_along_axis(verts, idx[..., None], axis=1)
+        idx[s] = np.where(open_, cur, idx[s - 1])
+    zv = z.ravel()[idx]  # (M, N), padded with the last vertex
+    verts = np.empty((n, mpts, 2))
+    verts[..., 0] = zv.real.T
+    verts[..., 1] = zv.imag.T
+    verts[count == 0] = 0.0
     return verts, count
 
 
@@ -384,22 +393,30 @@ def signed_distance_to_polygon(
     v = _f64(vertices)
     cnt = np.asarray(count, dtype=np.int64).reshape(-1)
     n, k = v.shape[0], v.shape[1]
-    ar = np.arange(k)[None, :]
-    ev = ar < cnt[:, None]  # valid edges
-    nxt = np.where(ar + 1 < cnt[:, None], ar + 1, 0)
-    a = v
-    b = np.take_along_axis(v, nxt[..., None], axis=1)
-    e = b - a
-    w = x[:, None, :] - a
-    e2 = np.einsum("nkd,nkd->nk", e, e)
-    t = np.clip(np.einsum("nkd,nkd->nk", w, e) / np.maximum(e2, _TINY), 0.0, 1.0)
-    r = w - t[..., None] * e
-    seg = np.sqrt(np.einsum("nkd,nkd->nk", r, r))
-    seg_min = np.where(ev, seg, np.inf).min(axis=1)
+    # batch axis last (K, N) for long inner loops
+    ax = np.ascontiguousarray(v[..., 0].T)
+    ay = np.ascontiguousarray(v[..., 1].T)
+    ar = np.arange(k)[:, None]
+    ev = ar < cnt[None, :]  # valid edges a_i -> b_i
+    nxt = np.where(ar + 1 < cnt[None, :], ar + 1, 0) * n + np.arange(n)[None, :]
+    ex = ax.ravel()[nxt] - ax
+    ey = ay.ravel()[nxt] - ay
+    wx = x[:, 0] - ax
+    wy = x[:, 1] - ay
+    e2 = ex * ex + ey * ey
+    t = (wx * ex + wy * ey) / np.maximum(e2, _TINY)
+    np.clip(t, 0.0, 1.0, out=t)
+    rx = wx - t * ex
+    ry = wy - t * ey
+    seg2 = rx * rx + ry * ry
+    seg2[~ev] = np.inf
+    seg_min = np.sqrt(seg2.min(axis=0))
 
-    cr = e[..., 0] * w[..., 1] - e[..., 1] * w[..., 0]  # >= 0: left of edge (inside)
+    cr = ex * wy - ey * wx  # >= 0: left of the edge (inside side)
     real = ev & (e2 > 0.0)
-    line = np.where(real, cr / np.sqrt(np.maximum(e2, _TINY)), np.inf).min(axis=1)
+    line = np.full((k, n), np.inf)
+    np.divide(cr, np.sqrt(e2), out=line, where=real)
+    line = line.min(axis=0)
     inside = (cnt >= 3) & (line >= 0.0)
     out = np.where(inside, line, -seg_min)
     out[cnt <= 0] = NO_SUPPORT_MARGIN

@@ -11,21 +11,13 @@ from typing import Mapping
 
 import numpy as np
 
+from .physics import outside_penalty, zmp_kernel  # noqa: F401  (ZMP-stability kernels live with the read-outs)
+
 
 def gaussian_kernel(error: np.ndarray, scale: float) -> np.ndarray:
     """exp(-(e/scale)^2) in (0, 1]; averaged over the last axis when ``error`` is 2-D."""
     k = np.exp(-np.square(error / scale))
     return k.mean(axis=-1) if k.ndim > 1 else k
-
-
-def zmp_margin_kernel(margin: np.ndarray, scale: float) -> np.ndarray:
-    """1 - exp(-max(margin, 0)/scale) in [0, 1): 0 on or outside the support edge, -> 1 deep inside."""
-    return 1.0 - np.exp(-np.maximum(margin, 0.0) / scale)
-
-
-def outside_penalty(margin: np.ndarray) -> np.ndarray:
-    """Distance (m) by which the ZMP lies outside the support polygon (0 inside)."""
-    return np.maximum(-margin, 0.0)
 
 
 def control_cost(action: np.ndarray) -> np.ndarray:

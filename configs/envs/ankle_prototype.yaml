@@ -11,7 +11,8 @@ reference:
   amplitude_deg: 10.0      # thesis: steps between +10 and -10 deg
   period: 2.0              # s between steps (EST: the published plot's timing is not given)
   joint_lag: 1.0           # s, the roll plane's schedule lags the pitch plane's
-  motor_bandwidth: 6.0     # rad/s, critically damped motor model M(s) (EST: not published)
+  motor_bandwidth: 3.0     # rad/s, critically damped motor model M(s) (EST: not published; slow enough
+                           # that a 20 deg step needs < the 59 N m ankle limit)
   min_jerk_duration: 1.0   # s per transition for reference="min_jerk"
   random_low_deg: [-15.0, -12.0]
   random_high_deg: [15.0, 12.0]

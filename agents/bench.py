@@ -1,0 +1,471 @@
+"""Throughput bench of a registered ``biped_envs/`` id: env steps per wall second, by stepping mode.
+
+Modes (``steps_per_s`` always counts env steps: one control step of one env = 1):
+
+* ``single``  — ``gym.make(id)``, random actions, reset on termination/truncation (N = 1 only).
+* ``sync``    — ``gym.make_vec(id, N, vectorization_mode="sync")`` (Gymnasium's SyncVectorEnv).
+* ``async``   — ``gym.make_vec(id, N, vectorization_mode="async")`` (one process per env).
+* ``native``  — ``gym.make_vec(id, N)``: the package's own VectorEnv (all N states in one
+  ``mujoco.rollout`` call per step).
+* ``physics`` — the raw physics limit of the same compiled model, frame skip and thread count:
+  ``mujoco.rollout.Rollout`` over long horizons (chunks of ``physics_chunk`` physics steps, each
+  from the reset state) with zero controls, the same control spec (ctrl + applied wrenches) and
+  preallocated outputs; converted to env steps (physics steps / frame_skip).
+
+With ``single`` measured, Gymnasium's ``InvertedDoublePendulum-v5`` single env is stepped the
+same way as a reference (mode ``"reference:InvertedDoublePendulum-v5"``; skipped with a note if
+Gymnasium's MuJoCo envs cannot be made).
+
+Random actions are pre-generated from a seeded generator, so action sampling is not timed. Each
+measurement runs ``warmup`` untimed calls, then ``repeats`` timed runs of ``steps`` calls;
+``steps_per_s`` is the best run (least disturbed on a busy machine), ``median_steps_per_s`` the
+median. Defaults come from ``configs/benchmarks/default.yaml``.
+
+The result is a JSON-serializable dict; :func:`format_table` renders it as text. A
+``KeyboardInterrupt`` stops the bench and returns what was measured with ``"interrupted": True``.
+"""
+
+from __future__ import annotations
+
+import datetime
+import gc
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from importlib import metadata
+from typing import Any, Callable, Sequence
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from mujoco import rollout
+
+import biped_envs  # noqa: F401  (registers the ids)
+from biped_envs.config import load_yaml
+
+MODES: tuple[str, ...] = ("single", "sync", "async", "native", "physics")
+REFERENCE_ID = "InvertedDoublePendulum-v5"
+REFERENCE_MODE = f"reference:{REFERENCE_ID}"
+DEFAULT_CONFIG = "benchmarks/default.yaml"
+SETTING_KEYS = ("steps", "warmup", "repeats", "physics_chunk", "seed")
+CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
+# measurement order within one N: fast ones first, Gymnasium's process-per-env last
+_ORDER = ("native", "physics", "sync", "async")
+
+
+class _Interrupted(Exception):
+    """Internal: a KeyboardInterrupt inside a measurement (envs already closed)."""
+
+
+# ---------------------------------------------------------------------- settings
+def load_settings(name: str | os.PathLike = DEFAULT_CONFIG) -> dict[str, int]:
+    """Bench defaults from a YAML file (a path, or a name inside the packaged configs)."""
+    data = load_yaml(name)
+    unknown = sorted(set(data) - set(SETTING_KEYS))
+    if unknown:
+        raise ValueError(f"{name}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(SETTING_KEYS)}")
+    missing = sorted(set(SETTING_KEYS) - set(data))
+    if missing:
+        raise ValueError(f"{name}: missing key(s) {', '.join(missing)}")
+    return {key: _check_count(f"{name}: {key}", data[key], low=0 if key in ("warmup", "seed") else 1)
+            for key in SETTING_KEYS}
+
+
+def _check_count(name: str, value: Any, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name}={value!r} must be an integer >= {low}")
+    if value < low:
+        raise ValueError(f"{name}={value!r} must be >= {low}")
+    return int(value)
+
+
+def registered_ids() -> list[str]:
+    """The ``biped_envs/`` ids in Gymnasium's registry."""
+    return sorted(k for k in gym.registry if k.startswith("biped_envs/"))
+
+
+def _check_num_envs(num_envs: Sequence[int]) -> list[int]:
+    if isinstance(num_envs, (int, np.integer)) and not isinstance(num_envs, bool):
+        num_envs = [num_envs]
+    try:
+        values = list(num_envs)
+    except TypeError:
+        raise ValueError(f"num_envs={num_envs!r} must be a sequence of positive integers") from None
+    if not values:
+        raise ValueError("num_envs is empty; give at least one positive integer")
+    out: list[int] = []
+    for n in values:
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"num_envs entry {n!r} must be a positive integer (got {list(values)!r})")
+        if int(n) not in out:
+            out.append(int(n))
+    return out
+
+
+def _check_modes(modes: Sequence[str]) -> list[str]:
+    if isinstance(modes, str):
+        modes = (modes,)
+    modes = list(modes)
+    bad = [m for m in modes if m not in MODES]
+    if bad:
+        raise ValueError(f"unknown mode(s) {', '.join(map(repr, bad))}; allowed: {', '.join(MODES)}")
+    if not modes:
+        raise ValueError(f"modes is empty; choose from {', '.join(MODES)}")
+    return [m for m in MODES if m in modes]
+
+
+def _jsonable(value: Any) -> Any:
+    try:
+        json.dumps(value)
+        return value
+    except (TypeError, ValueError):
+        if isinstance(value, dict):
+            return {str(k): _jsonable(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [_jsonable(v) for v in value]
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+        if isinstance(value, np.generic):
+            return value.item()
+        return repr(value)
+
+
+# ----------------------------------------------------------------- description
+def machine_info() -> dict[str, Any]:
+    processor = platform.processor()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    processor = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count()
+    return {"platform": platform.platform(), "machine": platform.machine(), "processor": processor,
+            "cpu_count": os.cpu_count(), "cpu_usable": usable,
+            "python": platform.python_version(), "python_implementation": platform.python_implementation()}
+
+
+def versions() -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
+    for key, dist in (("biped_envs", "biped-envs"), ("mujoco", "mujoco"),
+                      ("gymnasium", "gymnasium"), ("numpy", "numpy")):
+        try:
+            out[key] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[key] = None
+    return out
+
+
+# ---------------------------------------------------------------- measurements
+def _timed_runs(run: Callable[[], float], repeats: int) -> list[float]:
+    """Seconds of ``repeats`` calls of ``run`` (which returns its own elapsed time)."""
+    times = []
+    for _ in range(repeats):
+        gc.collect()
+        times.append(run())
+    return times
+
+
+def _summary(mode: str, n: int, env_steps: int, seconds: list[float], **extra: Any) -> dict[str, Any]:
+    rates = [env_steps / s if s > 0 else math.inf for s in seconds]
+    best = max(rates)
+    return {"mode": mode, "num_envs": n, "steps_per_s": best,
+            "median_steps_per_s": statistics.median(rates),
+            "us_per_env_step": 1e6 / best if best > 0 else None,
+            "env_steps_per_run": env_steps, "seconds": seconds, "runs_steps_per_s": rates, **extra}
+
+
+def _close(env: Any) -> None:
+    if env is None:
+        return
+    try:
+        env.close()
+    except Exception:  # pragma: no cover - best effort (e.g. an interrupted AsyncVectorEnv)
+        try:
+            env.close(terminate=True)
+        except Exception:
+            pass
+
+
+def _bench_single(make: Callable[[], gym.Env], mode: str, steps: int, warmup: int, repeats: int,
+                  seed: int) -> dict[str, Any]:
+    env = None
+    try:
+        env = make()
+        space = env.action_space
+        rng = np.random.default_rng(seed)
+        actions = rng.uniform(space.low, space.high, size=(warmup + steps,) + space.shape).astype(space.dtype)
+        env.reset(seed=seed)
+        episodes = [0]
+
+        def loop(acts: np.ndarray) -> float:
+            step, reset = env.step, env.reset
+            t0 = time.perf_counter()
+            for a in acts:
+                _, _, terminated, truncated, _ = step(a)
+                if terminated or truncated:
+                    reset()
+                    episodes[0] += 1
+            return time.perf_counter() - t0
+
+        loop(actions[:warmup])
+        timed = actions[warmup:]
+        episodes[0] = 0
+        seconds = _timed_runs(lambda: loop(timed), repeats)
+        return _summary(mode, 1, steps, seconds, resets=episodes[0])
+    except KeyboardInterrupt:
+        raise _Interrupted from None
+    finally:
+        _close(env)
+
+
+def _bench_vector(make: Callable[[], gym.vector.VectorEnv], mode: str, n: int, steps: int, warmup: int,
+                  repeats: int, seed: int) -> dict[str, Any]:
+    env = None
+    try:
+        env = make()
+        space = env.single_action_space
+        rng = np.random.default_rng(seed)
+        actions = rng.uniform(space.low, space.high, size=(warmup + steps, n) + space.shape).astype(space.dtype)
+        env.reset(seed=seed)
+        ended = [0]
+
+        def loop(acts: np.ndarray) -> float:
+            step = env.step
+            count = 0
+            t0 = time.perf_counter()
+            for a in acts:
+                _, _, terminated, truncated, _ = step(a)
+                count += int(np.count_nonzero(terminated | truncated))
+            elapsed = time.perf_counter() - t0
+            ended[0] += count
+            return elapsed
+
+        loop(actions[:warmup])
+        timed = actions[warmup:]
+        ended[0] = 0
+        seconds = _timed_runs(lambda: loop(timed), repeats)
+        extra: dict[str, Any] = {"episodes_ended": ended[0]}
+        if mode == "native":
+            extra["nthread"] = int(env.unwrapped.core.sim.nthread)
+        return _summary(mode, n, n * steps, seconds, **extra)
+    except KeyboardInterrupt:
+        raise _Interrupted from None
+    finally:
+        _close(env)
+
+
+def _bench_physics(env_id: str, env_kwargs: dict, n: int, steps: int, warmup: int, repeats: int,
+                   chunk: int, seed: int) -> dict[str, Any]:
+    venv = pool = None
+    try:
+        venv = gym.make_vec(env_id, num_envs=n, **env_kwargs)
+        base = venv.unwrapped
+        try:
+            model, frame_skip, nthread = base.task.model, int(base.task.frame_skip), int(base.core.sim.nthread)
+        except AttributeError as exc:
+            raise TypeError(f"{env_id}: native vector env {type(base).__name__} has no task.model / "
+                            f"task.frame_skip / core.sim.nthread") from exc
+        venv.reset(seed=seed)
+        initial = np.array(base.core.sim.state, dtype=np.float64, copy=True)
+        _close(venv)
+        venv = None
+
+        chunk = max(frame_skip, (chunk // frame_skip) * frame_skip)
+        chunk = min(chunk, steps * frame_skip)
+        nchunks = -(-steps * frame_skip // chunk)
+        ncontrol = mujoco.mj_stateSize(model, CONTROL_SPEC)
+        nstate = initial.shape[1]
+        models = [model] * n
+        datas = [mujoco.MjData(model) for _ in range(max(1, nthread))]
+        pool = rollout.Rollout(nthread=nthread)
+        control = np.zeros((n, chunk, ncontrol))
+        warmstart = np.zeros((n, model.nv))
+        out_state = np.zeros((n, chunk, nstate))
+        out_sensor = np.zeros((n, chunk, model.nsensordata))
+        chunk_size = max(1, n // max(1, nthread))
+
+        def loop(count: int) -> float:
+            call = pool.rollout
+            t0 = time.perf_counter()
+            for _ in range(count):
+                call(models, datas, initial, control, control_spec=CONTROL_SPEC, skip_checks=True,
+                     nstep=chunk, initial_warmstart=warmstart, state=out_state, sensordata=out_sensor,
+                     chunk_size=chunk_size)
+            return time.perf_counter() - t0
+
+        loop(max(1, -(-warmup * frame_skip // chunk)) if warmup > 0 else 0)
+        seconds = _timed_runs(lambda: loop(nchunks), repeats)
+        physics_steps = nchunks * chunk
+        finite = bool(np.isfinite(out_state).all())
+        return _summary("physics", n, n * physics_steps // frame_skip, seconds, nthread=nthread,
+                        frame_skip=frame_skip, physics_steps_per_row=physics_steps, chunk=chunk,
+                        state_finite=finite)
+    except KeyboardInterrupt:
+        raise _Interrupted from None
+    finally:
+        _close(venv)
+        if pool is not None:
+            pool.close()
+
+
+# ------------------------------------------------------------------------- run
+def _ratios(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    best = {(r["mode"], r["num_envs"]): r["steps_per_s"] for r in results}
+    ns = sorted({r["num_envs"] for r in results})
+    out = []
+    for n in ns:
+        entry: dict[str, Any] = {"num_envs": n}
+        native = best.get(("native", n))
+        for key, other in (("native_over_sync", "sync"), ("native_over_async", "async"),
+                           ("native_over_physics", "physics")):
+            if native is not None and best.get((other, n)):
+                entry[key] = native / best[(other, n)]
+        if n == 1:
+            single = best.get(("single", 1))
+            if single is not None and best.get((REFERENCE_MODE, 1)):
+                entry["single_over_reference"] = single / best[(REFERENCE_MODE, 1)]
+            if single is not None and native is not None:
+                entry["single_over_native"] = single / native
+        if len(entry) > 1:
+            out.append(entry)
+    return out
+
+
+def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, warmup: int | None = None,
+              repeats: int | None = None, env_kwargs: dict | None = None,
+              modes: Sequence[str] = MODES, progress: bool = True, *,
+              physics_chunk: int | None = None, seed: int | None = None,
+              config: str | os.PathLike = DEFAULT_CONFIG) -> dict[str, Any]:
+    """Measure env steps per second of ``env_id`` for each mode and each N in ``num_envs``.
+
+    ``steps`` (step() calls per timed run), ``warmup``, ``repeats``, ``physics_chunk`` and
+    ``seed`` default to the values in ``config`` (``configs/benchmarks/default.yaml``).
+    Returns ``{"env", "env_kwargs", "machine", "versions", "settings", "results", "ratios",
+    "notes", "interrupted"}``; each result has ``mode``, ``num_envs``, ``steps_per_s`` (best of
+    the repeats) and ``median_steps_per_s``; ``ratios`` has, per N, ``native_over_sync``,
+    ``native_over_async``, ``native_over_physics`` and at N = 1 ``single_over_reference``.
+
+    Raises ValueError for an unregistered id (listing the ``biped_envs/`` ids), a non-positive
+    or non-integer N, unknown modes or bad settings.
+    """
+    ids = registered_ids()
+    if env_id not in ids:
+        raise ValueError(f"unknown env id {env_id!r}; registered: {', '.join(ids)}")
+    ns = _check_num_envs(num_envs)
+    modes = _check_modes(modes)
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise ValueError(f"env_kwargs={env_kwargs!r} must be a dict or None")
+    env_kwargs = dict(env_kwargs or {})
+    defaults = load_settings(config)
+    given = {"steps": steps, "warmup": warmup, "repeats": repeats, "physics_chunk": physics_chunk, "seed": seed}
+    settings = {k: _check_count(k, v, low=0 if k in ("warmup", "seed") else 1) if v is not None else defaults[k]
+                for k, v in given.items()}
+    steps, warmup, repeats = settings["steps"], settings["warmup"], settings["repeats"]
+    chunk, seed = settings["physics_chunk"], settings["seed"]
+
+    plan: list[tuple[str, int]] = []
+    if "single" in modes:
+        plan += [(REFERENCE_MODE, 1), ("single", 1)]
+    for n in ns:
+        plan += [(m, n) for m in _ORDER if m in modes]
+
+    result: dict[str, Any] = {
+        "env": env_id, "env_kwargs": _jsonable(env_kwargs), "machine": machine_info(), "versions": versions(),
+        "settings": {**settings, "modes": modes, "num_envs": ns, "timer": "time.perf_counter",
+                     "statistic": f"best of {repeats} runs (median also reported)",
+                     "started": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")},
+        "results": [], "ratios": [], "notes": [], "interrupted": False,
+    }
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(plan), desc=env_id, unit="run", file=sys.stderr, leave=False)
+    try:
+        for mode, n in plan:
+            if bar is not None:
+                bar.set_postfix_str(f"{mode} N={n}")
+            entry = _measure(env_id, env_kwargs, mode, n, steps, warmup, repeats, chunk, seed, result["notes"])
+            if entry is not None:
+                result["results"].append(entry)
+            if bar is not None:
+                bar.update(1)
+    except (KeyboardInterrupt, _Interrupted):
+        result["interrupted"] = True
+        result["notes"].append("interrupted (KeyboardInterrupt): partial results")
+    finally:
+        if bar is not None:
+            bar.close()
+    result["ratios"] = _ratios(result["results"])
+    result["settings"]["finished"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    return result
+
+
+def _measure(env_id: str, env_kwargs: dict, mode: str, n: int, steps: int, warmup: int, repeats: int,
+             chunk: int, seed: int, notes: list[str]) -> dict[str, Any] | None:
+    if mode == REFERENCE_MODE:
+        try:
+            probe = gym.make(REFERENCE_ID)
+            probe.close()
+        except KeyboardInterrupt:
+            raise
+        except Exception as exc:  # missing gymnasium[mujoco] extras (e.g. imageio), id not registered...
+            notes.append(f"reference {REFERENCE_ID} skipped: cannot be made ({type(exc).__name__}: {exc})")
+            return None
+        return _bench_single(lambda: gym.make(REFERENCE_ID), mode, steps, warmup, repeats, seed)
+    if mode == "single":
+        return _bench_single(lambda: gym.make(env_id, **env_kwargs), mode, steps, warmup, repeats, seed)
+    if mode in ("sync", "async"):
+        return _bench_vector(lambda: gym.make_vec(env_id, num_envs=n, vectorization_mode=mode, **env_kwargs),
+                             mode, n, steps, warmup, repeats, seed)
+    if mode == "native":
+        return _bench_vector(lambda: gym.make_vec(env_id, num_envs=n, **env_kwargs),
+                             mode, n, steps, warmup, repeats, seed)
+    return _bench_physics(env_id, env_kwargs, n, steps, warmup, repeats, chunk, seed)
+
+
+# ----------------------------------------------------------------------- table
+def _rate(x: float) -> str:
+    return f"{x:,.0f}" if x >= 100 else f"{x:,.1f}"
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """A plain-text table of a :func:`run_bench` result: header, one row per measurement, ratios."""
+    m, v, s = result.get("machine", {}), result.get("versions", {}), result.get("settings", {})
+    kwargs = result.get("env_kwargs") or {}
+    lines = [f"bench: {result.get('env')}" + (f"  kwargs={json.dumps(kwargs)}" if kwargs else "")]
+    lines.append(f"machine: {m.get('platform')} | {m.get('processor') or m.get('machine')} | "
+                 f"{m.get('cpu_count')} CPUs ({m.get('cpu_usable')} usable) | Python {m.get('python')}")
+    lines.append("versions: " + ", ".join(f"{k} {val}" for k, val in v.items()))
+    lines.append(f"settings: steps={s.get('steps')} calls/run, warmup={s.get('warmup')}, "
+                 f"repeats={s.get('repeats')} (steps/s = best run; median alongside), "
+                 f"physics_chunk={s.get('physics_chunk')}, seed={s.get('seed')}")
+    if result.get("interrupted"):
+        lines.append("*** INTERRUPTED: partial results ***")
+    header = f"{'mode':<36} {'N':>5} {'steps/s':>12} {'median':>12} {'us/step':>9}"
+    lines += ["", header, "-" * len(header)]
+    for r in result.get("results", []):
+        us = r.get("us_per_env_step")
+        lines.append(f"{r['mode']:<36} {r['num_envs']:>5} {_rate(r['steps_per_s']):>12} "
+                     f"{_rate(r['median_steps_per_s']):>12} {us if us is None else f'{us:.2f}':>9}")
+    ratios = result.get("ratios", [])
+    if ratios:
+        lines += ["", "ratios (best steps/s):"]
+        names = {"native_over_sync": "native/sync", "native_over_async": "native/async",
+                 "native_over_physics": "native/physics", "single_over_reference": f"single/{REFERENCE_ID}",
+                 "single_over_native": "single/native"}
+        for entry in ratios:
+            parts = [f"{label} = {entry[key]:.2f}x" for key, label in names.items() if key in entry]
+            lines.append(f"  N={entry['num_envs']:<5} " + ", ".join(parts))
+    for note in result.get("notes", []):
+        lines.append(f"note: {note}")
+    return "\n".join(lines)

@@ -1,0 +1,176 @@
+"""The ``biped`` command line: list, eval, bench, reproduce.
+
+    biped list
+    biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0
+    biped bench --env biped_envs/AnklePrototype-v0 --num-envs 1,16,64 --json bench.json
+    biped reproduce thesis-sip --out out/thesis-sip
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import yaml
+
+DEFAULT_ENV = "biped_envs/AnklePrototype-v0"
+DEFAULT_POLICY = "model-matching"
+
+
+def parse_pairs(pairs: Sequence[str], what: str) -> dict[str, Any]:
+    """``key=value`` pairs -> dict, values parsed as YAML scalars (``1.5``, ``true``, ``foot``)."""
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"error: {what} expects key=value pairs, got {pair!r}")
+        try:
+            out[key] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise SystemExit(f"error: {what} {pair!r}: value is not a YAML scalar ({exc})")
+    return out
+
+
+def _env_ids() -> list[str]:
+    import biped_envs
+    return list(biped_envs.ENV_IDS)
+
+
+def _check_env(env_id: str) -> None:
+    if env_id not in _env_ids():
+        raise SystemExit(f"error: --env {env_id!r} is not registered; choose one of {', '.join(_env_ids())}")
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    import biped_envs
+    from .policy import policy_names
+    print("environments:")
+    for env_id, (_, text) in biped_envs.ENV_IDS.items():
+        print(f"  {env_id:<34} {text}")
+    print("policies:")
+    for name in policy_names():
+        print(f"  {name}")
+    print("experiments (biped reproduce):")
+    from .reproduce import EXPERIMENTS
+    for name, (_, text) in EXPERIMENTS.items():
+        print(f"  {name:<20} {text}")
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    from .evaluate import evaluate, format_metrics
+    from .plots import plot_tracking_and_zmp
+    from .policy import make_policy, policy_names
+
+    _check_env(args.env)
+    if args.policy not in policy_names():
+        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
+    env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
+    policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
+    try:
+        out = evaluate(args.env, lambda env: make_policy(args.policy, env, **policy_kwargs), args.episodes,
+                       seed=args.seed, num_envs=args.num_envs, env_kwargs=env_kwargs, progress=not args.quiet)
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"error: {exc}")
+    result = out["result"]
+    result["policy"] = args.policy
+    result["policy_kwargs"] = policy_kwargs
+    print(format_metrics(result))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result, indent=2))
+        print(f"wrote {args.json}")
+    if args.plot and out["traces"]:
+        import gymnasium as gym
+        env = gym.make(args.env, **env_kwargs)
+        task = env.unwrapped.task
+        path = plot_tracking_and_zmp(out["traces"][0].arrays(), task.spec.joints, task.spec.feet[0], args.plot,
+                                     title=f"{args.env} — {args.policy} (seed {args.seed})")
+        env.close()
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import format_table, run_bench
+    _check_env(args.env)
+    try:
+        num_envs = [int(v) for v in args.num_envs.split(",") if v.strip()]
+    except ValueError:
+        raise SystemExit(f"error: --num-envs expects comma-separated integers, got {args.num_envs!r}")
+    kwargs = {}
+    if args.steps is not None:
+        kwargs["steps"] = args.steps
+    if args.modes:
+        kwargs["modes"] = args.modes.split(",")
+    try:
+        result = run_bench(args.env, num_envs, env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"),
+                           progress=not args.quiet, **kwargs)
+    except ValueError as exc:
+        raise SystemExit(f"error: {exc}")
+    print(format_table(result))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result, indent=2))
+        print(f"wrote {args.json}")
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import EXPERIMENTS
+    if args.name not in EXPERIMENTS:
+        raise SystemExit(f"error: experiment {args.name!r} is not known; choose one of {', '.join(EXPERIMENTS)}")
+    runner = EXPERIMENTS[args.name][0]
+    report = runner(Path(args.out), progress=not args.quiet)
+    print(f"wrote {report}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="biped", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("list", help="registered environments, policies and experiments")
+    p.set_defaults(func=cmd_list)
+
+    p = sub.add_parser("eval", help="score a policy on an environment")
+    p.add_argument("--env", default=DEFAULT_ENV)
+    p.add_argument("--policy", default=DEFAULT_POLICY)
+    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--episodes", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--num-envs", type=int, default=1)
+    p.add_argument("--json", help="write the result JSON here")
+    p.add_argument("--plot", help="write the first episode's figure here (PNG)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("bench", help="steps/s: single, Sync/Async vector, native vector, raw physics")
+    p.add_argument("--env", default=DEFAULT_ENV)
+    p.add_argument("--num-envs", default="1,16,64")
+    p.add_argument("--steps", type=int, default=None, help="env steps per measurement")
+    p.add_argument("--modes", default=None, help="comma-separated subset of single,sync,async,native,physics")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--json")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("reproduce", help="rerun an experiment of the source documents and write a report")
+    p.add_argument("name")
+    p.add_argument("--out", default="out")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_reproduce)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

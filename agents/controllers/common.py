@@ -1,0 +1,65 @@
+"""Shared plumbing of the pendulum controllers: observation layout, model parameters, torque scaling."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from biped_envs.config import load_yaml
+from biped_envs.validation import check_kwargs
+
+from . import dynamics
+
+PLATFORMS = ("AnklePrototype-v0", "DoublePendulum-v0")
+
+
+@dataclass
+class PendulumView:
+    """What a controller knows about a pendulum env: its platform, parameters and torque limits.
+
+    The observation is ``[q, qd, r, rd, rdd]`` (see biped_envs.tasks.pendulum).
+    """
+
+    platform: str
+    params: Any
+    dt: float
+    njoints: int
+    torque_limits: np.ndarray
+
+    @classmethod
+    def of(cls, env: Any, requires_torque: bool = True, policy: str = "") -> "PendulumView":
+        task = env.unwrapped.task
+        name = getattr(getattr(task, "platform", None), "name", None)
+        if name not in PLATFORMS:
+            raise ValueError(f"policy {policy!r} supports the envs {', '.join('biped_envs/' + p for p in PLATFORMS)}; "
+                             f"got {name!r}")
+        if requires_torque and task.params.actuation != "torque":
+            raise ValueError(f"policy {policy!r} needs env kwarg actuation='torque' "
+                             f"(got actuation={task.params.actuation!r})")
+        return cls(name, task.params, task.dt, task.njoints, np.asarray(task.params.torque_limits, float))
+
+    def split(self, obs: np.ndarray) -> tuple[np.ndarray, ...]:
+        j = self.njoints
+        return tuple(obs[:, i * j:(i + 1) * j] for i in range(5))
+
+    def dynamics(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = self.params
+        if self.platform == "AnklePrototype-v0":
+            return dynamics.ankle_dynamics(q, qd, p.mass, p.length, p.gravity, p.damping)
+        return dynamics.dip_dynamics(q, qd, p.m1, p.l1, p.m2, p.l2, p.gravity, p.friction)
+
+    def normalize(self, torque: np.ndarray) -> np.ndarray:
+        return torque / self.torque_limits
+
+
+def controller_gains(file: str, platform: str, overrides: dict[str, Any], policy: str) -> dict[str, Any]:
+    """Gains for ``platform`` from ``configs/controllers/<file>`` with policy kwargs on top."""
+    data = load_yaml(f"controllers/{file}")
+    if platform not in data:
+        raise ValueError(f"controllers/{file} has no section for {platform}")
+    gains = dict(data[platform])
+    check_kwargs(f"policy {policy!r}", overrides, set(gains))
+    gains.update(overrides)
+    return gains

@@ -1,0 +1,51 @@
+"""Model matching (input-output linearization) for the pendulum platforms.
+
+Thesis (ch. 2.3, eq. 2.5-2.12; SPEC §2), per joint treated as one inverted pendulum:
+u = m l^2 [ -(g/l) sin x1 + (k/m) x2 + v ]  (gravity sign for theta from the upward vertical),
+so that ydd = v, with the published outer law v = r' + a (r - y), a = 0.8. That closed loop
+is ydd + a y = a r + r': undamped, so errors never decay (SPEC §2's "known flaw").
+
+Corrected (default): computed torque through the full model of the platform,
+tau = M(q) v + h(q, qd), v = r'' + kd (r' - y') + kp (r - y)  => e'' + kd e' + kp e = 0.
+For the double pendulum, the thesis variant uses the same full-model linearization with
+v = r' + a (r - y) per joint.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from biped_envs.validation import check_choice, check_real
+
+from ..policy import BatchPolicy
+from .common import PendulumView, controller_gains
+
+VARIANTS = ("corrected", "thesis")
+
+
+class ModelMatchingPolicy(BatchPolicy):
+    def __init__(self, env: Any, **kwargs: Any):
+        self.view = PendulumView.of(env, policy="model-matching")
+        gains = controller_gains("model_matching.yaml", self.view.platform, kwargs, "model-matching")
+        self.variant = check_choice("variant", gains["variant"], VARIANTS)
+        self.a = check_real("a", gains["a"], low=0.0)
+        self.kp = check_real("kp", gains["kp"], low=0.0)
+        self.kd = check_real("kd", gains["kd"], low=0.0)
+
+    def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
+        view = self.view
+        q, qd, r, rd, rdd = view.split(obs)
+        if self.variant == "thesis":
+            v = rd + self.a * (r - q)
+            if view.platform == "AnklePrototype-v0":
+                p = view.params
+                ml2 = p.mass * p.length ** 2
+                torque = ml2 * (-(p.gravity / p.length) * np.sin(q) + (p.friction / p.mass) * qd + v)
+                return view.normalize(torque), state
+        else:
+            v = rdd + self.kd * (rd - qd) + self.kp * (r - q)
+        m, h = view.dynamics(q, qd)
+        torque = np.einsum("nij,nj->ni", m, v) + h
+        return view.normalize(torque), state

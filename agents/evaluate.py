@@ -1,0 +1,203 @@
+"""Score any Policy on any env id: the same seeds, episodes and metrics for every policy.
+
+Episode i is played from ``reset(seed=seed + i)``. Episodes run in waves of ``num_envs`` on
+the native vector env; since row i of a vector env seeded with s + i is bit-identical to the
+single env seeded with s + i, results do not depend on ``num_envs``.
+
+Metrics (means over episodes unless said otherwise): ``return_mean``, ``return_std``,
+``episode_length_mean``, ``fall_rate`` (terminated, physics errors included) with a 95 %
+Wilson interval, ``physics_error_rate``, ``tracking_rms_deg`` / ``tracking_max_deg`` (all
+joints, when the task reports ``tracking_error``), ``zmp_margin_min_mm`` (minimum over
+episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``.
+"""
+
+from __future__ import annotations
+
+import math
+import platform as _platform
+import sys
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .policy import Policy
+
+
+def versions() -> dict[str, str]:
+    out = {"python": sys.version.split()[0]}
+    for pkg in ("biped-envs", "mujoco", "gymnasium", "numpy", "scipy", "stable-baselines3", "torch"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            pass
+    return out
+
+
+def machine() -> dict[str, Any]:
+    import os
+    return {"platform": _platform.platform(), "processor": _platform.processor() or _platform.machine(),
+            "cpus": os.cpu_count(), "python": sys.version.split()[0]}
+
+
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a binomial proportion k/n."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = k / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass
+class Trace:
+    """Time series of one episode (for plots and reports)."""
+
+    t: list = field(default_factory=list)
+    obs: list = field(default_factory=list)
+    zmp: list = field(default_factory=list)
+    margin: list = field(default_factory=list)
+    tracking_error: list = field(default_factory=list)
+    action: list = field(default_factory=list)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {k: np.asarray(v) for k, v in self.__dict__.items()}
+
+
+def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs: int = 1,
+             env_kwargs: dict | None = None, progress: bool = True, trace_episodes: int = 1) -> dict[str, Any]:
+    """Run ``episodes`` episodes; return the JSON-able result and the traces of the first episodes.
+
+    ``policy_factory(env) -> Policy`` builds the policy for the (vector) env.
+    """
+    from tqdm import tqdm
+
+    if episodes < 1:
+        raise ValueError(f"episodes={episodes} must be >= 1")
+    if num_envs < 1:
+        raise ValueError(f"num_envs={num_envs} must be >= 1")
+    env_kwargs = dict(env_kwargs or {})
+    venv = gym.make_vec(env_id, num_envs=min(num_envs, episodes), **env_kwargs)
+    policy: Policy = policy_factory(venv)
+    n = venv.num_envs
+    dt = venv.unwrapped.task.dt
+    per_episode: list[dict[str, Any]] = []
+    traces: list[Trace] = []
+    bar = tqdm(total=episodes, desc=f"eval {env_id}", unit="ep", disable=not progress, file=sys.stderr)
+    interrupted = False
+    try:
+        for start in range(0, episodes, n):
+            seeds = [seed + start + i for i in range(n)]
+            count = min(n, episodes - start)
+            obs, _ = venv.reset(seed=seeds)
+            state, starts = None, np.ones(n, dtype=bool)
+            live = np.zeros(n, dtype=bool)
+            live[:count] = True
+            acc = [_EpisodeAccumulator(seeds[i]) for i in range(n)]
+            wave_traces = [Trace() for _ in range(min(count, max(0, trace_episodes - start)))]
+            steps = 0
+            while live.any():
+                action, state = policy.predict(obs, state, starts, deterministic=True)
+                new_obs, reward, terminated, truncated, info = venv.step(action)
+                steps += 1
+                for i in np.flatnonzero(live):
+                    acc[i].add(reward[i], info, i)
+                    if i < len(wave_traces):
+                        tr = wave_traces[i]
+                        tr.t.append(steps * dt)
+                        tr.obs.append(new_obs[i].copy())
+                        tr.zmp.append(info["zmp"][i].copy())
+                        tr.margin.append(float(info["zmp_margin"][i]))
+                        tr.action.append(np.asarray(action[i], dtype=float).copy())
+                        if "tracking_error" in info:
+                            tr.tracking_error.append(info["tracking_error"][i].copy())
+                done = terminated | truncated
+                for i in np.flatnonzero(live & done):
+                    per_episode.append(acc[i].finish(bool(terminated[i]), steps))
+                    live[i] = False
+                    bar.update(1)
+                starts = done
+                obs = new_obs
+            traces.extend(wave_traces)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+        venv.close()
+    per_episode.sort(key=lambda e: e["seed"])
+    result = {"env": env_id, "env_kwargs": env_kwargs, "seed": seed, "episodes": len(per_episode),
+              "metrics": summarize(per_episode), "per_episode": per_episode, "versions": versions()}
+    if interrupted:
+        result["interrupted"] = True
+    return {"result": result, "traces": traces}
+
+
+class _EpisodeAccumulator:
+    def __init__(self, seed: int):
+        self.seed = seed
+        self.ret = 0.0
+        self.length = 0
+        self.sq = 0.0
+        self.count = 0
+        self.max_err = 0.0
+        self.margins: list[float] = []
+        self.physics_error = False
+        self.has_tracking = False
+
+    def add(self, reward: float, info: dict, i: int) -> None:
+        self.ret += float(reward)
+        self.length += 1
+        self.margins.append(float(info["zmp_margin"][i]))
+        self.physics_error |= bool(info["physics_error"][i])
+        if "tracking_error" in info:
+            e = np.degrees(np.asarray(info["tracking_error"][i], dtype=float))
+            self.has_tracking = True
+            self.sq += float(np.sum(e * e))
+            self.count += e.size
+            self.max_err = max(self.max_err, float(np.max(np.abs(e))))
+
+    def finish(self, terminated: bool, steps: int) -> dict[str, Any]:
+        m = np.asarray(self.margins)
+        out = {"seed": self.seed, "return": self.ret, "length": self.length, "fell": terminated,
+               "physics_error": self.physics_error,
+               "zmp_margin_min_mm": 1000.0 * float(m.min()), "zmp_margin_p5_mm": 1000.0 * float(np.percentile(m, 5))}
+        if self.has_tracking:
+            out["tracking_rms_deg"] = math.sqrt(self.sq / max(1, self.count))
+            out["tracking_max_deg"] = self.max_err
+        return out
+
+
+def summarize(per_episode: list[dict[str, Any]]) -> dict[str, Any]:
+    if not per_episode:
+        return {}
+    returns = np.array([e["return"] for e in per_episode])
+    falls = sum(e["fell"] for e in per_episode)
+    n = len(per_episode)
+    metrics: dict[str, Any] = {
+        "return_mean": float(returns.mean()), "return_std": float(returns.std()),
+        "episode_length_mean": float(np.mean([e["length"] for e in per_episode])),
+        "fall_rate": falls / n, "fall_rate_ci95": list(wilson_interval(falls, n)),
+        "physics_error_rate": sum(e["physics_error"] for e in per_episode) / n,
+        "zmp_margin_min_mm": float(min(e["zmp_margin_min_mm"] for e in per_episode)),
+        "zmp_margin_p5_mm": float(np.mean([e["zmp_margin_p5_mm"] for e in per_episode])),
+    }
+    if "tracking_rms_deg" in per_episode[0]:
+        metrics["tracking_rms_deg"] = float(np.mean([e["tracking_rms_deg"] for e in per_episode]))
+        metrics["tracking_max_deg"] = float(max(e["tracking_max_deg"] for e in per_episode))
+    return metrics
+
+
+def format_metrics(result: dict[str, Any]) -> str:
+    lines = [f"env {result['env']}  policy {result.get('policy', '?')}  seed {result['seed']}  "
+             f"episodes {result['episodes']}", f"{'metric':<24}{'value':>14}"]
+    for key, value in result["metrics"].items():
+        if isinstance(value, list):
+            text = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
+        else:
+            text = f"{value:.4g}"
+        lines.append(f"{key:<24}{text:>14}")
+    return "\n".join(lines)

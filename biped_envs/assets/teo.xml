@@ -1,0 +1,282 @@
+<!--
+  TEO (UC3M RoboticsLab) lower body on a floating pelvis, with the trunk (2 DOF) and a rigid
+  arms-and-head load.  Authored from the data sheet in shared/robots.md section 1 (sources DM, OR,
+  GZ, CF, GE cited there); no third-party model file was used.
+
+  Conventions (robots.md 1.1): x forward, y left, z up; every body frame sits on its joint with
+  world-aligned axes in the zero pose (robot standing straight, feet flat, arms hanging); the
+  root frame is the pelvis centre on the level of the hip-yaw axes, 0.845 m above the floor.
+
+  * Offsets:            robots.md 1.3 (legs, trunk) and 1.7 (arms, head).
+  * Masses, CoMs and full inertia tensors: robots.md 1.5 / 1.7 (DM dynamic_info_relative.csv),
+    already with the product-of-inertia sign rule I_xy = -Lxy applied (fullinertia order
+    Ixx Iyy Izz Ixy Ixz Iyz).
+  * Joint ranges:       CF soft limits, in degrees (compiler angle="degree").
+  * Collision primitives: bounding boxes of robots.md 1.8; the sole boxes of 1.6.
+  * The JR3 ankle F/T sensor (robots.md 1.6, GZ placement, EST) sits 0.113 m below the ankle axes
+    (0.010 m above the sole).  The whole published foot mass (3.1334 kg, "foot + JR3") is put in the
+    ankle-roll body above the sensor; the sole plate below it is a massless body `*_foot` that carries
+    the sole box, so that the force sensor reads the full ground reaction (EST).
+  * The arms and the head carry no joints here: they hang rigidly from the torso (robots.md 1.7).
+
+  Drive-train parameters (armature, damping) and the actuators' gains, force and control ranges are
+  set by biped_envs.robots.teo.build_teo_model from the tables in teo.py; this file only names the
+  actuators and binds them to their joints.  build_teo_model also derives the upper-body variants
+  ("rigid", "trunk_joints", "none") from this one file with mujoco.MjSpec and adds the `home` key.
+-->
+<mujoco model="teo">
+  <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>
+  <option timestep="0.002" integrator="implicitfast"/>
+
+  <visual>
+    <global offwidth="1280" offheight="720"/>
+  </visual>
+
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.3 0.4 0.5" width="512" height="512"/>
+    <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
+    <material name="link" rgba="0.75 0.75 0.78 1"/>
+    <material name="sole" rgba="0.15 0.15 0.15 1"/>
+    <material name="shell" rgba="0.55 0.6 0.7 0.5"/>
+  </asset>
+
+  <default>
+    <joint limited="true"/>
+    <geom condim="3" friction="1 0.005 0.0001"/>
+    <site group="4" size="0.01" rgba="1 0.2 0.2 1"/>
+    <!-- Collision filter: floor ct=1 ca=1; trunk/arms/head/pelvis ct=2 ca=1 (floor only);
+         legs ct=6 ca=5 (floor and the legs, so the two legs cannot pass through each other). -->
+    <default class="body_collision">
+      <geom contype="2" conaffinity="1" group="3" material="shell"/>
+    </default>
+    <default class="leg_collision">
+      <geom contype="6" conaffinity="5" group="3" material="shell"/>
+    </default>
+    <default class="sole">
+      <geom type="box" contype="6" conaffinity="5" group="0" material="sole"/>
+    </default>
+    <default class="visual">
+      <geom contype="0" conaffinity="0" group="2" material="link"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>
+    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="1"/>
+
+    <!-- RootWaist -->
+    <body name="pelvis" pos="0 0 0.845">
+      <freejoint name="root"/>
+      <inertial mass="2.5" pos="-0.0110 -0.0003 0.0331" fullinertia="0.03853 0.01735 0.05323 1.35e-07 -0.0002381 0"/>
+      <site name="pelvis" pos="0 0 0"/>
+      <geom name="pelvis_collision" class="body_collision" type="box" pos="-0.018 0 0.0675" size="0.160 0.25 0.0675"/>
+
+      <!-- AxialWaist (trunk yaw link) -->
+      <body name="trunk_yaw_link" pos="0 0 0.1932">
+        <joint name="trunk_yaw" axis="0 0 1" range="-59.3 46.3"/>
+        <inertial mass="1.0" pos="-0.0022 -0.0010 -0.0188" fullinertia="0.001978 0.0008997 0.001472 -2.06e-06 -2.97e-05 3.07e-06"/>
+
+        <!-- FrontalWaist (torso) -->
+        <body name="torso" pos="0 0 0">
+          <joint name="trunk_pitch" axis="0 1 0" range="-10.1 90.4"/>
+          <inertial mass="14.23545" pos="0.0330 -0.0079 0.2207" fullinertia="0.3357 0.1265 0.2634 -0.0001621 -0.01186 -0.0009141"/>
+          <site name="imu" pos="0 0 0.05"/>
+          <geom name="torso_collision" class="body_collision" type="box" pos="0.036 0 0.154" size="0.084 0.263 0.199"/>
+
+          <!-- Head: AxialNeck, FrontalNeck (rigid) -->
+          <body name="neck_yaw_link" pos="0 0 0.435">
+            <inertial mass="1.0" pos="0.0003 0.0002 -0.0452" fullinertia="0.000939 0.000939 0.000528 0 0 0"/>
+            <body name="head" pos="0 0 0.0325">
+              <inertial mass="2.0" pos="-0.0027 -0.0001 0.0670" fullinertia="0.007599 0.008325 0.0114 0 -6.58e-05 0"/>
+              <geom name="head_collision" class="body_collision" type="box" pos="-0.006 0 0.0475" size="0.108 0.10 0.0805"/>
+            </body>
+          </body>
+
+          <!-- Right arm (rigid, hanging): FrontalRightShoulder ... FrontalRightWrist -->
+          <body name="right_shoulder_pitch_link" pos="0 -0.26292 0.305">
+            <inertial mass="2.0" pos="-0.0023 -0.0562 0.0085" fullinertia="0.004227 0.002127 0.004093 -8.4e-05 1.17e-05 0.0002805"/>
+            <body name="right_shoulder_roll_link" pos="0 -0.084 0">
+              <inertial mass="1.0" pos="-0.0085 -0.0048 -0.0273" fullinertia="0.001611 0.002188 0.001174 6.9e-05 0.0002149 6.9e-05"/>
+              <!-- AxialRightShoulder: frame at the elbow -->
+              <body name="right_upper_arm" pos="0 0 -0.32901">
+                <inertial mass="1.0" pos="0.0003 0.0002 0.1074" fullinertia="0.006925 0.006742 0.000612 0 0 3.97e-05"/>
+                <geom name="right_upper_arm_collision" class="body_collision" type="capsule" fromto="0 0 0.006 0 0 0.208" size="0.034"/>
+                <body name="right_forearm" pos="0 0 0">
+                  <inertial mass="1.0" pos="0.0002 0 -0.0500" fullinertia="0.00259 0.002623 0.000446 0 0 0"/>
+                  <geom name="right_forearm_collision" class="body_collision" type="capsule" fromto="0 0 0 0 0 -0.100" size="0.035"/>
+                  <!-- AxialRightWrist 0.215 below the elbow (DM l7; OR and GZ use 0.202) -->
+                  <body name="right_wrist_yaw_link" pos="0 0 -0.215">
+                    <inertial mass="0.63149" pos="-0.0012 0.0006 0.0246" fullinertia="0.0007015 0.0006128 0.0003269 1.05e-05 1.09e-05 -1.15e-05"/>
+                    <body name="right_hand" pos="0 0 0">
+                      <inertial mass="1.17" pos="-0.0023 0.0001 -0.1086" fullinertia="0.00533 0.005345 0.000883 0 -0.000115 8.1e-06"/>
+                    </body>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+
+          <!-- Left arm (rigid, hanging): mirror of the right in y, with the published left values -->
+          <body name="left_shoulder_pitch_link" pos="0 0.26292 0.305">
+            <inertial mass="2.0" pos="-0.0023 0.0562 0.0085" fullinertia="0.004227 0.002127 0.004093 8.4e-05 1.17e-05 -0.0002805"/>
+            <body name="left_shoulder_roll_link" pos="0 0.084 0">
+              <inertial mass="1.0" pos="-0.0085 0.0048 -0.0273" fullinertia="0.001611 0.002188 0.001174 -6.9e-05 0.0002149 0.000163"/>
+              <body name="left_upper_arm" pos="0 0 -0.32901">
+                <inertial mass="1.0" pos="0.0003 -0.0002 0.1006" fullinertia="0.006925 0.006742 0.000612 0 0 -3.97e-05"/>
+                <geom name="left_upper_arm_collision" class="body_collision" type="capsule" fromto="0 0 0.006 0 0 0.208" size="0.034"/>
+                <body name="left_forearm" pos="0 0 0">
+                  <inertial mass="1.0" pos="0.0002 0 -0.0532" fullinertia="0.00259 0.002623 0.000446 0 0 0"/>
+                  <geom name="left_forearm_collision" class="body_collision" type="capsule" fromto="0 0 0 0 0 -0.100" size="0.035"/>
+                  <body name="left_wrist_yaw_link" pos="0 0 -0.215">
+                    <inertial mass="0.63149" pos="-0.0012 -0.0006 0.0246" fullinertia="0.0007015 0.0006128 0.0003269 -1.05e-05 1.09e-05 1.15e-05"/>
+                    <body name="left_hand" pos="0 0 0">
+                      <inertial mass="1.17" pos="-0.0023 -0.0001 -0.1086" fullinertia="0.00533 0.005345 0.000883 0 -0.0001 -8.1e-06"/>
+                    </body>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+
+      <!-- Right leg: AxialRightHip, SagittalRightHip, FrontalRightHip, FrontalRightKnee,
+           FrontalRightAnkle, SagittalRightAnkle -->
+      <body name="right_hip_yaw_link" pos="0 -0.146 0">
+        <joint name="right_hip_yaw" axis="0 0 1" range="-32.8 27.9"/>
+        <inertial mass="0.84945" pos="0.0001 -0.0004 -0.0660" fullinertia="0.001564 0.002645 0.001706 0 -2.5e-06 0"/>
+        <geom class="visual" type="box" pos="0.0005 0 -0.0635" size="0.0565 0.043 0.0715"/>
+        <body name="right_hip_roll_link" pos="0 0 -0.092">
+          <joint name="right_hip_roll" axis="1 0 0" range="-14.2 12.5"/>
+          <inertial mass="1.45459" pos="-0.0006 0.0011 0.0003" fullinertia="0.001546 0.001192 0.00227 2.97e-06 0 0"/>
+          <body name="right_thigh" pos="0 0 0">
+            <joint name="right_hip_pitch" axis="0 1 0" range="-31.6 42.3"/>
+            <inertial mass="1.89152" pos="-0.0109 0 -0.1612" fullinertia="0.01508 0.01511 0.007473 0 0.0004421 0"/>
+            <geom name="right_thigh_collision" class="leg_collision" type="capsule" fromto="-0.0215 0 -0.030 -0.0215 0 -0.302" size="0.073"/>
+            <body name="right_shank" pos="0 0 -0.330">
+              <joint name="right_knee" axis="0 1 0" range="-61.3 82.4"/>
+              <inertial mass="1.94824" pos="-0.0066 -0.0004 -0.1464" fullinertia="0.02186 0.02141 0.003844 0 -3.16e-06 0"/>
+              <geom name="right_shank_collision" class="leg_collision" type="capsule" fromto="-0.012 0 -0.015 -0.012 0 -0.284" size="0.058"/>
+              <body name="right_ankle_pitch_link" pos="0 0.0175 -0.300">
+                <joint name="right_ankle_pitch" axis="0 1 0" range="-23.1 25.4"/>
+                <inertial mass="1.50359" pos="0.0026 -0.0135 0.0002" fullinertia="0.001395 0.001589 0.002419 -6.85e-06 0 0"/>
+                <body name="right_ankle_roll_link" pos="0 0 0">
+                  <joint name="right_ankle_roll" axis="1 0 0" range="-19.9 42.5"/>
+                  <inertial mass="3.1334" pos="0.0100 0.0009 -0.0669" fullinertia="0.007742 0.01478 0.01336 -0.0004559 0.001852 0.0001475"/>
+                  <geom class="visual" type="box" pos="0.0525 0 -0.04" size="0.1225 0.07 0.083"/>
+                  <!-- sole plate below the JR3 (massless, EST) -->
+                  <body name="right_foot" pos="0 0 -0.113">
+                    <site name="right_ft" pos="0 0 0"/>
+                    <site name="right_sole" pos="0.0525 0 -0.010"/>
+                    <geom name="right_sole_geom" class="sole" pos="0.0525 0 -0.005" size="0.1225 0.07 0.005"/>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+
+      <!-- Left leg: AxialLeftHip ... SagittalLeftAnkle -->
+      <body name="left_hip_yaw_link" pos="0 0.146 0">
+        <joint name="left_hip_yaw" axis="0 0 1" range="-27.9 32.8"/>
+        <inertial mass="0.84945" pos="0.0001 -0.0004 -0.0660" fullinertia="0.001564 0.002645 0.001706 -2.5e-06 0 0"/>
+        <geom class="visual" type="box" pos="0.0005 0 -0.0635" size="0.0565 0.043 0.0715"/>
+        <body name="left_hip_roll_link" pos="0 0 -0.092">
+          <joint name="left_hip_roll" axis="1 0 0" range="-12.5 14.2"/>
+          <inertial mass="1.45459" pos="-0.0001 -0.0010 0.0002" fullinertia="0.001546 0.001192 0.00227 2.97e-06 0 0"/>
+          <body name="left_thigh" pos="0 0 0">
+            <joint name="left_hip_pitch" axis="0 1 0" range="-31.6 42.3"/>
+            <inertial mass="1.89152" pos="-0.0109 0 -0.1612" fullinertia="0.01508 0.01511 0.007473 0 0.0004421 0"/>
+            <geom name="left_thigh_collision" class="leg_collision" type="capsule" fromto="-0.0215 0 -0.030 -0.0215 0 -0.302" size="0.073"/>
+            <body name="left_shank" pos="0 0 -0.330">
+              <joint name="left_knee" axis="0 1 0" range="-61.3 82.4"/>
+              <inertial mass="1.94824" pos="-0.0066 -0.0004 -0.1464" fullinertia="0.02186 0.02141 0.003844 0 -3.16e-06 0"/>
+              <geom name="left_shank_collision" class="leg_collision" type="capsule" fromto="-0.012 0 -0.015 -0.012 0 -0.284" size="0.058"/>
+              <body name="left_ankle_pitch_link" pos="0 -0.0175 -0.300">
+                <joint name="left_ankle_pitch" axis="0 1 0" range="-23.1 25.4"/>
+                <inertial mass="1.50359" pos="0.0020 0.0138 0.0000" fullinertia="0.001392 0.00159 0.002416 1.21e-05 0 0"/>
+                <body name="left_ankle_roll_link" pos="0 0 0">
+                  <joint name="left_ankle_roll" axis="1 0 0" range="-42.5 19.9"/>
+                  <inertial mass="3.1334" pos="0.0101 -0.0008 -0.0669" fullinertia="0.007764 0.01459 0.01316 0.0005243 0.001425 -0.0001739"/>
+                  <geom class="visual" type="box" pos="0.0525 0 -0.04" size="0.1225 0.07 0.083"/>
+                  <body name="left_foot" pos="0 0 -0.113">
+                    <site name="left_ft" pos="0 0 0"/>
+                    <site name="left_sole" pos="0.0525 0 -0.010"/>
+                    <geom name="left_sole_geom" class="sole" pos="0.0525 0 -0.005" size="0.1225 0.07 0.005"/>
+                  </body>
+                </body>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <!-- Gains, force and control ranges: set by build_teo_model (teo.py). -->
+  <actuator>
+    <position name="right_hip_yaw" joint="right_hip_yaw"/>
+    <position name="right_hip_roll" joint="right_hip_roll"/>
+    <position name="right_hip_pitch" joint="right_hip_pitch"/>
+    <position name="right_knee" joint="right_knee"/>
+    <position name="right_ankle_pitch" joint="right_ankle_pitch"/>
+    <position name="right_ankle_roll" joint="right_ankle_roll"/>
+    <position name="left_hip_yaw" joint="left_hip_yaw"/>
+    <position name="left_hip_roll" joint="left_hip_roll"/>
+    <position name="left_hip_pitch" joint="left_hip_pitch"/>
+    <position name="left_knee" joint="left_knee"/>
+    <position name="left_ankle_pitch" joint="left_ankle_pitch"/>
+    <position name="left_ankle_roll" joint="left_ankle_roll"/>
+    <position name="trunk_yaw" joint="trunk_yaw"/>
+    <position name="trunk_pitch" joint="trunk_pitch"/>
+  </actuator>
+
+  <sensor>
+    <jointpos name="right_hip_yaw_pos" joint="right_hip_yaw"/>
+    <jointpos name="right_hip_roll_pos" joint="right_hip_roll"/>
+    <jointpos name="right_hip_pitch_pos" joint="right_hip_pitch"/>
+    <jointpos name="right_knee_pos" joint="right_knee"/>
+    <jointpos name="right_ankle_pitch_pos" joint="right_ankle_pitch"/>
+    <jointpos name="right_ankle_roll_pos" joint="right_ankle_roll"/>
+    <jointpos name="left_hip_yaw_pos" joint="left_hip_yaw"/>
+    <jointpos name="left_hip_roll_pos" joint="left_hip_roll"/>
+    <jointpos name="left_hip_pitch_pos" joint="left_hip_pitch"/>
+    <jointpos name="left_knee_pos" joint="left_knee"/>
+    <jointpos name="left_ankle_pitch_pos" joint="left_ankle_pitch"/>
+    <jointpos name="left_ankle_roll_pos" joint="left_ankle_roll"/>
+    <jointvel name="right_hip_yaw_vel" joint="right_hip_yaw"/>
+    <jointvel name="right_hip_roll_vel" joint="right_hip_roll"/>
+    <jointvel name="right_hip_pitch_vel" joint="right_hip_pitch"/>
+    <jointvel name="right_knee_vel" joint="right_knee"/>
+    <jointvel name="right_ankle_pitch_vel" joint="right_ankle_pitch"/>
+    <jointvel name="right_ankle_roll_vel" joint="right_ankle_roll"/>
+    <jointvel name="left_hip_yaw_vel" joint="left_hip_yaw"/>
+    <jointvel name="left_hip_roll_vel" joint="left_hip_roll"/>
+    <jointvel name="left_hip_pitch_vel" joint="left_hip_pitch"/>
+    <jointvel name="left_knee_vel" joint="left_knee"/>
+    <jointvel name="left_ankle_pitch_vel" joint="left_ankle_pitch"/>
+    <jointvel name="left_ankle_roll_vel" joint="left_ankle_roll"/>
+    <jointpos name="trunk_yaw_pos" joint="trunk_yaw"/>
+    <jointpos name="trunk_pitch_pos" joint="trunk_pitch"/>
+    <jointvel name="trunk_yaw_vel" joint="trunk_yaw"/>
+    <jointvel name="trunk_pitch_vel" joint="trunk_pitch"/>
+
+    <force name="right_foot_force" site="right_ft"/>
+    <torque name="right_foot_torque" site="right_ft"/>
+    <force name="left_foot_force" site="left_ft"/>
+    <torque name="left_foot_torque" site="left_ft"/>
+    <contact name="right_foot_contact" geom1="floor" body2="right_foot" data="found force torque pos" reduce="netforce" num="1"/>
+    <contact name="left_foot_contact" geom1="floor" body2="left_foot" data="found force torque pos" reduce="netforce" num="1"/>
+
+    <accelerometer name="imu_acc" site="imu"/>
+    <gyro name="imu_gyro" site="imu"/>
+    <framequat name="imu_quat" objtype="site" objname="imu"/>
+    <framepos name="pelvis_pos" objtype="site" objname="pelvis"/>
+    <framequat name="pelvis_quat" objtype="site" objname="pelvis"/>
+    <framelinvel name="pelvis_linvel" objtype="site" objname="pelvis"/>
+    <subtreecom name="com" body="pelvis"/>
+    <subtreelinvel name="com_vel" body="pelvis"/>
+    <subtreeangmom name="angmom" body="pelvis"/>
+  </sensor>
+</mujoco>

@@ -1,0 +1,373 @@
+"""TEO (UC3M RoboticsLab) lower body: data sheet, RobotSpec and MuJoCo model builder.
+
+Every figure comes from ``shared/robots.md`` section 1 (the TEO data sheet; source keys DM = teo-developer-manual,
+OR = teo-openrave-models, GZ = teo-gazebo-models, CF = teo-configuration-files, GE = gait-experiments, as listed
+there).  The MJCF asset ``assets/teo.xml`` holds the geometry, inertial data, joint ranges, sites and sensors; this
+module holds the drive-train tables (gear ratios, torques, armature, damping, servo gains) and derives the model
+variants from that one asset with :class:`mujoco.MjSpec`.
+
+Joint naming (robots.md 1.1): TEO names a joint after the plane it moves in (Axial = yaw about z, Sagittal = roll
+about x, Frontal = pitch about y); every axis is positive about +x, +y or +z on both legs.  Signs in the zero pose:
+knee + = flexion, hip pitch + = the leg swings backward, ankle pitch + = toes down, trunk pitch + = lean forward.
+
+Estimates (EST, none of them is published; robots.md 1.4 notes (a) and (e)):
+
+* force ranges: 1.5 x the DM design-max joint torques (``TEO_DESIGN_MAX_TORQUE``); the trunk has no published
+  design torque, so its range is 1.5 x the EST continuous torque of robots.md 1.4 (``TEO_TRUNK_EST_TORQUE``);
+* armature: J_rotor * N**2 with J_rotor = 1e-5 kg m^2 (EC45 flat order of magnitude) and N the total ratio;
+* joint damping: 1.0 N m s/rad on every joint (GZ's 0.001 is a simulator tuning value, not a measurement);
+  no Coulomb friction (frictionloss 0);
+* position-servo gains ``TEO_SERVO_GAINS`` (kp in N m/rad, kv in N m s/rad): kp large enough that the nominal
+  stance sags by under 0.5 deg, kv near critical damping of the armature plus the link inertia (zeta ~ 0.7-1);
+* the whole published foot mass (3.1334 kg) sits above the JR3 ankle sensor (GZ places the sensor 0.113 m below the
+  ankle axes); the sole plate below it is massless, so the sensor reads the full ground reaction;
+* the arms and the head are rigid (hanging, robots.md 1.7) in every variant that keeps the upper body;
+* the IMU site is GZ's ``waist_imu`` position (0.05 m above the trunk-pitch joint, on the torso) but aligned with
+  the torso frame (GZ's 180 deg flip about y is not adopted: the real mounting is unknown).
+
+Actuators follow :mod:`biped_envs.robots.actuation`: the control is normalized to [-1, 1] for both kinds (a servo
+target maps affinely onto the joint's soft range; a motor gives ``ctrl x limit``).
+
+Mass and CoM of the compiled model (zero pose): 55.900 kg, CoM (7.2, -2.1, 15.8) mm from the root, i.e. 0.8608 m
+above the floor (robots.md 1.9 quotes 16.6 mm with OR's 0.202 m forearm; this model uses DM's l7 = 0.215 m).
+
+Force-sensor convention: a MuJoCo ``force``/``torque`` sensor reads the wrench that the parent (the ankle) exerts on
+the sole plate, in the ``*_ft`` site frame (foot-aligned, z up).  In stance that is minus the ground reaction, so the
+vertical force is negative; the CoP formulas of SPEC section 5 are invariant to that overall sign.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+from typing import Mapping
+
+import mujoco
+import numpy as np
+
+from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators
+from biped_envs.robots.spec import FootSpec, RobotSpec
+from biped_envs.validation import check_choice, check_positive
+
+__all__ = [
+    "TEO_ASSET",
+    "TEO_BODY_NAMES",
+    "TEO_CAN_IDS",
+    "TEO_DESIGN_MAX_TORQUE",
+    "TEO_GEAR_RATIO",
+    "TEO_JOINT_NAMES",
+    "TEO_LEG_JOINTS",
+    "TEO_SERVO_GAINS",
+    "TEO_SPEC",
+    "TEO_TRUNK_EST_TORQUE",
+    "TEO_TRUNK_JOINTS",
+    "UPPER_BODY_OPTIONS",
+    "ACTUATION_OPTIONS",
+    "actuator_force_range",
+    "build_teo_model",
+    "standing_qpos",
+]
+
+TEO_ASSET: Path = Path(__file__).resolve().parent.parent / "assets" / "teo.xml"
+
+SIDES: tuple[str, ...] = ("right", "left")
+LEG_JOINT_KINDS: tuple[str, ...] = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+TEO_LEG_JOINTS: tuple[str, ...] = tuple(f"{side}_{kind}" for side in SIDES for kind in LEG_JOINT_KINDS)
+TEO_TRUNK_JOINTS: tuple[str, ...] = ("trunk_yaw", "trunk_pitch")
+
+_TEO_KIND_NAMES = {
+    "hip_yaw": "Axial{}Hip",
+    "hip_roll": "Sagittal{}Hip",
+    "hip_pitch": "Frontal{}Hip",
+    "knee": "Frontal{}Knee",
+    "ankle_pitch": "Frontal{}Ankle",
+    "ankle_roll": "Sagittal{}Ankle",
+}
+
+#: model joint name -> TEO's joint name (robots.md 1.3 and 1.1).
+TEO_JOINT_NAMES: dict[str, str] = {
+    **{
+        f"{side}_{kind}": _TEO_KIND_NAMES[kind].format(side.capitalize())
+        for side in SIDES
+        for kind in LEG_JOINT_KINDS
+    },
+    "trunk_yaw": "AxialTrunk",
+    "trunk_pitch": "FrontalTrunk",
+}
+
+#: model joint name -> CAN id of its iPOS driver (robots.md 1.3 "CAN id R/L").
+TEO_CAN_IDS: dict[str, int] = {
+    **{f"right_{kind}": can for kind, can in zip(LEG_JOINT_KINDS, (6, 5, 4, 3, 2, 1))},
+    **{f"left_{kind}": can for kind, can in zip(LEG_JOINT_KINDS, (7, 8, 9, 10, 11, 12))},
+    "trunk_yaw": 13,
+    "trunk_pitch": 14,
+}
+
+#: model body name -> TEO (DM) link name.
+TEO_BODY_NAMES: dict[str, str] = {
+    "pelvis": "RootWaist",
+    "trunk_yaw_link": "AxialWaist",
+    "torso": "FrontalWaist",
+    **{
+        f"{side}_{body}": f"{side.capitalize()}{dm}"
+        for side in SIDES
+        for body, dm in (
+            ("hip_yaw_link", "AxialHip"),
+            ("hip_roll_link", "SagittalHip"),
+            ("thigh", "FrontalHip"),
+            ("shank", "FrontalKnee"),
+            ("ankle_pitch_link", "FrontalAnkle"),
+            ("ankle_roll_link", "SagittalAnkle"),
+        )
+    },
+}
+
+# --- drive train (robots.md 1.4) -------------------------------------------------------------------------------
+#: total transmission ratio N = Harmonic Drive 160:1 x belt ratio (CF).
+TEO_GEAR_RATIO: dict[str, float] = {
+    "hip_yaw": 160 * 2.5,
+    "hip_roll": 160 * 3.27,
+    "hip_pitch": 160 * 1.2,
+    "knee": 160 * 1.47,
+    "ankle_pitch": 160 * 1.69,
+    "ankle_roll": 160 * 1.47,
+    "trunk_yaw": 160.0,
+    "trunk_pitch": 160 * 3.0,
+}
+#: DM motores-protecciones-piernas.csv design-max joint torque (N m).
+TEO_DESIGN_MAX_TORQUE: dict[str, float] = {
+    "hip_yaw": 7.24,
+    "hip_roll": 84.41,
+    "hip_pitch": 25.99,
+    "knee": 61.86,
+    "ankle_pitch": 59.43,
+    "ankle_roll": 49.70,
+}
+#: EST continuous torque Tnom * N of the trunk joints (robots.md 1.4 table), N m.
+TEO_TRUNK_EST_TORQUE: dict[str, float] = {"trunk_yaw": 17.0, "trunk_pitch": 45.0}
+FORCE_RANGE_FACTOR: float = 1.5  # EST, robots.md 1.4 note (a)
+ROTOR_INERTIA_EST: float = 1e-5  # kg m^2, EST, robots.md 1.4 note (e)
+JOINT_DAMPING_EST: float = 1.0  # N m s / rad, EST
+#: position-servo gains (kp N m/rad, kv N m s/rad), EST.
+TEO_SERVO_GAINS: dict[str, tuple[float, float]] = {
+    "hip_yaw": (300.0, 30.0),
+    "hip_roll": (1500.0, 120.0),
+    "hip_pitch": (1000.0, 60.0),
+    "knee": (1500.0, 80.0),
+    "ankle_pitch": (1200.0, 60.0),
+    "ankle_roll": (1000.0, 50.0),
+    "trunk_yaw": (300.0, 20.0),
+    "trunk_pitch": (1000.0, 100.0),
+}
+
+UPPER_BODY_OPTIONS: tuple[str, ...] = ("rigid", "trunk_joints", "none")
+ACTUATION_OPTIONS: tuple[str, ...] = tuple(ACTUATION_MODES)
+
+# --- published figures (robots.md 1.1, 1.2, 1.6, 1.9) -----------------------------------------------------------
+_PUBLISHED: dict[str, float] = {
+    "mass": 55.9,  # 1.9: sum of the DM link masses
+    "lower_body_mass": 24.06158,  # 1.5: RootWaist + both legs' links (DM), the upper_body="none" model
+    "pelvis_height": 0.845,  # 1.1: root above the floor in the zero pose (GZ)
+    "com_height": 0.862,  # 1.9: FK of the relative table (approx.)
+    "hip_yaw_to_roll": 0.092,  # l9
+    "thigh": 0.330,  # l10
+    "shank": 0.300,  # l11
+    "ankle_height": 0.123,  # l12
+    "hip_spacing": 0.292,  # 2 x l13
+    "ankle_spacing": 0.257,  # 2 x (l13 - l16)
+    "shank_jog": 0.0175,  # l16
+    "sole_length": 0.245,  # GE
+    "sole_width": 0.14,  # GE
+    "ankle_to_heel": 0.070,  # OR foot mesh bounding box
+    "ft_height": 0.010,  # GZ: JR3 0.113 below the ankle axes
+    "trunk_height": 0.1932,  # l0: root to the trunk joints
+    "imu_above_trunk_pitch": 0.05,  # GZ waist_imu
+}
+
+_NOMINAL_KNEE_BEND = math.radians(10.0)  # x: hip pitch -x, knee +2x, ankle pitch -x
+
+
+def _nominal_pose(bend: float) -> dict[str, float]:
+    per_kind = {
+        "hip_yaw": 0.0,
+        "hip_roll": 0.0,
+        "hip_pitch": -bend,
+        "knee": 2.0 * bend,
+        "ankle_pitch": -bend,
+        "ankle_roll": 0.0,
+    }
+    return {f"{side}_{kind}": per_kind[kind] for side in SIDES for kind in LEG_JOINT_KINDS}
+
+
+def _foot(side: str) -> FootSpec:
+    return FootSpec(
+        body=f"{side}_foot",
+        sole_site=f"{side}_sole",
+        length=_PUBLISHED["sole_length"],
+        width=_PUBLISHED["sole_width"],
+        ankle_to_heel=_PUBLISHED["ankle_to_heel"],
+        ankle_height=_PUBLISHED["ankle_height"],
+        ft_site=f"{side}_ft",
+        ft_height=_PUBLISHED["ft_height"],
+        force_sensor=f"{side}_foot_force",
+        torque_sensor=f"{side}_foot_torque",
+        contact_sensor=f"{side}_foot_contact",
+    )
+
+
+TEO_SPEC: RobotSpec = RobotSpec(
+    name="teo",
+    joints=TEO_LEG_JOINTS,
+    actuators=TEO_LEG_JOINTS,
+    feet=(_foot("right"), _foot("left")),
+    published=_PUBLISHED,
+    nominal_pose=_nominal_pose(_NOMINAL_KNEE_BEND),
+    sources="shared/robots.md section 1 (DM, OR, GZ, CF, GE)",
+)
+
+# Sensors that only exist with a given upper body.
+_TRUNK_SENSOR_SUFFIXES = ("_pos", "_vel")
+_IMU_SENSORS = (
+    ("imu_acc", mujoco.mjtSensor.mjSENS_ACCELEROMETER),
+    ("imu_gyro", mujoco.mjtSensor.mjSENS_GYRO),
+    ("imu_quat", mujoco.mjtSensor.mjSENS_FRAMEQUAT),
+)
+
+
+def _joint_kind(joint: str) -> str:
+    for side in SIDES:
+        if joint.startswith(side + "_"):
+            return joint[len(side) + 1 :]
+    return joint
+
+
+def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
+    """Symmetric actuator force limit (N m) of ``joint``: 1.5 x design max (trunk: 1.5 x EST continuous), EST."""
+    kind = _joint_kind(joint)
+    base = TEO_DESIGN_MAX_TORQUE.get(kind, TEO_TRUNK_EST_TORQUE.get(kind))
+    if base is None:
+        raise ValueError(f"unknown TEO joint {joint!r}")
+    return FORCE_RANGE_FACTOR * base * torque_scale
+
+
+@functools.lru_cache(maxsize=32)
+def build_teo_model(
+    upper_body: str = "rigid", actuation: str = "position", torque_scale: float = 1.0
+) -> mujoco.MjModel:
+    """Compile TEO's model from ``assets/teo.xml``.
+
+    Args:
+        upper_body: ``"rigid"`` (trunk links, arms and head welded to the pelvis: the whole 55.9 kg robot),
+            ``"trunk_joints"`` (trunk yaw then pitch, actuated; arms and head rigid on the torso) or ``"none"``
+            (pelvis and legs only; the IMU site moves to the pelvis origin).
+        actuation: ``"position"`` (PD servos, gains ``TEO_SERVO_GAINS``) or ``"torque"`` (motors).  Either way the
+            control is normalized to [-1, 1] (:mod:`biped_envs.robots.actuation`): a servo target maps affinely
+            onto the joint's soft range, a motor torque is ``ctrl x limit``.
+        torque_scale: factor (> 0) on every actuator torque limit.
+
+    The torque limits are 1.5 x the DM design-max torques of robots.md 1.4 (EST; :func:`actuator_force_range`),
+    times ``torque_scale``.  The model has a keyframe ``home``: the nominal stance with the soles on the floor
+    (for servos, ``ctrl`` holds the nominal targets).  Compiled models are cached per argument tuple: treat the
+    returned model as read-only (copy it to modify it).
+
+    Raises:
+        ValueError: for an unknown ``upper_body`` or ``actuation`` (naming the parameter, the value and the
+            allowed values), or a non-positive ``torque_scale`` (TypeError if it is not a real number).
+    """
+    check_choice("upper_body", upper_body, UPPER_BODY_OPTIONS)
+    check_choice("actuation", actuation, ACTUATION_OPTIONS)
+    scale = check_positive("torque_scale", torque_scale)
+
+    spec = mujoco.MjSpec.from_file(str(TEO_ASSET))
+    _spec_to_radians(spec)
+    _apply_upper_body(spec, upper_body)
+    joints = [actuator.target for actuator in spec.actuators]
+    for name in joints:
+        joint = spec.joint(name)
+        joint.armature = ROTOR_INERTIA_EST * TEO_GEAR_RATIO[_joint_kind(name)] ** 2
+        joint.damping = [JOINT_DAMPING_EST, 0.0, 0.0]
+    configure_actuators(
+        spec,
+        joints,
+        actuation,
+        [actuator_force_range(name, scale) for name in joints],
+        [TEO_SERVO_GAINS[_joint_kind(name)][0] for name in joints],
+        [TEO_SERVO_GAINS[_joint_kind(name)][1] for name in joints],
+    )
+    model = spec.compile()
+    qpos = standing_qpos(model)
+    ctrl = np.zeros(model.nu)
+    if actuation == "position":
+        jids = model.actuator_trnid[:, 0]
+        lo, hi = model.jnt_range[jids].T
+        ctrl = (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+    spec.add_key(name="home", qpos=qpos, ctrl=ctrl)
+    return spec.compile()
+
+
+def _spec_to_radians(spec: mujoco.MjSpec) -> None:
+    """Convert the asset's joint ranges (degrees, as published) to radians and switch the compiler to radians.
+
+    The asset's only angular quantities are hinge ranges (no euler/axisangle/ref), so this is exact; afterwards
+    every angle read from or written to the spec (e.g. by :func:`configure_actuators`) is in radians.
+    """
+    if not spec.compiler.degree:
+        return
+    for joint in spec.joints:
+        if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+            joint.range = np.radians(joint.range)
+    spec.compiler.degree = False
+
+
+def _apply_upper_body(spec: mujoco.MjSpec, upper_body: str) -> None:
+    if upper_body == "trunk_joints":
+        return
+    if upper_body == "rigid":
+        for joint in TEO_TRUNK_JOINTS:
+            spec.delete(spec.actuator(joint))
+            for suffix in _TRUNK_SENSOR_SUFFIXES:
+                spec.delete(spec.sensor(joint + suffix))
+            spec.delete(spec.joint(joint))
+        return
+    # "none": deleting the trunk subtree also deletes its joints, actuators, IMU site and sensors.
+    spec.delete(spec.body("trunk_yaw_link"))
+    spec.body("pelvis").add_site(name="imu", pos=[0.0, 0.0, 0.0], group=4, size=[0.01, 0.0, 0.0])
+    for name, kind in _IMU_SENSORS:
+        spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="imu")
+
+
+def standing_qpos(model: mujoco.MjModel, pose: Mapping[str, float] | None = None) -> np.ndarray:
+    """qpos of the robot standing with its lowest sole corner on the floor (z = 0).
+
+    The pelvis is placed at x = y = 0 with an identity orientation, the joints in ``pose`` (name -> rad; default
+    ``TEO_SPEC.nominal_pose``) are set, the others stay at ``model.qpos0``, and the pelvis height is chosen so that
+    the lowest corner of the two sole rectangles touches z = 0 (for a flat-footed pose both soles lie on the floor).
+
+    Raises:
+        ValueError: if ``pose`` names a joint the model does not have.
+    """
+    if pose is None:
+        pose = TEO_SPEC.nominal_pose
+    qpos = model.qpos0.copy()
+    root = model.joint("root")
+    adr = model.jnt_qposadr[root.id]
+    qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+    for name, angle in pose.items():
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid < 0:
+            raise ValueError(f"pose names joint {name!r}, which this model does not have")
+        qpos[model.jnt_qposadr[jid]] = angle
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    lowest = math.inf
+    for foot in TEO_SPEC.feet:
+        site = data.site(foot.sole_site)
+        rot = site.xmat.reshape(3, 3)
+        for sx in (-0.5, 0.5):
+            for sy in (-0.5, 0.5):
+                corner = site.xpos + rot @ np.array([sx * foot.length, sy * foot.width, 0.0])
+                lowest = min(lowest, float(corner[2]))
+    qpos[adr + 2] = -lowest
+    return qpos

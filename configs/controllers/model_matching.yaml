@@ -1,0 +1,12 @@
+# Model matching / computed torque (SPEC §2). variant "thesis": v = r' + a (r - y), a = 0.8 (thesis eq. 2.11);
+# variant "corrected" (default): v = r'' + kd (r' - y') + kp (r - y) through the full model M(q) v + h(q, q').
+AnklePrototype-v0:
+  variant: corrected
+  a: 0.8
+  kp: 36.0      # 1/s^2  (closed-loop natural frequency 6 rad/s, critically damped)
+  kd: 12.0      # 1/s
+DoublePendulum-v0:
+  variant: corrected
+  a: 0.8
+  kp: 100.0
+  kd: 20.0

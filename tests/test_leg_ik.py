@@ -1,0 +1,172 @@
+"""Analytic leg IK (agents.controllers.leg_ik): round trips, agreement with the MuJoCo TEO model, errors."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from agents.controllers.leg_ik import (
+    LegGeometry,
+    leg_fk,
+    leg_fk_batch,
+    leg_ik,
+    leg_ik_batch,
+    teo_leg_geometry,
+)
+from biped_envs.robots.teo import TEO_SPEC, build_teo_model
+
+SIDES = ("right", "left")
+N = 200
+
+
+def _random_rotation(rng: np.random.Generator) -> np.ndarray:
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q @ np.diag(np.sign(np.diag(r)))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+def _leg_joints(side: str) -> list[str]:
+    return [j for j in TEO_SPEC.joints if j.startswith(side + "_")]
+
+
+def _sample_q(side: str, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Joint angles inside TEO's soft limits, knee flexed (the IK's branch)."""
+    m = build_teo_model("none")
+    lo, hi = m.jnt_range[[m.joint(j).id for j in _leg_joints(side)]].T
+    lo = lo.copy()
+    lo[3] = 0.02  # knee: flexed branch, away from the straight-knee singularity
+    return rng.uniform(lo, hi, size=(n, 6))
+
+
+def _pose_error(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]) -> tuple[float, float]:
+    """(max position error m, rotation error rad); ||Ra - Rb||_F = 2 sqrt(2) sin(theta/2) >= theta for small theta."""
+    return float(np.abs(a[0] - b[0]).max()), float(np.linalg.norm(a[1] - b[1]))
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_round_trip_fk_ik_fk(side):
+    geom = teo_leg_geometry(side)
+    rng = np.random.default_rng(12345 + SIDES.index(side))
+    qs = _sample_q(side, rng, N)
+    worst_p = worst_r = worst_q = 0.0
+    for q in qs:
+        # an arbitrary pelvis pose in the world
+        p0, r0 = rng.normal(scale=0.5, size=3), _random_rotation(rng)
+        pos, rot = leg_fk(geom, q)
+        foot = (p0 + r0 @ pos, r0 @ rot)
+        q_ik = leg_ik(geom, (p0, r0), foot)
+        back = leg_fk(geom, q_ik)
+        dp, dr = _pose_error(back, (pos, rot))
+        worst_p, worst_r = max(worst_p, dp), max(worst_r, dr)
+        worst_q = max(worst_q, float(np.abs(q_ik - q).max()))
+    assert worst_p < 1e-9
+    assert worst_r < 1e-9
+    assert worst_q < 1e-9  # unique solution on the branch: the same joint angles come back
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_batch_matches_scalar(side):
+    geom = teo_leg_geometry(side)
+    rng = np.random.default_rng(7)
+    qs = _sample_q(side, rng, 50)
+    pos, rot = leg_fk_batch(geom, qs)
+    for k in range(0, 50, 7):
+        p1, r1 = leg_fk(geom, qs[k])
+        np.testing.assert_allclose(p1, pos[k], atol=1e-15)
+        np.testing.assert_allclose(r1, rot[k], atol=1e-15)
+    p0 = np.zeros((50, 3))
+    r0 = np.broadcast_to(np.eye(3), (50, 3, 3))
+    q_batch = leg_ik_batch(geom, (p0, r0), (pos, rot))
+    np.testing.assert_allclose(q_batch, qs, atol=1e-9)
+    for k in range(0, 50, 7):
+        np.testing.assert_allclose(leg_ik(geom, (p0[k], r0[k]), (pos[k], rot[k])), q_batch[k], atol=1e-12)
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_ik_matches_mujoco_model(side):
+    """leg_fk / leg_ik against the compiled MJCF: the sole site relative to the pelvis site."""
+    m = build_teo_model("rigid")
+    d = mujoco.MjData(m)
+    geom = teo_leg_geometry(side)
+    foot = TEO_SPEC.feet[SIDES.index(side)]
+    rng = np.random.default_rng(99 + SIDES.index(side))
+    adrs = [m.joint(j).qposadr[0] for j in _leg_joints(side)]
+    for q in _sample_q(side, rng, 50):
+        d.qpos[:] = m.qpos0
+        d.qpos[:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        d.qpos[3:7] = quat / np.linalg.norm(quat)
+        d.qpos[adrs] = q
+        mujoco.mj_kinematics(m, d)
+        pelvis, sole = d.site("pelvis"), d.site(foot.sole_site)
+        rp, rs = pelvis.xmat.reshape(3, 3), sole.xmat.reshape(3, 3)
+        rel = (rp.T @ (sole.xpos - pelvis.xpos), rp.T @ rs)
+        pos, rot = leg_fk(geom, q)
+        np.testing.assert_allclose(pos, rel[0], atol=1e-12)
+        np.testing.assert_allclose(rot, rel[1], atol=1e-12)
+        q_ik = leg_ik(geom, (pelvis.xpos.copy(), rp), (sole.xpos.copy(), rs))
+        np.testing.assert_allclose(q_ik, q, atol=1e-9)
+
+
+def test_nominal_pose_foot_under_hip():
+    for side, sign in zip(SIDES, (-1.0, 1.0)):
+        geom = teo_leg_geometry(side)
+        q = np.array([TEO_SPEC.nominal_pose[j] for j in _leg_joints(side)])
+        pos, rot = leg_fk(geom, q)
+        np.testing.assert_allclose(rot, np.eye(3), atol=1e-15)  # foot flat
+        assert sign * pos[1] == pytest.approx(0.5 * TEO_SPEC.published["ankle_spacing"])
+        np.testing.assert_allclose(leg_ik(geom, (np.zeros(3), np.eye(3)), (pos, rot)), q, atol=1e-12)
+
+
+def test_teo_geometry_matches_spec():
+    pub = TEO_SPEC.published
+    right, left = teo_leg_geometry("right"), teo_leg_geometry("left")
+    assert right.shank_jog == pytest.approx(0.5 * (pub["hip_spacing"] - pub["ankle_spacing"]))
+    assert left.shank_jog == -right.shank_jog
+    assert right.hip_offset[1] == -left.hip_offset[1]
+    assert right.max_reach == pytest.approx(np.hypot(pub["thigh"] + pub["shank"], pub["shank_jog"]))
+    with pytest.raises(ValueError, match="side='middle'"):
+        teo_leg_geometry("middle")
+
+
+def test_generic_geometry_without_jog():
+    """A HOAP-3-like leg (no jog, hip offset in x and y, ankle-to-sole with x/y parts) round-trips too."""
+    geom = LegGeometry(hip_offset=(-0.035, -0.039, -0.055), hip_yaw_to_roll=0.0, thigh=0.105, shank=0.105,
+                       ankle_to_sole=(0.014, -0.005, -0.040))
+    rng = np.random.default_rng(3)
+    lo = np.radians([-60, -30, -60, 2, -60, -25])
+    hi = np.radians([30, 20, 60, 120, 60, 25])
+    qs = rng.uniform(lo, hi, size=(100, 6))
+    pos, rot = leg_fk_batch(geom, qs)
+    q_ik = leg_ik_batch(geom, (np.zeros((100, 3)), np.broadcast_to(np.eye(3), (100, 3, 3))), (pos, rot))
+    back = leg_fk_batch(geom, q_ik)
+    np.testing.assert_allclose(back[0], pos, atol=1e-12)
+    np.testing.assert_allclose(back[1], rot, atol=1e-12)
+    with pytest.raises(ValueError, match="thigh"):
+        dataclasses.replace(geom, thigh=-0.1)
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_unreachable_target(side):
+    geom = teo_leg_geometry(side)
+    hip = np.array(geom.hip_centre)
+    pelvis = (np.zeros(3), np.eye(3))
+    # sole so far below the hip that the ankle is 0.70 m away (reach 0.630 m)
+    sole = hip + np.array([0.0, 0.0, -0.70]) + np.array(geom.ankle_to_sole)
+    with pytest.raises(ValueError, match=r"hip-to-ankle distance 0\.7\d* m exceeds the leg's reach 0\.630\d* m"):
+        leg_ik(geom, pelvis, (sole, np.eye(3)))
+    # ankle at the hip: inside the shortest reach
+    sole = hip + np.array(geom.ankle_to_sole)
+    with pytest.raises(ValueError, match="shortest reach"):
+        leg_ik(geom, pelvis, (sole, np.eye(3)))
+    # batch: names the row
+    good = leg_fk(geom, np.array([0.0, 0.0, -0.2, 0.4, -0.2, 0.0]))
+    poses = (np.stack([good[0], hip + [0.0, 0.0, -0.8]]), np.stack([good[1], np.eye(3)]))
+    with pytest.raises(ValueError, match="at row 1.*exceeds"):
+        leg_ik_batch(geom, (np.zeros((2, 3)), np.stack([np.eye(3)] * 2)), poses)
+    # full stretch is still reachable (rounding slack)
+    straight = leg_fk(geom, np.zeros(6))
+    np.testing.assert_allclose(leg_ik(geom, pelvis, straight), np.zeros(6), atol=1e-6)
