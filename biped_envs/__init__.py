@@ -20,6 +20,9 @@ ENV_IDS: dict[str, tuple[str, str]] = {
     "biped_envs/DoublePendulum-v0": (
         "biped_envs.platforms:make_dip_task",
         "lower body as a sagittal double inverted pendulum (ankle + hip, 50 + 20 kg)"),
+    "biped_envs/TEOBalance-v0": (
+        "biped_envs.platforms:make_teo_balance_task",
+        "TEO (55.9 kg) standing balance in its nominal pose under optional random pelvis pushes"),
 }
 
 

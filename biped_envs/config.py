@@ -62,7 +62,12 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
                 raise ConfigError(f"{where}: {key}={value!r} must be a number")
             value = float(value) if isinstance(default, float) else value
         values[key] = value
-    return cls(**values)
+    try:
+        return cls(**values)
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
 
 
 def load_section(cls: type[T], name: str | os.PathLike, section: str | None = None) -> T:

@@ -58,6 +58,12 @@ class BatchCore:
         self.obs[rows] = obs
         return obs
 
+    def reset_info(self, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """The info of freshly reset rows: ZMP read-outs of their initial state, no physics error."""
+        zmp, valid, margin, _ = self.task.zmp(self.sim.sensordata[rows])
+        return {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
+                "physics_error": np.zeros(len(rows), dtype=bool)}
+
     def check_action(self, action: np.ndarray) -> np.ndarray:
         """Validate a (N, nu) action batch; clip to [-1, 1]. Raise on wrong shape or non-finite values."""
         action = np.asarray(action)

@@ -49,12 +49,7 @@ class BipedEnv(gym.Env):
             self.core.seed([0], [int(self.np_random.integers(2**63))])
         self._seeded = True
         obs = self.core.reset_rows(np.array([0]))[0].copy()
-        return obs, self._reset_info()
-
-    def _reset_info(self) -> dict[str, Any]:
-        zmp, valid, margin, _ = self.task.zmp(self.core.sim.sensordata)
-        return {"zmp": zmp[0].copy(), "zmp_valid": bool(valid[0]), "zmp_margin": float(margin[0]),
-                "physics_error": False}
+        return obs, unbatch_info(self.core.reset_info(np.array([0])), 0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         action = np.asarray(action)

@@ -29,3 +29,8 @@ def make_ankle_task(**kwargs: Any) -> Task:
 
 def make_dip_task(**kwargs: Any) -> Task:
     return PendulumTask(DIP, **kwargs)
+
+
+def make_teo_balance_task(**kwargs: Any) -> Task:
+    from .tasks.teo_balance import TEOBalanceTask
+    return TEOBalanceTask(**kwargs)

@@ -14,15 +14,25 @@ import numpy as np
 from .physics import outside_penalty, zmp_kernel  # noqa: F401  (ZMP-stability kernels live with the read-outs)
 
 
+def row_mean(x: np.ndarray) -> np.ndarray:
+    """Mean over the last axis of (N, K), summed column by column in a fixed order: NumPy's
+    pairwise/SIMD reductions can differ in the last bit between batch sizes, which would break
+    the bit-identical single-env vs vector-env guarantee."""
+    total = x[:, 0].copy()
+    for j in range(1, x.shape[1]):
+        total += x[:, j]
+    return total / x.shape[1]
+
+
 def gaussian_kernel(error: np.ndarray, scale: float) -> np.ndarray:
     """exp(-(e/scale)^2) in (0, 1]; averaged over the last axis when ``error`` is 2-D."""
     k = np.exp(-np.square(error / scale))
-    return k.mean(axis=-1) if k.ndim > 1 else k
+    return row_mean(k) if k.ndim > 1 else k
 
 
 def control_cost(action: np.ndarray) -> np.ndarray:
     """Mean squared normalized action."""
-    return np.mean(np.square(action), axis=-1)
+    return row_mean(np.square(action))
 
 
 def compose(terms: Mapping[str, np.ndarray], weights: Mapping[str, float]) -> tuple[np.ndarray, dict[str, np.ndarray]]:

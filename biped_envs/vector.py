@@ -10,6 +10,9 @@ semantics as :class:`gymnasium.vector.SyncVectorEnv`:
   ``info["final_obs"]`` (object array) and ``info["final_info"]`` (masked with ``"_final_obs"``
   / ``"_final_info"``).
 
+In both modes a row that was just reset reports its reset info (ZMP read-outs of the initial
+state, ``physics_error`` False) under the top-level keys; its other keys keep the step's values.
+
 Seeding: ``reset(seed=s)`` seeds row i with ``s + i`` (a list seeds row by row), so row i
 reproduces ``gym.make(id).reset(seed=s + i)`` bit for bit.
 """
@@ -82,9 +85,7 @@ class BipedVectorEnv(VectorEnv):
             rows = np.flatnonzero(np.asarray(options["reset_mask"], dtype=bool))
         self.core.reset_rows(rows)
         self._autoreset[rows] = False
-        zmp, valid, margin, _ = self.task.zmp(self.core.sim.sensordata)
-        info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
-                "physics_error": np.zeros(n, dtype=bool)}
+        info = self.core.reset_info(np.arange(n))
         return self.core.obs.copy(), _masked(info, np.ones(n, dtype=bool))
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -104,6 +105,7 @@ class BipedVectorEnv(VectorEnv):
             for key, value in info.items():
                 if key.startswith("reward/"):
                     info[key] = np.where(pending, 0.0, value)
+            self._write_reset_info(info, rows)
         out_info = _masked(info, all_rows)
         if mode == AutoresetMode.SAME_STEP:
             if done.any():
@@ -116,9 +118,16 @@ class BipedVectorEnv(VectorEnv):
                 out_info["final_info"] = _masked({k: v.copy() for k, v in info.items()}, done.copy())
                 out_info["_final_info"] = done.copy()
                 obs[rows] = core.reset_rows(rows)
+                self._write_reset_info(out_info, rows)
         else:
             self._autoreset = done & ~pending
         return obs, reward, terminated, truncated, out_info
+
+    def _write_reset_info(self, info: dict[str, Any], rows: np.ndarray) -> None:
+        """Rows just reset report their reset info at top level (SyncVectorEnv semantics)."""
+        for key, value in self.core.reset_info(rows).items():
+            info[key] = info[key].copy()
+            info[key][rows] = value
 
     def close_extras(self, **kwargs: Any) -> None:
         self.core.close()

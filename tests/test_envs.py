@@ -343,8 +343,10 @@ def variant_kwargs(env_id: str, variant: str, write) -> tuple[dict[str, Any], in
         return short(env_id, 20), 70
     require_pendulum(env_id)
     if variant == "balance_push":  # falls (and pushes) end the rows' episodes at different times
-        steps = int(round(1.5 / env_dt(env_id)))
-        return dict(task="balance", episode_seconds=0.6, config=push_config(env_id, write)), steps
+        dt = env_dt(env_id)
+        seconds = max(0.4, 60 * dt)
+        steps = int(round(2.5 * seconds / dt))
+        return dict(task="balance", episode_seconds=seconds, config=push_config(env_id, write)), steps
     if variant == "free_foot":
         env = gym.make(env_id)
         params = env.unwrapped.task.params

@@ -11,6 +11,12 @@ from gymnasium import spaces
 from ..robots.spec import RobotSpec
 
 
+def sensor_slice(model: mujoco.MjModel, name: str) -> slice:
+    """Columns of ``sensordata`` holding sensor ``name``."""
+    s = model.sensor(name)
+    return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+
+
 class Task(ABC):
     """Observation, reward terms, termination and reset distribution over a batch axis.
 
@@ -48,6 +54,10 @@ class Task(ABC):
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """(reward (N,), terminated (N,), info arrays) for the step that ended at times t."""
+
+    @abstractmethod
+    def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(zmp (N, 2), valid (N,), signed margin to the support polygon (N,), normal force)."""
 
     def close(self) -> None:
         """Release resources (renderers etc.)."""

@@ -25,11 +25,12 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import physics, rewards
+from ..config import ConfigError
 from ..references import (REFERENCE_KINDS, Schedule, interleave_joints, random_setpoints,
                           schedule_from_setpoints, thesis_step_setpoints)
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
-from .base import Task
+from .base import Task, sensor_slice
 from .settings import TaskSettings, load_task_settings
 
 TASKS = ("track", "balance")
@@ -47,11 +48,6 @@ class Platform:
     to_absolute: np.ndarray          # absolute link angles = q @ to_absolute.T
     references: tuple[str, ...]
     default_reference: str
-
-
-def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
-    s = model.sensor(name)
-    return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
 
 
 class PendulumTask(Task):
@@ -88,24 +84,28 @@ class PendulumTask(Task):
         self.njoints = nj
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(5 * nj,), dtype=np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
-        self._q = [_sensor_slice(model, f"{j}_pos") for j in spec.joints]
-        self._qd = [_sensor_slice(model, f"{j}_vel") for j in spec.joints]
+        self._q = [sensor_slice(model, f"{j}_pos") for j in spec.joints]
+        self._qd = [sensor_slice(model, f"{j}_vel") for j in spec.joints]
         self._joint_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in spec.joints])
         self.free_foot = getattr(self.params, "base", "fixed") == "foot"
         foot = spec.feet[0]
         self.foot = foot
-        self._sole_pos = _sensor_slice(model, "sole_pos")
-        self._sole_x = _sensor_slice(model, "sole_xaxis")
-        self._sole_z = _sensor_slice(model, "sole_zaxis")
+        self._sole_pos = sensor_slice(model, "sole_pos")
+        self._sole_x = sensor_slice(model, "sole_xaxis")
+        self._sole_z = sensor_slice(model, "sole_zaxis")
         if self.free_foot:
-            self._contact = _sensor_slice(model, foot.contact_sensor)
+            self._contact = sensor_slice(model, foot.contact_sensor)
         else:
-            self._plate_f = _sensor_slice(model, "sole_force")
-            self._plate_t = _sensor_slice(model, "sole_torque")
+            self._plate_f = sensor_slice(model, "sole_force")
+            self._plate_t = sensor_slice(model, "sole_torque")
         total_mass = float(model.body_subtreemass[0])
         self.min_fz = self.settings.min_normal_force_fraction * total_mass * self.params.gravity
         self.weights = dict(self.settings.reward_weights)
-        self.push_body = model.body(self.settings.push.body).id if self.pushes_enabled else -1
+        push_body = self.settings.push.body
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, push_body) < 0:
+            bodies = [model.body(i).name for i in range(1, model.nbody)]
+            raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
+        self.push_body = model.body(push_body).id
         self.schedule: Schedule | None = None
         self._push_next = None
 
@@ -209,7 +209,7 @@ class PendulumTask(Task):
         local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
         margin = physics.rectangle_margin(local, self.foot.length, self.foot.width)
         margin = np.where(valid, margin, physics.NO_SUPPORT_MARGIN)
-        return zmp, valid, margin, force[:, 2]
+        return zmp, valid, margin, force[:, 2].copy()
 
     # ---------------------------------------------------------------- pushes
     def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -23,6 +24,13 @@ class ReferenceSettings:
     smooth_hip_deg: tuple = ()
     smooth_times: tuple = ()
 
+    def __post_init__(self) -> None:
+        check_int("random_count", self.random_count, low=1)
+        for name in ("motor_bandwidth", "min_jerk_duration", "period"):
+            check_positive(name, getattr(self, name))
+        check_real("amplitude_deg", self.amplitude_deg)
+        check_real("joint_lag", self.joint_lag, low=0.0)
+
 
 @dataclass(frozen=True)
 class PushSettings:
@@ -35,8 +43,12 @@ class PushSettings:
     def __post_init__(self) -> None:
         for name in ("impulse", "interval", "directions"):
             pair = getattr(self, name)
+            if not isinstance(pair, (list, tuple)):
+                raise ValueError(f"push {name}={pair!r} must be a [low, high] pair of numbers")
             if len(pair) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair):
                 raise ValueError(f"push {name}={pair!r} must be a [low, high] pair of numbers")
+            if not all(math.isfinite(v) for v in pair):
+                raise ValueError(f"push {name}={list(pair)!r} must be finite")
             if pair[0] > pair[1]:
                 raise ValueError(f"push {name}={list(pair)!r} must have low <= high")
         check_real("push impulse low", self.impulse[0], low=0.0)
@@ -82,6 +94,8 @@ def load_task_settings(path: str, overrides: Mapping[str, Any] | None = None) ->
         raw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
         try:
             nested[key] = from_mapping(cls, raw, f"{where}:{key}")
+        except ConfigError:
+            raise
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"{where}:{key}: {exc}") from exc
     for key, allowed in (("reward_weights", REWARD_TERMS), ("reward_scales", REWARD_SCALES)):

@@ -1,0 +1,430 @@
+"""TEO standing balance under optional random pushes at the pelvis (``biped_envs/TEOBalance-v0``).
+
+One implementation over a leading batch axis serves the Gymnasium ``Env`` and the native vector
+env. Everything read comes from MuJoCo sensors (``sensordata``).
+
+Observation (float64), J = 12 leg joints (14 with ``upper_body="trunk_joints"``: + trunk yaw, pitch)::
+
+    [q (J), qdot (J), pelvis height (1), gravity direction in the IMU frame (3), IMU gyro (3),
+     CoM - mid-feet point (3), CoM velocity (3), per-foot normal force / (m g) (2: right, left)]
+
+Action (float32, [-1, 1]^nu): the MuJoCo ``ctrl`` of the normalized actuators
+(:mod:`biped_envs.robots.actuation`); for servos, the normalized position targets. The action
+holding the nominal pose is :attr:`TEOBalanceTask.nominal_action`.
+
+Sole poses: ``teo.xml`` has no sole-site pose sensors (``framepos`` / ``framexaxis``), so the sole
+centres and headings are computed by forward kinematics of the model's constant geometry from the
+``pelvis_pos`` / ``pelvis_quat`` and ``jointpos`` sensors (:meth:`TEOBalanceTask.sole_frames`); if the
+model has ``<side>_sole_pos`` and ``<side>_sole_xaxis`` sensors, those are read instead.
+
+Reward terms (weights and scales from the config): ``zmp_margin`` (``physics.zmp_kernel`` of the net
+ZMP's signed margin to the support polygon), ``zmp_outside`` (``physics.outside_penalty``),
+``capture_margin`` (kernel of the capture point's margin), ``posture`` (Gaussian kernel of the joint
+deviation (RMS over the joints) from the nominal pose), ``upright`` (Gaussian kernel of the pelvis tilt), ``control`` (mean
+squared action change), ``alive``; each term in ``info["reward/<term>"]``.
+
+Termination (``info["fallen"]``): teo.xml has no contact sensor for non-foot geoms, so a fall is the
+pelvis height below ``fall_height_fraction`` of nominal or the pelvis tilt beyond ``fall_tilt_deg``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from .. import physics, rewards
+from ..config import ConfigError, from_mapping, load_yaml
+from ..robots.spec import RobotSpec
+from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
+from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
+from .base import Task, sensor_slice
+from .settings import PushSettings
+
+DEFAULT_CONFIG = "envs/teo_balance.yaml"
+REWARD_TERMS = ("zmp_margin", "zmp_outside", "capture_margin", "posture", "upright", "control", "alive")
+REWARD_SCALES = ("zmp_margin", "capture_margin", "posture_deg", "upright_deg")
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class TEOBalanceSettings:
+    timestep: float = 0.002
+    frame_skip: int = 10
+    episode_seconds: float = 10.0
+    reset_noise_deg: float = 0.5
+    min_normal_force_fraction: float = 0.05
+    fall_height_fraction: float = 0.7
+    fall_tilt_deg: float = 45.0
+    reward_weights: Mapping[str, float] = field(default_factory=dict)
+    reward_scales: Mapping[str, float] = field(default_factory=dict)
+    push: PushSettings = field(default_factory=PushSettings)
+
+    def __post_init__(self) -> None:
+        check_positive("timestep", self.timestep)
+        check_int("frame_skip", self.frame_skip, low=1)
+        check_positive("episode_seconds", self.episode_seconds)
+        check_real("reset_noise_deg", self.reset_noise_deg, low=0.0)
+        check_real("min_normal_force_fraction", self.min_normal_force_fraction, low=0.0)
+        check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
+        check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
+        for k, v in self.reward_scales.items():
+            check_positive(f"reward_scales.{k}", v)
+
+
+def load_teo_balance_settings(path: str, overrides: Mapping[str, Any] | None = None,
+                              push_overrides: Mapping[str, Any] | None = None) -> TEOBalanceSettings:
+    """Read a TEO balance YAML into :class:`TEOBalanceSettings` (unknown keys are rejected)."""
+    data = dict(load_yaml(path))
+    data.update(overrides or {})
+    where = str(path)
+    raw = data.pop("push", {}) or {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where}: push must be a mapping")
+    raw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
+    raw.update(push_overrides or {})
+    try:
+        push = from_mapping(PushSettings, raw, f"{where}:push")
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{where}:push: {exc}") from exc
+    nested: dict[str, Any] = {"push": push}
+    for key, allowed in (("reward_weights", REWARD_TERMS), ("reward_scales", REWARD_SCALES)):
+        section = data.pop(key, None)
+        if not isinstance(section, dict):
+            raise ConfigError(f"{where}: {key} must be a mapping with keys {', '.join(allowed)}")
+        missing = sorted(set(allowed) - set(section))
+        extra = sorted(set(section) - set(allowed))
+        if missing or extra:
+            raise ConfigError(f"{where}: {key} has unknown {extra} / missing {missing}; allowed: {', '.join(allowed)}")
+        for k, v in section.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ConfigError(f"{where}: {key}.{k}={v!r} must be a number")
+        nested[key] = {k: float(v) for k, v in section.items()}
+    return from_mapping(TEOBalanceSettings, {**data, **nested}, where)
+
+
+def _check_push_impulse(value: Any) -> tuple[float, float]:
+    """``push_impulse``: a float (fixed impulse) or a [low, high] pair, N s, 0 <= low <= high."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        pair = tuple(value)
+        if len(pair) != 2:
+            raise ValueError(f"push_impulse={value!r} must be a number or a [low, high] pair")
+    else:
+        pair = (value, value)
+    low = check_real("push_impulse", pair[0], low=0.0)
+    high = check_real("push_impulse", pair[1], low=0.0)
+    if low > high:
+        raise ValueError(f"push_impulse={[low, high]!r} must have low <= high")
+    return low, high
+
+
+
+
+def _has_sensor(model: mujoco.MjModel, name: str) -> bool:
+    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name) >= 0
+
+
+def _quat_to_mat(q: np.ndarray) -> np.ndarray:
+    """(N, 4) unit quaternions (w, x, y, z) -> (N, 3, 3) rotation matrices."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    r = np.empty((q.shape[0], 3, 3))
+    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    r[:, 0, 1] = 2 * (x * y - w * z)
+    r[:, 0, 2] = 2 * (x * z + w * y)
+    r[:, 1, 0] = 2 * (x * y + w * z)
+    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    r[:, 1, 2] = 2 * (y * z - w * x)
+    r[:, 2, 0] = 2 * (x * z - w * y)
+    r[:, 2, 1] = 2 * (y * z + w * x)
+    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return r
+
+
+def _const_mat(q: np.ndarray) -> np.ndarray:
+    m = np.empty(9)
+    mujoco.mju_quat2Mat(m, np.asarray(q, dtype=np.float64))
+    return m.reshape(3, 3)
+
+
+class _SoleChain:
+    """Forward kinematics pelvis -> sole site of one leg from sensor readings (pelvis pose, joint angles).
+
+    Each body on the chain contributes its constant offset (``body_pos``, ``body_quat``) and at most
+    one hinge (axis ``jnt_axis`` through ``jnt_pos``, angle ``q - qpos0``), exactly as MuJoCo's
+    kinematics compose them.
+    """
+
+    def __init__(self, model: mujoco.MjModel, site: str, root_body: int, joint_sensor: dict[str, slice]):
+        sid = model.site(site).id
+        body = int(model.site_bodyid[sid])
+        chain = []
+        while body != root_body:
+            if body == 0:
+                raise ValueError(f"site {site!r} is not below the pelvis")
+            chain.append(body)
+            body = int(model.body_parentid[body])
+        self.links = []
+        for b in reversed(chain):
+            hinge = None
+            if model.body_jntnum[b] > 1:
+                raise ValueError(f"body {model.body(b).name!r} has several joints")
+            if model.body_jntnum[b] == 1:
+                j = int(model.body_jntadr[b])
+                if model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE:
+                    raise ValueError(f"joint {model.joint(j).name!r} is not a hinge")
+                name = model.joint(j).name
+                if f"{name}_pos" not in joint_sensor:
+                    raise ValueError(f"no jointpos sensor {name}_pos for the sole kinematics")
+                axis = model.jnt_axis[j].copy()
+                k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0.0]])
+                hinge = (joint_sensor[f"{name}_pos"], k, k @ k, model.jnt_pos[j].copy(),
+                         float(model.qpos0[model.jnt_qposadr[j]]))
+            self.links.append((model.body_pos[b].copy(), _const_mat(model.body_quat[b]), hinge))
+        self.site_pos = model.site_pos[sid].copy()
+        self.site_mat = _const_mat(model.site_quat[sid])
+
+    def __call__(self, sensordata: np.ndarray, pos: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sole site position (N, 3) and rotation (N, 3, 3) from the pelvis pose (pos, rot)."""
+        for offset, frame, hinge in self.links:
+            pos = pos + rot @ offset
+            rot = rot @ frame
+            if hinge is not None:
+                col, k, k2, anchor, q0 = hinge
+                angle = sensordata[:, col][:, 0] - q0
+                s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+                jrot = np.eye(3) + s * k + (1.0 - c) * k2
+                if anchor.any():
+                    pos = pos + rot @ anchor - (rot @ jrot) @ anchor
+                rot = rot @ jrot
+        return pos + rot @ self.site_pos, rot @ self.site_mat
+
+
+class TEOBalanceTask(Task):
+    """TEO standing in its nominal pose under optional random pushes (see the module docstring)."""
+
+    def __init__(self, **kwargs: Any):
+        own = {"upper_body", "actuation", "pushes", "push_impulse", "episode_seconds", "reset_noise_deg", "config"}
+        check_kwargs("biped_envs/TEOBalance-v0", kwargs, own)
+        self.upper_body = check_choice("upper_body", kwargs.pop("upper_body", "rigid"), UPPER_BODY_OPTIONS)
+        self.actuation = check_choice("actuation", kwargs.pop("actuation", "position"), ACTUATION_OPTIONS)
+        self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
+        push_overrides = {}
+        if "push_impulse" in kwargs:
+            push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
+        overrides = {}
+        for key in ("episode_seconds", "reset_noise_deg"):
+            if key in kwargs:
+                overrides[key] = check_real(key, kwargs.pop(key), low=0.0, low_open=key == "episode_seconds")
+        config = kwargs.pop("config", DEFAULT_CONFIG)
+        if not isinstance(config, str):
+            raise TypeError(f"config={config!r} must be a path string")
+        self.settings = load_teo_balance_settings(config, overrides, push_overrides)
+        s = self.settings
+
+        model = build_teo_model(self.upper_body, self.actuation)
+        if model.opt.timestep != s.timestep:
+            model = copy.deepcopy(model)
+            model.opt.timestep = s.timestep
+        self.model = model
+        joints = TEO_SPEC.joints + (TEO_TRUNK_JOINTS if self.upper_body == "trunk_joints" else ())
+        self.spec: RobotSpec = TEO_SPEC
+        self.joints = joints
+        self.frame_skip = s.frame_skip
+        self.dt = s.timestep * s.frame_skip
+        self.max_steps = int(round(s.episode_seconds / self.dt))
+        nj = len(joints)
+        self.njoints = nj
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(2 * nj + 15,), dtype=np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
+
+        sensors = {model.sensor(i).name: sensor_slice(model, model.sensor(i).name) for i in range(model.nsensor)}
+        self._q = np.concatenate([np.arange(sensors[f"{j}_pos"].start, sensors[f"{j}_pos"].stop) for j in joints])
+        self._qd = np.concatenate([np.arange(sensors[f"{j}_vel"].start, sensors[f"{j}_vel"].stop) for j in joints])
+        self._pelvis_pos = sensors["pelvis_pos"]
+        self._pelvis_quat = sensors["pelvis_quat"]
+        self._imu_quat = sensors["imu_quat"]
+        self._gyro = sensors["imu_gyro"]
+        self._com = sensors["com"]
+        self._com_vel = sensors["com_vel"]
+        self._contacts = [sensors[f.contact_sensor] for f in TEO_SPEC.feet]
+        # sole frames: sensors if the model has them, else kinematics from the pelvis pose + joint angles
+        self._sole_sensors = None
+        if all(_has_sensor(model, f"{f.sole_site}_pos") and _has_sensor(model, f"{f.sole_site}_xaxis")
+               for f in TEO_SPEC.feet):
+            self._sole_sensors = [(sensors[f"{f.sole_site}_pos"], sensors[f"{f.sole_site}_xaxis"])
+                                  for f in TEO_SPEC.feet]
+        pelvis = model.body("pelvis").id
+        psite = model.site("pelvis").id
+        if model.site_bodyid[psite] != pelvis or np.any(model.site_pos[psite] != 0.0) or \
+                np.any(model.site_quat[psite] != (1.0, 0.0, 0.0, 0.0)):
+            raise ValueError("the pelvis site must sit at the pelvis body frame")
+        self._chains = [_SoleChain(model, f.sole_site, pelvis, sensors) for f in TEO_SPEC.feet]
+
+        self.total_mass = float(model.body_subtreemass[0])
+        self.weight = self.total_mass * GRAVITY
+        self.min_fz = s.min_normal_force_fraction * self.weight
+        self.weights = dict(s.reward_weights)
+        self.scales = dict(s.reward_scales)
+        self.push_body = model.body(s.push.body).id if self.pushes_enabled else -1
+
+        qpos = standing_qpos(model)
+        self.standing_qpos = qpos
+        self._joint_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
+        self.nominal_q = qpos[self._joint_qadr].copy()
+        self.nominal_height = float(qpos[model.jnt_qposadr[model.joint("root").id] + 2])
+        self.nominal_action = self._action_for(qpos)
+        self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
+        self._prev_action = None
+        self._push_next = None
+
+    def _action_for(self, qpos: np.ndarray) -> np.ndarray:
+        """Normalized ctrl whose servo targets are the joint angles of ``qpos`` (zeros for motors)."""
+        model = self.model
+        if self.actuation != "position":
+            return np.zeros(model.nu)
+        jids = model.actuator_trnid[:, 0]
+        lo, hi = model.jnt_range[jids].T
+        return (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+
+    # ----------------------------------------------------------------- batch
+    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
+        self._rngs = rngs
+        self._prev_action = np.tile(self.nominal_action, (n, 1))
+        self._push_next = np.full(n, np.inf)
+        self._push_end = np.zeros(n)
+        self._push_force = np.zeros((n, 3))
+
+    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        qpos = self.standing_qpos.copy()
+        noise = math.radians(self.settings.reset_noise_deg)
+        qpos[self._joint_qadr] += rng.uniform(-noise, noise, size=self.njoints)
+        self._prev_action[row] = self.nominal_action
+        if self.pushes_enabled:
+            lo, hi = self.settings.push.interval
+            self._push_next[row] = rng.uniform(lo, hi)
+            self._push_end[row] = 0.0
+            self._push_force[row] = 0.0
+        return qpos, np.zeros(self.model.nv)
+
+    # -------------------------------------------------------------- readouts
+    def sole_frames(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sole centres (N, F, 3) and headings (N, F) of the feet."""
+        if self._sole_sensors is not None:
+            centres = np.stack([sensordata[:, p] for p, _ in self._sole_sensors], axis=1)
+            xs = np.stack([sensordata[:, x] for _, x in self._sole_sensors], axis=1)
+        else:
+            pos = sensordata[:, self._pelvis_pos]
+            rot = _quat_to_mat(sensordata[:, self._pelvis_quat])
+            frames = [chain(sensordata, pos, rot) for chain in self._chains]
+            centres = np.stack([p for p, _ in frames], axis=1)
+            xs = np.stack([r[:, :, 0] for _, r in frames], axis=1)
+        return centres, np.arctan2(xs[..., 1], xs[..., 0])
+
+    def contact_wrenches(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Per foot (N, F, ...): found, ground force on the foot, torque about pos, pos (world)."""
+        c = np.stack([sensordata[:, s] for s in self._contacts], axis=1)
+        return c[..., 0] > 0, c[..., 1:4], c[..., 4:7], c[..., 7:10]
+
+    def readouts(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+        """ZMP, support polygon, margins, CoM and capture point of each row."""
+        n = sensordata.shape[0]
+        found, force, torque, point = self.contact_wrenches(sensordata)
+        nf = found.shape[1]
+        cops = np.empty((n, nf, 2))
+        valid = np.empty((n, nf), dtype=bool)
+        for f in range(nf):
+            cops[:, f], valid[:, f] = physics.zmp_from_wrench(point[:, f], force[:, f], torque[:, f], self.min_fz)
+        fz = force[..., 2]
+        zmp, zmp_valid = physics.combine_cops(cops, fz, valid, self.min_fz)
+        centres, yaw = self.sole_frames(sensordata)
+        foot = TEO_SPEC.feet[0]
+        corners = physics.sole_corners(centres[..., :2], yaw, foot.length, foot.width)
+        loaded = found & (fz >= self.min_fz)
+        verts, count = physics.support_polygon(corners, loaded)
+        margin = physics.signed_distance_to_polygon(zmp, verts, count)
+        margin = np.where(zmp_valid, margin, physics.NO_SUPPORT_MARGIN)
+        com = sensordata[:, self._com]
+        com_vel = sensordata[:, self._com_vel]
+        cp = physics.capture_point(com, com_vel, g=GRAVITY)
+        cp_margin = physics.signed_distance_to_polygon(cp, verts, count)
+        return {"zmp": zmp, "zmp_valid": zmp_valid, "zmp_margin": margin, "com": com.copy(),
+                "capture_point": cp, "capture_point_margin": cp_margin, "support_polygon": verts,
+                "support_count": count, "normal_force": fz, "sole_centre": centres}
+
+    def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Net ZMP (N, 2), valid (N,), signed margin to the support polygon (N,), total normal force (N,)."""
+        r = self.readouts(sensordata)
+        return r["zmp"], r["zmp_valid"], r["zmp_margin"], r["normal_force"].sum(axis=1)
+
+    def _tilt_cos(self, sensordata: np.ndarray) -> np.ndarray:
+        q = sensordata[:, self._pelvis_quat]
+        return 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2)
+
+    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        q = sensordata[:, self._q]
+        qd = sensordata[:, self._qd]
+        height = sensordata[:, self._pelvis_pos][:, 2:3]
+        w, x, y, z = sensordata[:, self._imu_quat].T
+        gravity = -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
+        gyro = sensordata[:, self._gyro]
+        centres, _ = self.sole_frames(sensordata)
+        com = sensordata[:, self._com] - centres.mean(axis=1)
+        com_vel = sensordata[:, self._com_vel]
+        _, force, _, _ = self.contact_wrenches(sensordata)
+        fz = force[..., 2] / self.weight
+        return np.concatenate([q, qd, height, gravity, gyro, com, com_vel, fz], axis=1)
+
+    # ---------------------------------------------------------------- pushes
+    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        """Write this control step's push forces into ``xfrc`` (N, nbody, 6); rows not ``active`` draw nothing."""
+        if not self.pushes_enabled:
+            return
+        p = self.settings.push
+        start = (t >= self._push_next) & active
+        for row in np.flatnonzero(start):
+            rng = self._rngs[row]
+            impulse = rng.uniform(*p.impulse)
+            angle = math.radians(rng.uniform(*p.directions))
+            self._push_force[row] = impulse / p.duration * np.array([math.cos(angle), math.sin(angle), 0.0])
+            self._push_end[row] = t[row] + p.duration
+            self._push_next[row] = t[row] + p.duration + rng.uniform(*p.interval)
+        pushing = t < self._push_end - 1e-12
+        xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
+
+    # ------------------------------------------------------------ evaluation
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        n = sensordata.shape[0]
+        r = self.readouts(sensordata)
+        q = sensordata[:, self._q]
+        cos_tilt = self._tilt_cos(sensordata)
+        tilt = np.arccos(np.clip(cos_tilt, -1.0, 1.0))
+        sc = self.scales
+        terms = {
+            "zmp_margin": physics.zmp_kernel(r["zmp_margin"], sc["zmp_margin"]),
+            "zmp_outside": physics.outside_penalty(r["zmp_margin"]),
+            "capture_margin": physics.zmp_kernel(r["capture_point_margin"], sc["capture_margin"]),
+            # Gaussian kernel of the RMS joint deviation (row reductions in a batch-invariant order)
+            "posture": rewards.gaussian_kernel(
+                np.sqrt(rewards.row_mean(np.square(q - self.nominal_q))), math.radians(sc["posture_deg"])),
+            "upright": rewards.gaussian_kernel(tilt, math.radians(sc["upright_deg"])),
+            "control": rewards.control_cost(action - self._prev_action),
+            "alive": np.ones(n),
+        }
+        self._prev_action[:] = action
+        reward, parts = rewards.compose(terms, self.weights)
+        height = sensordata[:, self._pelvis_pos][:, 2]
+        fallen = (height < self.settings.fall_height_fraction * self.nominal_height) | (cos_tilt < self._cos_fall)
+        info = {k: r[k] for k in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
+                                  "capture_point_margin", "support_polygon", "support_count", "normal_force")}
+        info["trunk_tilt"] = tilt
+        info["fallen"] = fallen
+        info.update(parts)
+        return reward, fallen.copy(), info

@@ -1,0 +1,192 @@
+"""biped_envs/TEOBalance-v0: construction, checkers, standing, pushes, sensor kinematics and bad inputs."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import biped_envs  # noqa: F401
+from biped_envs.tasks.teo_balance import TEOBalanceTask
+
+ENV_ID = "biped_envs/TEOBalance-v0"
+BENIGN = ("observation space minimum value is -infinity", "observation space maximum value is infinity")
+INFO_KEYS = ("zmp", "zmp_valid", "zmp_margin", "physics_error", "com", "capture_point", "capture_point_margin",
+             "support_polygon", "fallen")
+TERMS = ("zmp_margin", "zmp_outside", "capture_margin", "posture", "upright", "control", "alive")
+
+
+def test_construction_and_spaces():
+    env = gym.make(ENV_ID)
+    task = env.unwrapped.task
+    assert isinstance(task, TEOBalanceTask)
+    assert task.model.opt.timestep == 0.002 and task.frame_skip == 10
+    assert task.max_steps == 500 and abs(task.dt - 0.02) < 1e-15
+    assert env.action_space.shape == (12,) and env.action_space.dtype == np.float32
+    assert env.observation_space.shape == (39,) and env.observation_space.dtype == np.float64
+    assert not task.pushes_enabled
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (39,) and np.isfinite(obs).all()
+    _, reward, _, _, info = env.step(task.nominal_action.astype(np.float32))
+    for key in INFO_KEYS:
+        assert key in info, key
+    assert np.asarray(info["support_polygon"]).shape == (8, 2)
+    assert [k for k in info if k.startswith("reward/")] == [f"reward/{t}" for t in TERMS]
+    assert sum(info[f"reward/{t}"] for t in TERMS) == reward
+    env.close()
+    # the other variants build
+    for kw in ({"upper_body": "trunk_joints"}, {"upper_body": "none"}, {"actuation": "torque"}):
+        e = gym.make(ENV_ID, **kw)
+        e.reset(seed=1)
+        e.step(e.action_space.sample())
+        e.close()
+
+
+def test_checkers():
+    env = gym.make(ENV_ID, pushes=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gym_check_env(env.unwrapped, skip_render_check=True)
+        sb3_check_env(env, warn=True)
+    bad = [str(w.message) for w in caught if not any(b in str(w.message) for b in BENIGN)]
+    assert not bad, bad
+    env.close()
+
+
+def test_sole_kinematics_match_mujoco():
+    """The sole frames derived from the pelvis-pose and joint sensors equal MuJoCo's site poses."""
+    task = gym.make(ENV_ID).unwrapped.task
+    m = task.model
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        d.qpos[:] = task.standing_qpos
+        d.qpos[7:] += rng.uniform(-0.3, 0.3, m.nq - 7)
+        quat = rng.normal(size=4)
+        d.qpos[3:7] = quat / np.linalg.norm(quat)
+        d.qpos[:3] += rng.normal(size=3)
+        mujoco.mj_forward(m, d)
+        centres, yaw = task.sole_frames(d.sensordata[None])
+        for i, foot in enumerate(task.spec.feet):
+            site = d.site(foot.sole_site)
+            np.testing.assert_allclose(centres[0, i], site.xpos, atol=1e-12)
+            x = site.xmat.reshape(3, 3)[:, 0]
+            assert abs(np.angle(np.exp(1j * (yaw[0, i] - np.arctan2(x[1], x[0]))))) < 1e-12
+
+
+def test_standing_nominal_action_10s_static_zmp():
+    env = gym.make(ENV_ID)
+    task = env.unwrapped.task
+    a = task.nominal_action.astype(np.float32)
+    # the nominal action is the servo-target mapping of the nominal pose (actuation.py)
+    jids = task.model.actuator_trnid[:, 0]
+    lo, hi = task.model.jnt_range[jids].T
+    np.testing.assert_allclose(0.5 * (lo + hi) + 0.5 * (hi - lo) * task.nominal_action, task.nominal_q, atol=1e-12)
+    env.reset(seed=3)
+    truncated = False
+    for _ in range(task.max_steps):
+        _, _, terminated, truncated, info = env.step(a)
+        assert not terminated and not info["fallen"]
+    assert truncated
+    # static: the ZMP equals the CoM ground projection (SPEC §5 closed form with zero CoM acceleration)
+    assert info["zmp_valid"]
+    assert np.linalg.norm(info["zmp"] - info["com"][:2]) < 2e-3
+    assert info["zmp_margin"] > 0.05 and info["capture_point_margin"] > 0.05
+    assert info["support_count"] >= 4
+    env.close()
+
+
+def test_strong_push_causes_fall():
+    env = gym.make(ENV_ID, pushes=True, push_impulse=120.0, episode_seconds=5.0)
+    task = env.unwrapped.task
+    a = task.nominal_action.astype(np.float32)
+    env.reset(seed=0)
+    fell = False
+    pushed = False
+    for _ in range(task.max_steps):
+        _, _, terminated, truncated, info = env.step(a)
+        pushed |= bool(np.any(env.unwrapped.core.sim.xfrc[0, task.push_body] != 0.0))
+        if terminated:
+            fell = bool(info["fallen"])
+            break
+    assert pushed and fell
+    env.close()
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"upper_body": "arms"}, "upper_body"),
+    ({"actuation": "velocity"}, "actuation"),
+    ({"push_impulse": -1.0}, "push_impulse"),
+    ({"push_impulse": [5.0, 2.0]}, "push_impulse"),
+    ({"push_impulse": [-1.0, 2.0]}, "push_impulse"),
+    ({"push_impulse": [1.0, 2.0, 3.0]}, "push_impulse"),
+    ({"episode_seconds": 0.0}, "episode_seconds"),
+])
+def test_bad_inputs(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        TEOBalanceTask(**kwargs)
+
+
+def test_unknown_kwarg_and_config_key(tmp_path):
+    with pytest.raises(TypeError, match="bogus"):
+        TEOBalanceTask(bogus=1)
+    cfg = tmp_path / "bad.yaml"
+    from importlib import resources
+    text = resources.files("biped_envs.configs").joinpath("envs/teo_balance.yaml").read_text()
+    cfg.write_text(text + "wibble: 3\n")
+    with pytest.raises(ValueError, match="wibble"):
+        TEOBalanceTask(config=str(cfg))
+
+
+def test_push_impulse_override():
+    t = TEOBalanceTask(pushes=True, push_impulse=[3.0, 4.0])
+    assert t.settings.push.impulse == (3.0, 4.0) and t.push_body == t.model.body("pelvis").id
+    assert TEOBalanceTask(push_impulse=7).settings.push.impulse == (7.0, 7.0)
+
+
+def test_vector_matches_single_with_pushes_and_falls(tmp_path):
+    """Row i of the native vector env is the single env seeded seed + i, bit for bit, through
+    pushes, falls and (NEXT_STEP) autoresets."""
+    from importlib import resources
+    import yaml
+    data = yaml.safe_load(resources.files("biped_envs.configs").joinpath("envs/teo_balance.yaml").read_text())
+    data["push"].update(interval=[0.05, 0.3], duration=0.05)
+    cfg = tmp_path / "pushes.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    kw = dict(pushes=True, push_impulse=[20.0, 90.0], episode_seconds=1.0, config=str(cfg))
+    n, seed = 3, 5
+    venv = gym.make_vec(ENV_ID, num_envs=n, **kw)
+    envs = [gym.make(ENV_ID, **kw) for _ in range(n)]
+    vo, _ = venv.reset(seed=seed)
+    for i, e in enumerate(envs):
+        np.testing.assert_array_equal(vo[i], e.reset(seed=seed + i)[0])
+    rng = np.random.default_rng(0)
+    nominal = envs[0].unwrapped.task.nominal_action
+    pending = np.zeros(n, dtype=bool)
+    ends = [[] for _ in range(n)]
+    for step in range(120):
+        a = np.clip(nominal + 0.05 * rng.standard_normal((n, 12)), -1, 1).astype(np.float32)
+        vo, vr, vt, vtr, vi = venv.step(a)
+        for i, e in enumerate(envs):
+            if pending[i]:
+                np.testing.assert_array_equal(vo[i], e.reset()[0])
+                pending[i] = False
+                continue
+            o, r, t, tr, info = e.step(a[i])
+            np.testing.assert_array_equal(vo[i], o)
+            assert vr[i] == r and vt[i] == t and vtr[i] == tr, (step, i)
+            for key, value in info.items():
+                assert np.array_equal(np.asarray(vi[key][i]), np.asarray(value)), (step, i, key)
+            if t or tr:
+                pending[i] = True
+                ends[i].append((step, bool(t)))
+    assert all(len(e) >= 1 for e in ends) and any(t for e in ends for _, t in e), ends
+    assert len({tuple(e) for e in ends}) > 1, ends
+    venv.close()
+    for e in envs:
+        e.close()
