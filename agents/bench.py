@@ -53,6 +53,9 @@ REFERENCE_MODE = f"reference:{REFERENCE_ID}"
 DEFAULT_CONFIG = "benchmarks/default.yaml"
 SETTING_KEYS = ("steps", "warmup", "repeats", "physics_chunk", "seed")
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
+# mode "physics": a rollout call's outputs (state + sensordata of N rows x chunk steps) are kept
+# under this size, so big models or batches do not turn the limit into a memory-bandwidth test
+PHYSICS_MAX_OUTPUT_BYTES = 4 * 2**20
 # measurement order within one N: fast ones first, Gymnasium's process-per-env last
 _ORDER = ("native", "physics", "sync", "async")
 
@@ -135,6 +138,13 @@ def _jsonable(value: Any) -> Any:
 
 
 # ----------------------------------------------------------------- description
+def _loadavg() -> list[float] | None:
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
 def machine_info() -> dict[str, Any]:
     processor = platform.processor()
     try:
@@ -151,7 +161,8 @@ def machine_info() -> dict[str, Any]:
         usable = os.cpu_count()
     return {"platform": platform.platform(), "machine": platform.machine(), "processor": processor,
             "cpu_count": os.cpu_count(), "cpu_usable": usable,
-            "python": platform.python_version(), "python_implementation": platform.python_implementation()}
+            "python": platform.python_version(), "python_implementation": platform.python_implementation(),
+            "loadavg_start": _loadavg()}
 
 
 def versions() -> dict[str, str | None]:
@@ -237,24 +248,18 @@ def _bench_vector(make: Callable[[], gym.vector.VectorEnv], mode: str, n: int, s
         rng = np.random.default_rng(seed)
         actions = rng.uniform(space.low, space.high, size=(warmup + steps, n) + space.shape).astype(space.dtype)
         env.reset(seed=seed)
-        ended = [0]
 
-        def loop(acts: np.ndarray) -> float:
+        def loop(acts: np.ndarray) -> float:  # vector envs reset ended rows themselves
             step = env.step
-            count = 0
             t0 = time.perf_counter()
             for a in acts:
-                _, _, terminated, truncated, _ = step(a)
-                count += int(np.count_nonzero(terminated | truncated))
-            elapsed = time.perf_counter() - t0
-            ended[0] += count
-            return elapsed
+                step(a)
+            return time.perf_counter() - t0
 
         loop(actions[:warmup])
         timed = actions[warmup:]
-        ended[0] = 0
         seconds = _timed_runs(lambda: loop(timed), repeats)
-        extra: dict[str, Any] = {"episodes_ended": ended[0]}
+        extra: dict[str, Any] = {}
         if mode == "native":
             extra["nthread"] = int(env.unwrapped.core.sim.nthread)
         return _summary(mode, n, n * steps, seconds, **extra)
@@ -280,11 +285,12 @@ def _bench_physics(env_id: str, env_kwargs: dict, n: int, steps: int, warmup: in
         _close(venv)
         venv = None
 
+        nstate = initial.shape[1]
+        row_bytes = 8 * (nstate + model.nsensordata) * n
+        chunk = min(chunk, steps * frame_skip, max(1, PHYSICS_MAX_OUTPUT_BYTES // row_bytes))
         chunk = max(frame_skip, (chunk // frame_skip) * frame_skip)
-        chunk = min(chunk, steps * frame_skip)
         nchunks = -(-steps * frame_skip // chunk)
         ncontrol = mujoco.mj_stateSize(model, CONTROL_SPEC)
-        nstate = initial.shape[1]
         models = [model] * n
         datas = [mujoco.MjData(model) for _ in range(max(1, nthread))]
         pool = rollout.Rollout(nthread=nthread)
@@ -406,6 +412,7 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
         if bar is not None:
             bar.close()
     result["ratios"] = _ratios(result["results"])
+    result["machine"]["loadavg_end"] = _loadavg()
     result["settings"]["finished"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     return result
 
@@ -449,6 +456,9 @@ def format_table(result: dict[str, Any]) -> str:
     lines.append(f"settings: steps={s.get('steps')} calls/run, warmup={s.get('warmup')}, "
                  f"repeats={s.get('repeats')} (steps/s = best run; median alongside), "
                  f"physics_chunk={s.get('physics_chunk')}, seed={s.get('seed')}")
+    if m.get("loadavg_start") is not None:
+        lines.append(f"load average (1/5/15 min): {m.get('loadavg_start')} at start, "
+                     f"{m.get('loadavg_end')} at end")
     if result.get("interrupted"):
         lines.append("*** INTERRUPTED: partial results ***")
     header = f"{'mode':<36} {'N':>5} {'steps/s':>12} {'median':>12} {'us/step':>9}"
