@@ -112,7 +112,7 @@ class BatchCore:
         state = self.sim.state
         finite = np.isfinite(state).all(axis=1) & np.isfinite(self.sim.sensordata).all(axis=1)
         clock_ok = np.abs(state[:, 0] - t) < 0.5 * self._timestep
-        speed_ok = np.abs(np.nan_to_num(self.sim.qvel(), nan=np.inf)).max(axis=1, initial=0.0) < MAX_JOINT_SPEED
+        speed_ok = (np.abs(self.sim.qvel()) < MAX_JOINT_SPEED).all(axis=1)  # False for NaN too
         return ~(finite & clock_ok & speed_ok)
 
     def close(self) -> None:

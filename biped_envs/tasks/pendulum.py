@@ -107,6 +107,7 @@ class PendulumTask(Task):
             raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
         self.push_body = model.body(push_body).id
         self.schedule: Schedule | None = None
+        self._ref_cache: tuple | None = None
         self._push_next = None
 
     # ----------------------------------------------------------------- batch
@@ -157,6 +158,7 @@ class PendulumTask(Task):
     def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Sample row ``row``'s reference and initial joint state; returns (qpos, qvel)."""
         pts, times = self._row_setpoints(rng)
+        self._ref_cache = None
         sched = self.schedule
         sched.r0[row] = pts[0]
         sched.times[row] = times
@@ -185,7 +187,15 @@ class PendulumTask(Task):
 
     def reference(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
             np.ndarray, np.ndarray, np.ndarray]:
-        return self.schedule.evaluate(t, rows)
+        """(r, r', r'') of ``rows`` at times t; the full-batch result of the last call is reused
+        when asked again for the same ``t`` array (evaluate and observe of one step)."""
+        full = isinstance(rows, slice) and rows == slice(None)
+        if full and self._ref_cache is not None and self._ref_cache[0] is t:
+            return self._ref_cache[1]
+        out = self.schedule.evaluate(t, rows)
+        if full:
+            self._ref_cache = (t, out)
+        return out
 
     def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         q, qd = self.joint_state(sensordata)
