@@ -47,20 +47,36 @@ class ZeroPolicy(BatchPolicy):
         return np.zeros((obs.shape[0], self.nu)), state
 
 
-def _registry() -> dict[str, Callable[..., Policy]]:
-    from .controllers.lqr import LQRPolicy
-    from .controllers.model_matching import ModelMatchingPolicy
-    from .controllers.pid import PIDPolicy
-    return {"model-matching": ModelMatchingPolicy, "pid": PIDPolicy, "lqr": LQRPolicy, "zero": ZeroPolicy}
+PENDULUM_ENVS = ("biped_envs/AnklePrototype-v0", "biped_envs/DoublePendulum-v0")
+TEO_ENVS = ("biped_envs/TEOBalance-v0", "biped_envs/TEOSquat-v0")
+
+#: policy name -> ("module:Class", env ids it supports; () = every env). Classes are built as
+#: ``Class(env, **policy_kwargs)`` and imported only when asked for.
+POLICIES: dict[str, tuple[str, tuple[str, ...]]] = {
+    "model-matching": ("agents.controllers.model_matching:ModelMatchingPolicy", PENDULUM_ENVS),
+    "pid": ("agents.controllers.pid:PIDPolicy", PENDULUM_ENVS),
+    "lqr": ("agents.controllers.lqr:LQRPolicy", PENDULUM_ENVS),
+    "zero": ("agents.policy:ZeroPolicy", ()),
+    "balance": ("agents.controllers.balance:BalancePolicy", TEO_ENVS),
+    "squat": ("agents.controllers.squat:SquatPolicy", ("biped_envs/TEOSquat-v0",)),
+}
 
 
-def policy_names() -> list[str]:
-    return sorted(_registry())
+def policy_names(env_id: str | None = None) -> list[str]:
+    """Registered policy names (those supporting ``env_id`` if given)."""
+    return sorted(n for n, (_, envs) in POLICIES.items() if env_id is None or not envs or env_id in envs)
 
 
 def make_policy(name: str, env: Any, **kwargs: Any) -> Policy:
     """Build the policy ``name`` for ``env`` (single or vector). Unknown names list the allowed ones."""
-    registry = _registry()
-    if name not in registry:
-        raise ValueError(f"policy={name!r} is not known; choose one of {', '.join(sorted(registry))}")
-    return registry[name](env, **kwargs)
+    import importlib
+
+    if name not in POLICIES:
+        raise ValueError(f"policy={name!r} is not known; choose one of {', '.join(sorted(POLICIES))}")
+    path, envs = POLICIES[name]
+    spec = getattr(env.unwrapped, "spec", None)
+    env_id = getattr(spec, "id", None)
+    if envs and env_id is not None and env_id not in envs:
+        raise ValueError(f"policy {name!r} supports {', '.join(envs)}; got env {env_id!r}")
+    module, _, cls = path.partition(":")
+    return getattr(importlib.import_module(module), cls)(env, **kwargs)

@@ -52,7 +52,7 @@ def test_zero_torque_double_pendulum_falls():
 def test_every_policy_runs_in_batches_and_follows_protocol(env_id):
     venv = gym.make_vec(env_id, num_envs=3)
     obs, _ = venv.reset(seed=1)
-    for name in policy_names():
+    for name in policy_names(env_id):
         policy = make_policy(name, venv)
         assert isinstance(policy, Policy)
         action, state = policy.predict(obs, None, np.ones(3, bool))
