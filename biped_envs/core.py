@@ -70,7 +70,7 @@ class BatchCore:
         if action.shape != (self.num_envs, self.nu):
             raise ValueError(f"action has shape {action.shape}; expected {(self.num_envs, self.nu)} "
                              f"(num_envs, action dim) in [-1, 1]")
-        if not np.issubdtype(action.dtype, np.number) or np.issubdtype(action.dtype, np.complexfloating):
+        if action.dtype.kind not in "fiu":
             raise TypeError(f"action dtype {action.dtype} is not a real number type")
         action = action.astype(np.float64, copy=False)
         if not np.isfinite(action).all():

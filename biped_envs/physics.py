@@ -85,6 +85,13 @@ def _batch_scalar(x: ArrayLike, n: int) -> FloatArray:
     return np.broadcast_to(a.reshape(-1), (n,))
 
 
+def _per_row(x: ArrayLike, n: int) -> float | FloatArray:
+    """A float stays a float (it broadcasts, at no allocation cost); an array becomes ``(N,)``."""
+    if isinstance(x, (int, float)) and not isinstance(x, bool):
+        return float(x)
+    return _batch_scalar(x, n)
+
+
 # --------------------------------------------------------------------------------------
 # ZMP / CoP from wrenches
 # --------------------------------------------------------------------------------------
@@ -126,7 +133,7 @@ def zmp_from_wrench(
     t = _f64(torque)
     n = f.shape[0]
     fz = f[:, 2]
-    valid = (fz >= _batch_scalar(min_normal_force, n)) & (fz > 0.0)
+    valid = (fz >= _per_row(min_normal_force, n)) & (fz > 0.0)
     inv = np.divide(1.0, fz, out=np.zeros(n), where=valid)
     zmp = np.empty((n, 2))
     np.multiply(t[:, 1] + o[:, 2] * f[:, 0], inv, out=zmp[:, 0])
@@ -248,7 +255,7 @@ def combine_cops(
     n = c.shape[0]
     w = np.where(np.asarray(valid, dtype=bool), np.maximum(_f64(fz), 0.0), 0.0)
     total = w.sum(axis=1)
-    ok = (total >= _batch_scalar(min_normal_force, n)) & (total > 0.0)
+    ok = (total >= _per_row(min_normal_force, n)) & (total > 0.0)
     inv = np.divide(1.0, total, out=np.zeros(n), where=ok)
     zmp = np.einsum("nf,nfk->nk", w, c) * inv[:, None]
     if not ok.all():
@@ -446,8 +453,8 @@ def rectangle_margin(
     """
     p = _f64(point_local)
     n = p.shape[0]
-    qx = np.abs(p[:, 0] - _batch_scalar(x_offset, n)) - 0.5 * _batch_scalar(length, n)
-    qy = np.abs(p[:, 1]) - 0.5 * _batch_scalar(width, n)
+    qx = np.abs(p[:, 0] - _per_row(x_offset, n)) - 0.5 * _per_row(length, n)
+    qy = np.abs(p[:, 1]) - 0.5 * _per_row(width, n)
     outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
     return -(outside + np.minimum(np.maximum(qx, qy), 0.0))
 

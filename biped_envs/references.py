@@ -20,6 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Switch times beyond this (s) never happen; used in place of inf to keep the basis finite.
+NEVER = 1.0e9
+
 REFERENCE_KINDS = ("thesis_steps", "thesis_smooth", "min_jerk", "random")
 
 
@@ -34,29 +37,32 @@ class Schedule:
     rate: float              # motor-model bandwidth w (rad/s) or 1 / transition duration (1/s)
 
     def evaluate(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Reference, velocity and acceleration (each (n, J)) at times t (n,) for ``rows``."""
-        dt = t[:, None] - self.times[rows]
-        on = dt > 0.0
+        """Reference, velocity and acceleration (each (n, J)) at times t (n,) for ``rows``.
+
+        Switch times may be ``inf`` (never); they are clipped to :data:`NEVER` so the basis stays finite.
+        """
+        dt = t[:, None] - np.minimum(self.times[rows], NEVER)
+        basis = np.empty((dt.shape[0], 3, dt.shape[1]))
         if self.transition == "filtered":
             w = self.rate
-            x = np.where(on, dt, 0.0)
-            e = np.exp(-w * x)
-            s = np.where(on, 1.0 - (1.0 + w * x) * e, 0.0)
-            ds = np.where(on, w * w * x * e, 0.0)
-            dds = np.where(on, w * w * (1.0 - w * x) * e, 0.0)
+            on = dt > 0.0
+            x = dt * on
+            e = np.exp(-w * x) * on
+            wx = w * x
+            basis[:, 0] = on - (1.0 + wx) * e
+            basis[:, 1] = (w * w) * x * e
+            basis[:, 2] = (w * w) * (1.0 - wx) * e
         else:
             inv = self.rate
             tau = np.clip(dt * inv, 0.0, 1.0)
             tau2 = tau * tau
-            s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
-            inside = on & (tau < 1.0)
-            ds = np.where(inside, 30.0 * tau2 * (1.0 - tau) ** 2 * inv, 0.0)
-            dds = np.where(inside, 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) * inv * inv, 0.0)
-        deltas = self.deltas[rows]
-        r = self.r0[rows] + np.einsum("nk,nkj->nj", s, deltas)
-        rd = np.einsum("nk,nkj->nj", ds, deltas)
-        rdd = np.einsum("nk,nkj->nj", dds, deltas)
-        return r, rd, rdd
+            inside = (tau > 0.0) & (tau < 1.0)
+            one_minus = 1.0 - tau
+            basis[:, 0] = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
+            basis[:, 1] = (30.0 * inv) * tau2 * one_minus * one_minus * inside
+            basis[:, 2] = (60.0 * inv * inv) * tau * one_minus * (1.0 - 2.0 * tau) * inside
+        out = np.einsum("nsk,nkj->nsj", basis, self.deltas[rows])
+        return self.r0[rows] + out[:, 0], out[:, 1], out[:, 2]
 
 
 def schedule_from_setpoints(setpoints: np.ndarray, times: np.ndarray, transition: str, rate: float) -> Schedule:

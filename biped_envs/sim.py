@@ -14,6 +14,7 @@ the last substep's forward pass — MuJoCo's usual convention for ``mj_step``.
 from __future__ import annotations
 
 import os
+import time
 
 import mujoco
 import numpy as np
@@ -23,11 +24,35 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
 
 
-def default_threads(nbatch: int) -> int:
-    """Worker threads for ``nbatch`` rows: none for one row, else the CPU count (at most nbatch)."""
-    if nbatch <= 1:
+#: A control step's physics must cost at least this (single-threaded) before worker threads pay:
+#: waking MuJoCo's idle pool costs ~0.4 ms per call on a small 2-core VM (measured with
+#: ``agents.bench``: 2 threads were 0.35-0.65x of the calling thread at N <= 64 for the pendulums).
+THREAD_MIN_CALL_SECONDS = 1.5e-3
+
+
+def physics_step_seconds(model: mujoco.MjModel, steps: int = 20) -> float:
+    """Wall time of one ``mj_step`` of ``model`` from its reference pose (median of a few tries)."""
+    d = mujoco.MjData(model)
+    times = []
+    for _ in range(3):
+        mujoco.mj_resetData(model, d)
+        start = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(model, d)
+        times.append((time.perf_counter() - start) / steps)
+    return sorted(times)[1]
+
+
+def default_threads(model: mujoco.MjModel, nbatch: int, frame_skip: int) -> int:
+    """Worker threads for ``nbatch`` rows: none (the calling thread) unless one control step's
+    physics, single-threaded, exceeds :data:`THREAD_MIN_CALL_SECONDS`; then the CPU count (at most
+    nbatch). Trajectories do not depend on the thread count (each row is stepped from its own state
+    with a zero warm start), so this choice only affects speed."""
+    cpus = os.cpu_count() or 1
+    if nbatch <= 1 or cpus <= 1:
         return 0
-    return max(1, min(nbatch, os.cpu_count() or 1))
+    call = nbatch * frame_skip * physics_step_seconds(model)
+    return min(nbatch, cpus) if call >= THREAD_MIN_CALL_SECONDS else 0
 
 
 class BatchSim:
@@ -44,7 +69,7 @@ class BatchSim:
         self.model = model
         self.nbatch = int(nbatch)
         self.frame_skip = int(frame_skip)
-        self.nthread = default_threads(self.nbatch) if nthread is None else int(nthread)
+        self.nthread = default_threads(model, self.nbatch, self.frame_skip) if nthread is None else int(nthread)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
         self.ncontrol = mujoco.mj_stateSize(model, CONTROL_SPEC)
         self._datas = [mujoco.MjData(model) for _ in range(max(1, self.nthread))]

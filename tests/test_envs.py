@@ -537,3 +537,21 @@ def test_balance_with_pushes(env_id, pendulum_config):
     assert differ
     env.close()
     quiet.close()
+
+
+@pytest.mark.parametrize("env_id", ALL_IDS)
+def test_trajectories_do_not_depend_on_thread_count(env_id):
+    """BatchSim picks its worker threads from a timing estimate; that choice must never change results."""
+    kw = short(env_id, 40)
+    runs = []
+    for threads in (0, 2):
+        venv = gym.make_vec(env_id, num_envs=4, num_threads=threads, **kw)
+        obs, _ = venv.reset(seed=3)
+        out = [obs]
+        for a in actions(venv.action_space, 40, 7):
+            o, r, te, tr, _ = venv.step(a)
+            out += [o, r, te, tr]
+        venv.close()
+        runs.append(out)
+    for x, y in zip(*runs):
+        assert_same(x, y, "thread count changed the trajectory")

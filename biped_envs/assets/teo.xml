@@ -269,6 +269,20 @@
     <contact name="right_foot_contact" geom1="floor" body2="right_foot" data="found force torque pos" reduce="netforce" num="1"/>
     <contact name="left_foot_contact" geom1="floor" body2="left_foot" data="found force torque pos" reduce="netforce" num="1"/>
 
+    <!-- Fall detection: floor contact of a non-foot body (data "found" = the number of matching contacts).
+         The upper-body sensor covers the trunk links, head and arms (the subtree above the trunk yaw joint). -->
+    <contact name="pelvis_floor_contact" geom1="floor" body2="pelvis" data="found" num="1"/>
+    <contact name="upper_body_floor_contact" geom1="floor" subtree2="trunk_yaw_link" data="found" num="1"/>
+    <contact name="right_thigh_floor_contact" geom1="floor" body2="right_thigh" data="found" num="1"/>
+    <contact name="right_shank_floor_contact" geom1="floor" body2="right_shank" data="found" num="1"/>
+    <contact name="left_thigh_floor_contact" geom1="floor" body2="left_thigh" data="found" num="1"/>
+    <contact name="left_shank_floor_contact" geom1="floor" body2="left_shank" data="found" num="1"/>
+    <!-- Sole-site poses (read by the TEOBalance task instead of its forward kinematics). -->
+    <framepos name="right_sole_pos" objtype="site" objname="right_sole"/>
+    <framexaxis name="right_sole_xaxis" objtype="site" objname="right_sole"/>
+    <framepos name="left_sole_pos" objtype="site" objname="left_sole"/>
+    <framexaxis name="left_sole_xaxis" objtype="site" objname="left_sole"/>
+
     <accelerometer name="imu_acc" site="imu"/>
     <gyro name="imu_gyro" site="imu"/>
     <framequat name="imu_quat" objtype="site" objname="imu"/>

@@ -86,6 +86,7 @@ class PendulumTask(Task):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
         self._q = [sensor_slice(model, f"{j}_pos") for j in spec.joints]
         self._qd = [sensor_slice(model, f"{j}_vel") for j in spec.joints]
+        self._qqd_idx = np.concatenate([np.arange(sl.start, sl.stop) for sl in self._q + self._qd])
         self._joint_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in spec.joints])
         self.free_foot = getattr(self.params, "base", "fixed") == "foot"
         foot = spec.feet[0]
@@ -95,9 +96,11 @@ class PendulumTask(Task):
         self._sole_z = sensor_slice(model, "sole_zaxis")
         if self.free_foot:
             self._contact = sensor_slice(model, foot.contact_sensor)
+            self._fixed_sole = None
         else:
             self._plate_f = sensor_slice(model, "sole_force")
             self._plate_t = sensor_slice(model, "sole_torque")
+            self._fixed_sole = _site_world_position(model, foot.sole_site)
         total_mass = float(model.body_subtreemass[0])
         self.min_fz = self.settings.min_normal_force_fraction * total_mass * self.params.gravity
         self.weights = dict(self.settings.reward_weights)
@@ -181,9 +184,8 @@ class PendulumTask(Task):
 
     # -------------------------------------------------------------- readouts
     def joint_state(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = np.concatenate([sensordata[:, s] for s in self._q], axis=1)
-        qd = np.concatenate([sensordata[:, s] for s in self._qd], axis=1)
-        return q, qd
+        qqd = sensordata[:, self._qqd_idx]
+        return qqd[:, :self.njoints], qqd[:, self.njoints:]
 
     def reference(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
             np.ndarray, np.ndarray, np.ndarray]:
@@ -207,16 +209,18 @@ class PendulumTask(Task):
         if self.free_foot:
             c = sensordata[:, self._contact]
             force, torque, point = c[:, 1:4], c[:, 4:7], c[:, 7:10]
-        else:  # force plate at the sole centre of the clamped, world-aligned foot
+            zmp, valid = physics.zmp_from_wrench(point, force, torque, self.min_fz)
+            centre = sensordata[:, self._sole_pos]
+            xaxis = sensordata[:, self._sole_x]
+            heading = np.arctan2(xaxis[:, 1], xaxis[:, 0])
+            d = zmp - centre[:, :2]
+            c, s = np.cos(heading), np.sin(heading)
+            local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+        else:  # force plate at the sole centre of the clamped, world-aligned foot (a constant frame)
             force, torque = sensordata[:, self._plate_f], sensordata[:, self._plate_t]
-            point = sensordata[:, self._sole_pos]
-        zmp, valid = physics.zmp_from_wrench(point, force, torque, self.min_fz)
-        centre = sensordata[:, self._sole_pos]
-        xaxis = sensordata[:, self._sole_x]
-        heading = np.arctan2(xaxis[:, 1], xaxis[:, 0])
-        d = zmp - centre[:, :2]
-        c, s = np.cos(heading), np.sin(heading)
-        local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+            point = self._fixed_sole[None]  # (1, 3): broadcasts over the rows
+            zmp, valid = physics.zmp_from_wrench(point, force, torque, self.min_fz)
+            local = zmp - self._fixed_sole[:2]
         margin = physics.rectangle_margin(local, self.foot.length, self.foot.width)
         margin = np.where(valid, margin, physics.NO_SUPPORT_MARGIN)
         return zmp, valid, margin, force[:, 2].copy()
@@ -270,6 +274,13 @@ class PendulumTask(Task):
             info["foot_tipped"] = tipped
         info.update(parts)
         return reward, terminated, info
+
+
+def _site_world_position(model: mujoco.MjModel, site: str) -> np.ndarray:
+    """World position of a site in the reference configuration (constant for the clamped foot)."""
+    d = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, d)
+    return d.site(site).xpos.copy()
 
 
 def _with_timestep(model: mujoco.MjModel, timestep: float) -> mujoco.MjModel:

@@ -12,10 +12,10 @@ Action (float32, [-1, 1]^nu): the MuJoCo ``ctrl`` of the normalized actuators
 (:mod:`biped_envs.robots.actuation`); for servos, the normalized position targets. The action
 holding the nominal pose is :attr:`TEOBalanceTask.nominal_action`.
 
-Sole poses: ``teo.xml`` has no sole-site pose sensors (``framepos`` / ``framexaxis``), so the sole
-centres and headings are computed by forward kinematics of the model's constant geometry from the
-``pelvis_pos`` / ``pelvis_quat`` and ``jointpos`` sensors (:meth:`TEOBalanceTask.sole_frames`); if the
-model has ``<side>_sole_pos`` and ``<side>_sole_xaxis`` sensors, those are read instead.
+Sole poses: ``teo.xml`` has ``framepos`` / ``framexaxis`` sensors ``<side>_sole_pos`` and
+``<side>_sole_xaxis`` on the sole sites, which :meth:`TEOBalanceTask.sole_frames` reads; for a model
+without them the sole centres and headings are computed by forward kinematics of the model's constant
+geometry from the ``pelvis_pos`` / ``pelvis_quat`` and ``jointpos`` sensors (same result to 1e-12).
 
 Reward terms (weights and scales from the config): ``zmp_margin`` (``physics.zmp_kernel`` of the net
 ZMP's signed margin to the support polygon), ``zmp_outside`` (``physics.outside_penalty``),
@@ -23,8 +23,19 @@ ZMP's signed margin to the support polygon), ``zmp_outside`` (``physics.outside_
 deviation (RMS over the joints) from the nominal pose), ``upright`` (Gaussian kernel of the pelvis tilt), ``control`` (mean
 squared action change), ``alive``; each term in ``info["reward/<term>"]``.
 
-Termination (``info["fallen"]``): teo.xml has no contact sensor for non-foot geoms, so a fall is the
-pelvis height below ``fall_height_fraction`` of nominal or the pelvis tilt beyond ``fall_tilt_deg``.
+Termination (``info["fallen"]``): a fall is any of
+
+* floor contact of a non-foot body (``info["fall_contact"]``): the model's ``*_floor_contact`` contact
+  sensors (pelvis, upper body, thighs, shanks; ``data="found"``), when ``fall_on_contact`` is true;
+* the pelvis height below ``fall_height_fraction`` of nominal (``info["fall_height"]``);
+* the pelvis tilt beyond ``fall_tilt_deg`` (``info["fall_tilt"]``).
+
+Pushes: ``pushes=True`` draws random pelvis pushes (impulse, direction and interval from the config's
+``push`` section; ``push_impulse`` overrides the impulse range). ``push_schedule`` instead delivers
+deterministic pushes: a ``[t, impulse_x, impulse_y]`` triple or a list of them (s, N s, world frame),
+each a constant force ``impulse / duration`` on the push body for the config's ``push.duration`` from the
+first control step at or after ``t``. :meth:`TEOBalanceTask.set_push_schedule` changes the schedule of
+given rows of a batch (the push-recovery sweep gives every vector-env row its own push).
 """
 
 from __future__ import annotations
@@ -61,6 +72,7 @@ class TEOBalanceSettings:
     min_normal_force_fraction: float = 0.05
     fall_height_fraction: float = 0.7
     fall_tilt_deg: float = 45.0
+    fall_on_contact: bool = True
     reward_weights: Mapping[str, float] = field(default_factory=dict)
     reward_scales: Mapping[str, float] = field(default_factory=dict)
     push: PushSettings = field(default_factory=PushSettings)
@@ -73,6 +85,7 @@ class TEOBalanceSettings:
         check_real("min_normal_force_fraction", self.min_normal_force_fraction, low=0.0)
         check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
         check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
+        check_bool("fall_on_contact", self.fall_on_contact)
         for k, v in self.reward_scales.items():
             check_positive(f"reward_scales.{k}", v)
 
@@ -125,6 +138,28 @@ def _check_push_impulse(value: Any) -> tuple[float, float]:
     return low, high
 
 
+
+
+def check_push_schedule(value: Any, name: str = "push_schedule") -> np.ndarray:
+    """A push schedule: a ``[t, impulse_x, impulse_y]`` triple or a sequence of them -> (K, 3) array sorted by t.
+
+    Times are s (>= 0), impulses N s (world frame); everything finite. An empty sequence means no pushes.
+    """
+    if isinstance(value, (str, bytes, dict)) or not isinstance(value, (list, tuple, np.ndarray)):
+        raise TypeError(f"{name}={value!r} must be a [t, impulse_x, impulse_y] triple or a list of them")
+    items = list(value)
+    if items and not isinstance(items[0], (list, tuple, np.ndarray)):
+        items = [items]
+    rows = []
+    for item in items:
+        if not isinstance(item, (list, tuple, np.ndarray)) or len(item) != 3:
+            raise ValueError(f"{name}={value!r}: each entry must be a [t, impulse_x, impulse_y] triple, got {item!r}")
+        t = check_real(f"{name} time", item[0], low=0.0)
+        jx = check_real(f"{name} impulse_x", item[1])
+        jy = check_real(f"{name} impulse_y", item[2])
+        rows.append((t, jx, jy))
+    out = np.array(sorted(rows), dtype=np.float64).reshape(-1, 3)
+    return out
 
 
 def _has_sensor(model: mujoco.MjModel, name: str) -> bool:
@@ -210,11 +245,17 @@ class TEOBalanceTask(Task):
     """TEO standing in its nominal pose under optional random pushes (see the module docstring)."""
 
     def __init__(self, **kwargs: Any):
-        own = {"upper_body", "actuation", "pushes", "push_impulse", "episode_seconds", "reset_noise_deg", "config"}
+        own = {"upper_body", "actuation", "pushes", "push_impulse", "push_schedule", "episode_seconds",
+               "reset_noise_deg", "config"}
         check_kwargs("biped_envs/TEOBalance-v0", kwargs, own)
         self.upper_body = check_choice("upper_body", kwargs.pop("upper_body", "rigid"), UPPER_BODY_OPTIONS)
         self.actuation = check_choice("actuation", kwargs.pop("actuation", "position"), ACTUATION_OPTIONS)
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
+        schedule = kwargs.pop("push_schedule", None)
+        self.push_schedule = None if schedule is None else check_push_schedule(schedule)
+        if self.pushes_enabled and self.push_schedule is not None:
+            raise ValueError("pushes=True (random pushes) and push_schedule (deterministic pushes) exclude each "
+                             "other; pass one of them")
         push_overrides = {}
         if "push_impulse" in kwargs:
             push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
@@ -254,6 +295,9 @@ class TEOBalanceTask(Task):
         self._com = sensors["com"]
         self._com_vel = sensors["com_vel"]
         self._contacts = [sensors[f.contact_sensor] for f in TEO_SPEC.feet]
+        # fall detection: floor contact of non-foot bodies (the upper-body sensor is absent for upper_body="none")
+        self.fall_contact_sensors = tuple(name for name in sensors if name.endswith("_floor_contact"))
+        self._fall_contact_cols = np.array([sensors[name].start for name in self.fall_contact_sensors], dtype=np.int64)
         # sole frames: sensors if the model has them, else kinematics from the pelvis pose + joint angles
         self._sole_sensors = None
         if all(_has_sensor(model, f"{f.sole_site}_pos") and _has_sensor(model, f"{f.sole_site}_xaxis")
@@ -272,7 +316,7 @@ class TEOBalanceTask(Task):
         self.min_fz = s.min_normal_force_fraction * self.weight
         self.weights = dict(s.reward_weights)
         self.scales = dict(s.reward_scales)
-        self.push_body = model.body(s.push.body).id if self.pushes_enabled else -1
+        self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
 
         qpos = standing_qpos(model)
         self.standing_qpos = qpos
@@ -300,6 +344,25 @@ class TEOBalanceTask(Task):
         self._push_next = np.full(n, np.inf)
         self._push_end = np.zeros(n)
         self._push_force = np.zeros((n, 3))
+        empty = np.zeros((0, 3))
+        self._row_schedule = [empty if self.push_schedule is None else self.push_schedule for _ in range(n)]
+        self._schedule_index = np.zeros(n, dtype=np.int64)
+
+    def set_push_schedule(self, rows: Any, schedule: Any) -> None:
+        """Give batch ``rows`` (an index or a sequence of them) the deterministic push ``schedule``.
+
+        ``schedule`` is as for the ``push_schedule`` kwarg (module docstring). It takes effect at the rows'
+        next reset; the task must have been built with ``push_schedule`` (``push_schedule=[]`` for none yet).
+        """
+        if self.push_schedule is None:
+            raise ValueError("set_push_schedule needs a task built with push_schedule (e.g. push_schedule=[])")
+        n = len(self._row_schedule)
+        rows = np.atleast_1d(np.asarray(rows, dtype=np.int64))
+        if rows.size and (rows.min() < 0 or rows.max() >= n):
+            raise ValueError(f"rows={rows.tolist()} must lie in [0, {n})")
+        sched = check_push_schedule(schedule)
+        for row in rows:
+            self._row_schedule[row] = sched
 
     def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         qpos = self.standing_qpos.copy()
@@ -309,8 +372,9 @@ class TEOBalanceTask(Task):
         if self.pushes_enabled:
             lo, hi = self.settings.push.interval
             self._push_next[row] = rng.uniform(lo, hi)
-            self._push_end[row] = 0.0
-            self._push_force[row] = 0.0
+        self._push_end[row] = 0.0
+        self._push_force[row] = 0.0
+        self._schedule_index[row] = 0
         return qpos, np.zeros(self.model.nv)
 
     # -------------------------------------------------------------- readouts
@@ -384,6 +448,9 @@ class TEOBalanceTask(Task):
     # ---------------------------------------------------------------- pushes
     def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
         """Write this control step's push forces into ``xfrc`` (N, nbody, 6); rows not ``active`` draw nothing."""
+        if self.push_schedule is not None:
+            self._apply_scheduled(t, xfrc, active)
+            return
         if not self.pushes_enabled:
             return
         p = self.settings.push
@@ -397,6 +464,30 @@ class TEOBalanceTask(Task):
             self._push_next[row] = t[row] + p.duration + rng.uniform(*p.interval)
         pushing = t < self._push_end - 1e-12
         xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
+
+    def _apply_scheduled(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        duration = self.settings.push.duration
+        for row in np.flatnonzero(active):
+            sched = self._row_schedule[row]
+            k = self._schedule_index[row]
+            if k < len(sched) and t[row] >= sched[k, 0] - 1e-9:
+                self._push_force[row] = np.array([sched[k, 1], sched[k, 2], 0.0]) / duration
+                self._push_end[row] = t[row] + duration
+                self._schedule_index[row] = k + 1
+        pushing = t < self._push_end - 1e-12
+        xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
+
+    def fall_flags(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+        """Per-row fall causes: ``fall_contact`` (non-foot floor contact), ``fall_height``, ``fall_tilt``."""
+        n = sensordata.shape[0]
+        if self.settings.fall_on_contact and self._fall_contact_cols.size:
+            contact = (sensordata[:, self._fall_contact_cols] > 0).any(axis=1)
+        else:
+            contact = np.zeros(n, dtype=bool)
+        height = sensordata[:, self._pelvis_pos][:, 2]
+        return {"fall_contact": contact,
+                "fall_height": height < self.settings.fall_height_fraction * self.nominal_height,
+                "fall_tilt": self._tilt_cos(sensordata) < self._cos_fall}
 
     # ------------------------------------------------------------ evaluation
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
@@ -420,11 +511,12 @@ class TEOBalanceTask(Task):
         }
         self._prev_action[:] = action
         reward, parts = rewards.compose(terms, self.weights)
-        height = sensordata[:, self._pelvis_pos][:, 2]
-        fallen = (height < self.settings.fall_height_fraction * self.nominal_height) | (cos_tilt < self._cos_fall)
+        flags = self.fall_flags(sensordata)
+        fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
         info = {k: r[k] for k in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
                                   "capture_point_margin", "support_polygon", "support_count", "normal_force")}
         info["trunk_tilt"] = tilt
         info["fallen"] = fallen
+        info.update(flags)
         info.update(parts)
         return reward, fallen.copy(), info
