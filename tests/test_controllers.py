@@ -101,3 +101,12 @@ def test_controller_model_matches_mujoco(env_id):
             m, h = dip_dynamics(q[None], qd[None], p.m1, p.l1, p.m2, p.l2, p.gravity, p.friction)
         np.testing.assert_allclose(m[0], m_ref, rtol=2e-3, atol=2e-3)
         np.testing.assert_allclose(h[0], h_ref, rtol=2e-3, atol=2e-2)
+
+
+def test_zmp_aware_model_matching_keeps_free_foot_flat():
+    """base="foot": the corrected law clips ankle torques to the sole's reaction range, so the ZMP
+    stays inside the sole and the foot never tips; without the clip (huge margin off) it would."""
+    m = _score(ANKLE, "model-matching", {"base": "foot", "reference": "min_jerk"}, episodes=4)
+    assert m["fall_rate"] == 0.0
+    assert m["zmp_margin_min_mm"] > 0.0
+    assert m["tracking_rms_deg"] < 0.5

@@ -27,6 +27,8 @@ class PendulumView:
     dt: float
     njoints: int
     torque_limits: np.ndarray
+    foot: Any = None
+    foot_mass: float = 0.0
 
     @classmethod
     def of(cls, env: Any, requires_torque: bool = True, policy: str = "") -> "PendulumView":
@@ -38,7 +40,10 @@ class PendulumView:
         if requires_torque and task.params.actuation != "torque":
             raise ValueError(f"policy {policy!r} needs env kwarg actuation='torque' "
                              f"(got actuation={task.params.actuation!r})")
-        return cls(name, task.params, task.dt, task.njoints, np.asarray(task.params.torque_limits, float))
+        foot = task.spec.feet[0]
+        foot_mass = float(task.model.body(foot.body).mass[0])
+        return cls(name, task.params, task.dt, task.njoints, np.asarray(task.params.torque_limits, float),
+                   foot, foot_mass)
 
     def split(self, obs: np.ndarray) -> tuple[np.ndarray, ...]:
         j = self.njoints
@@ -52,6 +57,21 @@ class PendulumView:
 
     def normalize(self, torque: np.ndarray) -> np.ndarray:
         return torque / self.torque_limits
+
+    def zmp_torque_bounds(self, margin: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """Ankle torques that keep the ZMP inside the free foot's sole (``base="foot"``), else None.
+
+        Quasi-statically the ankle torque tau passes to the ground: the CoP moves by -tau_pitch / W
+        along x and +tau_roll / W along y (W = total weight, SPEC §5 with the foot at rest), so
+        tau_pitch in [-toe W, heel W] and |tau_roll| <= (width/2) W, shrunk by ``margin`` (m)."""
+        if self.platform != "AnklePrototype-v0" or getattr(self.params, "base", "fixed") != "foot":
+            return None
+        foot = self.foot
+        weight = (self.params.mass + self.foot_mass) * self.params.gravity
+        heel = foot.ankle_to_heel - margin
+        toe = foot.length - foot.ankle_to_heel - margin
+        side = 0.5 * foot.width - margin
+        return np.array([-toe * weight, -side * weight]), np.array([heel * weight, side * weight])
 
 
 def controller_gains(file: str, platform: str, overrides: dict[str, Any], policy: str) -> dict[str, Any]:

@@ -7,6 +7,8 @@ is ydd + a y = a r + r': undamped, so errors never decay (SPEC §2's "known flaw
 
 Corrected (default): computed torque through the full model of the platform,
 tau = M(q) v + h(q, qd), v = r'' + kd (r' - y') + kp (r - y)  => e'' + kd e' + kp e = 0.
+With a free foot (ankle ``base="foot"``) the corrected law clips the ankle torques to those
+whose ground reaction keeps the ZMP inside the sole (``zmp_margin`` from the edge).
 For the double pendulum, the thesis variant uses the same full-model linearization with
 v = r' + a (r - y) per joint.
 """
@@ -33,6 +35,7 @@ class ModelMatchingPolicy(BatchPolicy):
         self.a = check_real("a", gains["a"], low=0.0)
         self.kp = check_real("kp", gains["kp"], low=0.0)
         self.kd = check_real("kd", gains["kd"], low=0.0)
+        self.zmp_bounds = self.view.zmp_torque_bounds(check_real("zmp_margin", gains["zmp_margin"], low=0.0))
 
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
         view = self.view
@@ -48,4 +51,6 @@ class ModelMatchingPolicy(BatchPolicy):
             v = rdd + self.kd * (rd - qd) + self.kp * (r - q)
         m, h = view.dynamics(q, qd)
         torque = np.einsum("nij,nj->ni", m, v) + h
+        if self.zmp_bounds is not None:  # free foot: never ask for a torque the sole cannot react
+            torque = np.clip(torque, *self.zmp_bounds)
         return view.normalize(torque), state

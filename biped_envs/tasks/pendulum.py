@@ -97,6 +97,8 @@ class PendulumTask(Task):
         if self.free_foot:
             self._contact = sensor_slice(model, foot.contact_sensor)
             self._fixed_sole = None
+            self._foot_z_adr = int(model.jnt_qposadr[model.joint("foot_free").id]) + 2
+            self._foot_rest_z = _settled_height(model, self._foot_z_adr)
         else:
             self._plate_f = sensor_slice(model, "sole_force")
             self._plate_t = sensor_slice(model, "sole_torque")
@@ -151,7 +153,10 @@ class PendulumTask(Task):
         if self.reference_kind == "thesis_smooth":
             pts = np.radians(np.stack([ref.smooth_ankle_deg, ref.smooth_hip_deg], axis=1))
             return pts, np.asarray(ref.smooth_times, dtype=float)
-        low, high = np.radians(ref.random_low_deg), np.radians(ref.random_high_deg)
+        low, high = ref.random_low_deg, ref.random_high_deg
+        if self.free_foot and ref.free_foot_low_deg:
+            low, high = ref.free_foot_low_deg, ref.free_foot_high_deg
+        low, high = np.radians(low), np.radians(high)
         hold = self.settings.episode_seconds / ref.random_count
         pts, times = random_setpoints(rng, low, high, ref.random_count, hold)
         if self.reference_kind == "min_jerk":
@@ -175,6 +180,8 @@ class PendulumTask(Task):
             noise = math.radians(self.settings.reset_noise_deg)
             q = pts[0] + rng.uniform(-noise, noise, size=self.njoints)
         qpos[self._joint_qadr] = q
+        if self.free_foot:  # start in contact equilibrium, not touching at zero force
+            qpos[self._foot_z_adr] = self._foot_rest_z
         qvel = np.zeros(self.model.nv)
         if self.pushes_enabled:
             lo, hi = self.settings.push.interval
@@ -274,6 +281,14 @@ class PendulumTask(Task):
             info["foot_tipped"] = tipped
         info.update(parts)
         return reward, terminated, info
+
+
+def _settled_height(model: mujoco.MjModel, adr: int, steps: int = 300) -> float:
+    """Height qpos[adr] of the free foot after settling upright on the floor (its contact penetration)."""
+    d = mujoco.MjData(model)
+    for _ in range(steps):
+        mujoco.mj_step(model, d)
+    return float(d.qpos[adr])
 
 
 def _site_world_position(model: mujoco.MjModel, site: str) -> np.ndarray:

@@ -19,6 +19,8 @@ class ReferenceSettings:
     min_jerk_duration: float = 1.0
     random_low_deg: tuple = (-10.0, -10.0)
     random_high_deg: tuple = (10.0, 10.0)
+    free_foot_low_deg: tuple = ()     # random/min_jerk set points when the foot stands free (base="foot")
+    free_foot_high_deg: tuple = ()
     random_count: int = 4
     smooth_ankle_deg: tuple = ()
     smooth_hip_deg: tuple = ()

@@ -16,6 +16,11 @@ reference:
   min_jerk_duration: 1.0   # s per transition for reference="min_jerk"
   random_low_deg: [-15.0, -12.0]
   random_high_deg: [15.0, 12.0]
+  # base="foot": statically stable set points only (CoM projection inside the sole: 10 kg at 1 m over a
+  # 3.13 kg foot, heel 0.070 m and toe 0.175 m from the ankle, half width 0.07 m -> pitch -6.2..12.7 deg,
+  # roll +-5.3 deg), with a margin
+  free_foot_low_deg: [-2.5, -2.5]
+  free_foot_high_deg: [7.0, 2.5]
   random_count: 5
 reward_weights:
   tracking: 1.0

@@ -6,6 +6,7 @@ reset_noise_deg: 0.5       # uniform noise on every leg joint around the nominal
 min_normal_force_fraction: 0.05   # a foot's CoP (and the net ZMP) is undefined below this fraction of m g
 fall_height_fraction: 0.7  # fall: pelvis height below this fraction of its nominal standing height
 fall_tilt_deg: 45.0        # fall: pelvis tilt from the vertical beyond this
+fall_on_contact: true      # fall: floor contact of a non-foot body (teo.xml *_floor_contact sensors)
 reward_weights:
   zmp_margin: 1.0
   zmp_outside: -20.0

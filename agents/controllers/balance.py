@@ -1,0 +1,187 @@
+"""Standing balance for TEO: posture servos + capture-point (DCM) feedback with the ankle strategy.
+
+Law (per control step, on a batch of observations; SPEC §5):
+
+1. Posture: the position servos hold the nominal pose (``task.nominal_q``; the servo itself is the PD,
+   tau = kp (q* - q) - kv qdot), and the balance terms below are offsets on the servo targets q*.
+2. Capture point (Pratt et al. 2006, "Capture point: a step toward humanoid push recovery"; the
+   divergent component of motion of Englsberger et al. 2011): from the observed CoM c relative to the
+   mid-feet point and its velocity cdot, with the measured pendulum height z_c,
+
+       omega = sqrt(g / z_c),   xi = c + cdot / omega.
+
+   The LIPM gives xi_dot = omega (xi - p): the CoP p pushes the capture point away from itself.
+3. DCM / ZMP feedback (Englsberger et al. 2011, "Bipedal walking control based on capture point
+   dynamics", IROS; Kajita et al. 2014, "Introduction to Humanoid Robotics", §3 and §4 ZMP feedback):
+
+       p_d = xi + k_xi (xi - xi_ref)            =>  (xi - xi_ref)' = -k_xi omega (xi - xi_ref)
+
+   with xi_ref the nominal CoM projection (the static capture point of the nominal stance), and p_d
+   clipped to the support rectangle of the nominal stance shrunk by ``support_margin``.
+4. Ankle strategy: the CoP moves by ankle torque. Quasi-statically the extra total ankle torque that
+   moves the CoP from under the CoM (where it sits in static balance) to p_d is m g (p_d - c); each of
+   the n feet's servos gives kp * (target offset), so
+
+       ankle pitch offset = + ankle_gain m g (p_d - c)_x / (n kp_pitch)   (pitch + = toes down, CoP forward)
+       ankle roll offset  = - ankle_gain m g (p_d - c)_y / (n kp_roll)    (roll + lifts the foot's +y edge)
+
+   clipped to ``ankle_max_deg``.
+5. Optional hip strategy (``hip_gain`` > 0): the part of p_d that the clip cut off (the push the ankles
+   cannot absorb) bends the hips towards the fall (hip pitch + leans the trunk forward), a centroidal-
+   moment (CMP) contribution beyond the support polygon; optional trunk-upright term
+   ``trunk_kp * tilt + trunk_kd * rate`` on the hips from the IMU gravity direction and gyro.
+
+With ``actuation="torque"`` the same targets are tracked by a PD computed here with the model's
+servo gains (``TEO_SERVO_GAINS``), normalized by the torque limits.
+
+Gains: ``configs/controllers/balance.yaml``; policy kwargs override them (unknown keys are rejected).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from biped_envs.config import load_yaml
+from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
+from biped_envs.validation import check_kwargs, check_real
+
+from ..policy import BatchPolicy
+
+GRAVITY = 9.81
+CONFIG = "controllers/balance.yaml"
+_NONNEGATIVE = ("k_xi", "support_margin", "ankle_gain", "ankle_max_deg", "hip_gain", "hip_max_deg")
+
+
+def balance_gains(overrides: dict[str, Any] | None = None, policy: str = "balance") -> dict[str, float]:
+    """Gains from ``configs/controllers/balance.yaml`` with ``overrides`` on top (unknown keys rejected)."""
+    gains = dict(load_yaml(CONFIG))
+    overrides = dict(overrides or {})
+    check_kwargs(f"policy {policy!r}", overrides, set(gains))
+    gains.update(overrides)
+    out = {}
+    for key, value in gains.items():
+        low = 0.0 if key in _NONNEGATIVE else None
+        out[key] = check_real(f"{policy} {key}", value, low=low)
+    return out
+
+
+def _kind(joint: str) -> str:
+    for side in ("right_", "left_"):
+        if joint.startswith(side):
+            return joint[len(side):]
+    return joint
+
+
+class BalancePolicy(BatchPolicy):
+    """Capture-point ankle-strategy balance (see the module docstring) on batches (N, obs_dim)."""
+
+    def __init__(self, env: Any, **kwargs: Any):
+        task = env.unwrapped.task
+        for attr in ("nominal_q", "nominal_action", "njoints", "standing_qpos", "total_mass"):
+            if not hasattr(task, attr):
+                raise ValueError("policy 'balance' supports the TEO envs (biped_envs/TEOBalance-v0, TEOSquat-v0)")
+        self.gains = g = balance_gains(kwargs)
+        self.task = task
+        model = task.model
+        self.nj = int(task.njoints)
+        self.actuation = getattr(task, "actuation", "position")
+        self.mass = float(task.total_mass)
+        jids = model.actuator_trnid[:, 0]
+        self.act_joints = [model.joint(int(j)).name for j in jids]
+        lo, hi = model.jnt_range[jids].T
+        self.mid, self.half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        self.kp = np.array([TEO_SERVO_GAINS[_kind(j)][0] for j in self.act_joints])
+        self.kv = np.array([TEO_SERVO_GAINS[_kind(j)][1] for j in self.act_joints])
+        self.limit = np.array([actuator_force_range(j) for j in self.act_joints])
+        # actuator -> observed joint column (obs q = task.joints order)
+        joints = list(task.joints)
+        self.obs_col = np.array([joints.index(j) for j in self.act_joints])
+        self.nominal_target = np.asarray(task.nominal_q, float)[self.obs_col]
+
+        def idx(names):
+            return np.array([self.act_joints.index(n) for n in names if n in self.act_joints], dtype=np.int64)
+
+        self.i_ankle_pitch = idx(("right_ankle_pitch", "left_ankle_pitch"))
+        self.i_ankle_roll = idx(("right_ankle_roll", "left_ankle_roll"))
+        self.i_hip_pitch = idx(("right_hip_pitch", "left_hip_pitch"))
+        self.i_hip_roll = idx(("right_hip_roll", "left_hip_roll"))
+        nfeet = max(1, len(self.i_ankle_pitch))
+        weight = self.mass * GRAVITY
+        self.pitch_per_m = g["ankle_gain"] * weight / (nfeet * self.kp[self.i_ankle_pitch])
+        self.roll_per_m = g["ankle_gain"] * weight / (nfeet * self.kp[self.i_ankle_roll])
+        self.ankle_max = math.radians(g["ankle_max_deg"])
+        self.hip_max = math.radians(g["hip_max_deg"])
+
+        # nominal stance: support rectangle and reference capture point, relative to the mid-feet point
+        data = mujoco.MjData(model)
+        data.qpos[:] = task.standing_qpos
+        mujoco.mj_forward(model, data)
+        feet = task.spec.feet
+        centres = np.array([data.site(f.sole_site).xpos for f in feet])
+        mid = centres.mean(axis=0)
+        half_l, half_w = 0.5 * feet[0].length, 0.5 * feet[0].width
+        self.rect_lo = np.array([centres[:, 0].min() - half_l, centres[:, 1].min() - half_w]) - mid[:2]
+        self.rect_hi = np.array([centres[:, 0].max() + half_l, centres[:, 1].max() + half_w]) - mid[:2]
+        com = data.subtree_com[model.body("pelvis").id]
+        self.xi_ref = (com - mid)[:2].copy()
+        self.z_nominal = float(com[2] - mid[2])
+        m = g["support_margin"]
+        self.clip_lo = np.minimum(self.rect_lo + m, self.xi_ref)
+        self.clip_hi = np.maximum(self.rect_hi - m, self.xi_ref)
+
+    # ------------------------------------------------------------------ readouts
+    def split(self, obs: np.ndarray) -> dict[str, np.ndarray]:
+        j = self.nj
+        return {"q": obs[:, :j], "qd": obs[:, j:2 * j], "height": obs[:, 2 * j],
+                "gravity": obs[:, 2 * j + 1:2 * j + 4], "gyro": obs[:, 2 * j + 4:2 * j + 7],
+                "com": obs[:, 2 * j + 7:2 * j + 10], "com_vel": obs[:, 2 * j + 10:2 * j + 13]}
+
+    def capture_point(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(xi (N, 2), c (N, 2), omega (N,)) relative to the mid-feet point."""
+        o = self.split(obs)
+        z = np.maximum(o["com"][:, 2], 0.1 * self.z_nominal)
+        omega = np.sqrt(GRAVITY / z)
+        c = o["com"][:, :2]
+        return c + o["com_vel"][:, :2] / omega[:, None], c, omega
+
+    def base_targets(self, obs: np.ndarray) -> np.ndarray:
+        """Posture servo targets (N, nu) before the balance offsets: the nominal pose (subclasses may move it)."""
+        return np.broadcast_to(self.nominal_target, (obs.shape[0], self.nominal_target.size)).copy()
+
+    def targets(self, obs: np.ndarray) -> np.ndarray:
+        g = self.gains
+        xi, c, _ = self.capture_point(obs)
+        p_free = xi + g["k_xi"] * (xi - self.xi_ref)
+        p_d = np.clip(p_free, self.clip_lo, self.clip_hi)
+        dp = p_d - c
+        q_t = self.base_targets(obs)
+        pitch = np.clip(dp[:, :1] * self.pitch_per_m, -self.ankle_max, self.ankle_max)
+        roll = np.clip(-dp[:, 1:2] * self.roll_per_m, -self.ankle_max, self.ankle_max)
+        q_t[:, self.i_ankle_pitch] += pitch
+        q_t[:, self.i_ankle_roll] += roll
+        if g["hip_gain"] > 0.0 or g["trunk_kp"] != 0.0 or g["trunk_kd"] != 0.0:
+            o = self.split(obs)
+            excess = p_free - p_d
+            # pelvis tilt from the IMU gravity direction (gravity = -z_world in the IMU frame)
+            grav = o["gravity"]
+            tilt_pitch = np.arctan2(grav[:, 0], -grav[:, 2])    # pelvis rotation about +y (leaning forward)
+            tilt_roll = np.arctan2(-grav[:, 1], -grav[:, 2])    # pelvis rotation about +x (leaning to -y)
+            # hip pitch + rotates the pelvis forward over the legs, hip roll + rotates it about -x
+            hp = g["hip_gain"] * excess[:, 0] - g["trunk_kp"] * tilt_pitch - g["trunk_kd"] * o["gyro"][:, 1]
+            hr = g["hip_gain"] * excess[:, 1] + g["trunk_kp"] * tilt_roll + g["trunk_kd"] * o["gyro"][:, 0]
+            q_t[:, self.i_hip_pitch] += np.clip(hp, -self.hip_max, self.hip_max)[:, None]
+            q_t[:, self.i_hip_roll] += np.clip(hr, -self.hip_max, self.hip_max)[:, None]
+        return q_t
+
+    def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
+        q_t = self.targets(obs)
+        if self.actuation == "position":
+            return (q_t - self.mid) / self.half, state
+        o = self.split(obs)
+        q, qd = o["q"][:, self.obs_col], o["qd"][:, self.obs_col]
+        torque = self.kp * (q_t - q) - self.kv * qd
+        return torque / self.limit, state

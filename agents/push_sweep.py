@@ -1,0 +1,215 @@
+"""Push-recovery protocol: the largest recoverable pelvis impulse per direction, against the ankle-only bound.
+
+For each push direction (default +x, -x, +y, -y) the largest recoverable impulse is found by bisection:
+
+* a *trial* is one episode of ``episode_seconds`` (default 4 s) with a single horizontal push of impulse J
+  (N s) in that direction on the pelvis at ``push_time`` (default 1 s), lasting the config's
+  ``push.duration`` (constant force J / duration), delivered by the env kwarg ``push_schedule``;
+* a trial *recovers* when the episode reaches its time limit without a fall (``terminated`` False);
+* an impulse is *recoverable* when all ``trials`` seeded trials recover (trial k resets with seed
+  ``seed + k``: the env's seeded reset noise on the joints).
+
+The search keeps, per direction, a recoverable ``low`` (0 at first) and an unrecoverable ``high``
+(``start`` at first, doubled while it still recovers, at most ``max_doublings`` times), and halves the
+bracket until ``high - low <= tol``; the reported maximum recoverable impulse is ``low``. All
+directions and trials of one bisection step run as rows of one native vector env (``gym.make_vec``).
+
+The ankle-only bound (SPEC §5; capture point of the LIPM, Pratt et al. 2006): an impulse J gives the CoM a
+velocity J / m, the capture point moves J / (m omega), and with the CoP at most at the support-polygon edge
+(distance d from the CoM projection along the push, nominal stance) the robot recovers without stepping or
+hip motion iff J <= J_max = m omega d, omega = sqrt(g / z_c) with z_c the nominal CoM height.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any, Callable, Sequence
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from biped_envs import physics
+
+from .evaluate import versions
+
+GRAVITY = 9.81
+DIRECTIONS: dict[str, float] = {"+x": 0.0, "-x": 180.0, "+y": 90.0, "-y": 270.0}
+
+
+def _direction_deg(d: str | float) -> float:
+    if isinstance(d, str):
+        if d not in DIRECTIONS:
+            raise ValueError(f"direction {d!r} is not known; use one of {', '.join(DIRECTIONS)} or an angle in deg")
+        return DIRECTIONS[d]
+    if isinstance(d, bool) or not isinstance(d, (int, float)) or not math.isfinite(d):
+        raise ValueError(f"direction {d!r} must be one of {', '.join(DIRECTIONS)} or a finite angle in deg")
+    return float(d)
+
+
+def _ray_to_polygon(point: np.ndarray, direction: np.ndarray, verts: np.ndarray) -> float:
+    """Distance from ``point`` (inside) along unit ``direction`` to the edge of convex polygon ``verts`` (K, 2)."""
+    best = math.inf
+    k = len(verts)
+    for i in range(k):
+        a, b = verts[i], verts[(i + 1) % k]
+        e = b - a
+        den = direction[0] * (-e[1]) - direction[1] * (-e[0])
+        if abs(den) < 1e-15:
+            continue
+        r = a - point
+        t = (r[0] * (-e[1]) - r[1] * (-e[0])) / den      # distance along the ray
+        s = (direction[0] * r[1] - direction[1] * r[0]) / den  # position along the edge
+        if t >= 0.0 and -1e-12 <= s <= 1.0 + 1e-12:
+            best = min(best, t)
+    return best
+
+
+def ankle_only_bounds(task: Any, directions: Sequence[str | float] = tuple(DIRECTIONS)) -> dict[str, dict[str, float]]:
+    """Per direction: d (m, CoM projection to the support-polygon edge, nominal stance), omega, J_max = m omega d."""
+    model = task.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = task.standing_qpos
+    mujoco.mj_forward(model, data)
+    feet = task.spec.feet
+    centres = np.array([data.site(f.sole_site).xpos[:2] for f in feet])
+    yaws = np.array([math.atan2(data.site(f.sole_site).xmat[3], data.site(f.sole_site).xmat[0]) for f in feet])
+    corners = physics.sole_corners(centres[None], yaws[None], feet[0].length, feet[0].width)
+    verts, count = physics.support_polygon(corners, np.ones((1, len(feet)), dtype=bool))
+    verts = verts[0, :int(count[0])]
+    com = data.subtree_com[model.body("pelvis").id].copy()
+    floor = float(np.mean([data.site(f.sole_site).xpos[2] for f in feet]))
+    z_c = float(com[2] - floor)
+    omega = math.sqrt(GRAVITY / z_c)
+    mass = float(model.body_subtreemass[0])
+    out = {}
+    for d in directions:
+        ang = math.radians(_direction_deg(d))
+        u = np.array([math.cos(ang), math.sin(ang)])
+        dist = _ray_to_polygon(com[:2], u, verts)
+        out[str(d)] = {"angle_deg": math.degrees(ang), "d": dist, "omega": omega, "z_c": z_c, "mass": mass,
+                       "j_max": mass * omega * dist}
+    return out
+
+
+def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int], push_time: float) -> np.ndarray:
+    """One episode per row of ``venv`` with one push ``impulses[row]`` (N s, (R, 2)) at ``push_time``.
+
+    Returns (R,) bool: the row reached its time limit without a fall. ``venv.num_envs`` must equal R.
+    """
+    task = venv.unwrapped.task
+    n = venv.num_envs
+    impulses = np.asarray(impulses, dtype=np.float64).reshape(n, 2)
+    for row in range(n):
+        task.set_push_schedule(row, [[push_time, impulses[row, 0], impulses[row, 1]]])
+    obs, _ = venv.reset(seed=[int(s) for s in seeds])
+    state, starts = None, np.ones(n, dtype=bool)
+    live = np.ones(n, dtype=bool)
+    recovered = np.zeros(n, dtype=bool)
+    while live.any():
+        action, state = policy.predict(obs, state, starts, deterministic=True)
+        obs, _, terminated, truncated, _ = venv.step(action)
+        newly = live & (terminated | truncated)
+        recovered[newly] = truncated[newly] & ~terminated[newly]
+        live &= ~newly
+        starts = terminated | truncated
+    return recovered
+
+
+def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 3, seed: int = 0,
+               directions: Sequence[str | float] = tuple(DIRECTIONS), push_time: float = 1.0,
+               episode_seconds: float = 4.0, start: float | None = None, tol: float = 0.25,
+               max_doublings: int = 4, env_kwargs: dict | None = None, progress: bool = True) -> dict[str, Any]:
+    """Bisection on the recoverable impulse per direction (module docstring); JSON-able result.
+
+    ``start``: the first upper bracket (N s); default 2 x the largest ankle-only bound. Interrupting
+    (Ctrl-C) returns the brackets found so far with ``"interrupted": True``.
+    """
+    from tqdm import tqdm
+
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials={trials!r} must be an integer >= 1")
+    if not (isinstance(tol, (int, float)) and tol > 0):
+        raise ValueError(f"tol={tol!r} must be > 0")
+    if not (isinstance(push_time, (int, float)) and 0 <= push_time < episode_seconds):
+        raise ValueError(f"push_time={push_time!r} must lie in [0, episode_seconds={episode_seconds})")
+    dirs = [str(d) for d in directions]
+    if not dirs:
+        raise ValueError("directions must not be empty")
+    angles = np.radians([_direction_deg(d) for d in directions])
+    units = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    env_kwargs = dict(env_kwargs or {})
+    for key in ("pushes", "push_schedule", "episode_seconds"):
+        if key in env_kwargs:
+            raise ValueError(f"env kwarg {key!r} is set by the push sweep; leave it out")
+    kw = {**env_kwargs, "push_schedule": [], "episode_seconds": float(episode_seconds)}
+    nd = len(dirs)
+    venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)
+    task = venv.unwrapped.task
+    bounds = ankle_only_bounds(task, directions)
+    policy = policy_factory(venv)
+    if start is None:
+        start = 2.0 * max(b["j_max"] for b in bounds.values())
+    low = np.zeros(nd)
+    high = np.full(nd, float(start))
+    bracketed = np.zeros(nd, dtype=bool)     # high is known to be unrecoverable
+    doublings = np.zeros(nd, dtype=int)
+    seeds = [seed + k for _ in range(nd) for k in range(trials)]
+    history: list[dict[str, Any]] = []
+    steps_needed = int(max_doublings + 1 + math.ceil(math.log2(max(1.0, start / tol))) + 1)
+    bar = tqdm(total=steps_needed, desc=f"push-sweep {env_id}", unit="step", disable=not progress, file=sys.stderr)
+    interrupted = False
+    try:
+        while True:
+            active = (~bracketed & (doublings <= max_doublings)) | (bracketed & (high - low > tol))
+            if not active.any():
+                break
+            test = np.where(bracketed, 0.5 * (low + high), high)
+            test = np.where(active, test, 0.0)
+            impulses = np.repeat(test[:, None] * units, trials, axis=0)
+            ok = run_trials(venv, policy, impulses, seeds, push_time).reshape(nd, trials).all(axis=1)
+            history.append({"impulse": test.tolist(), "recovered": ok.tolist(), "active": active.tolist()})
+            for i in np.flatnonzero(active):
+                if not bracketed[i]:
+                    if ok[i]:
+                        low[i] = high[i]
+                        high[i] *= 2.0
+                        doublings[i] += 1
+                    else:
+                        bracketed[i] = True
+                elif ok[i]:
+                    low[i] = test[i]
+                else:
+                    high[i] = test[i]
+            bar.update(1)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+        venv.close()
+    rows = []
+    for i, d in enumerate(dirs):
+        b = bounds[d]
+        rows.append({"direction": d, "max_recoverable_impulse": float(low[i]),
+                     "first_unrecoverable": float(high[i]) if bracketed[i] else None,
+                     "bracketed": bool(bracketed[i]), "ankle_only_bound": b["j_max"], "d": b["d"],
+                     "omega": b["omega"], "ratio": float(low[i] / b["j_max"]) if b["j_max"] > 0 else math.inf})
+    result = {"env": env_id, "env_kwargs": env_kwargs, "trials": trials, "seed": seed, "push_time": push_time,
+              "episode_seconds": episode_seconds, "push_duration": task.settings.push.duration, "tol": tol,
+              "start": start, "directions": rows, "history": history, "versions": versions()}
+    if interrupted:
+        result["interrupted"] = True
+    return result
+
+
+def format_table(result: dict[str, Any]) -> str:
+    lines = [f"push sweep  env {result['env']}  policy {result.get('policy', '?')}  trials {result['trials']}  "
+             f"seed {result['seed']}  push at {result['push_time']} s for {result['push_duration']} s  "
+             f"tol {result['tol']} N s" + ("  (INTERRUPTED: partial)" if result.get("interrupted") else ""),
+             f"{'direction':<10}{'max recoverable (N s)':>23}{'ankle-only bound (N s)':>24}{'ratio':>8}{'d (m)':>8}"]
+    for r in result["directions"]:
+        mark = "" if r["bracketed"] else " (>=)"
+        lines.append(f"{r['direction']:<10}{r['max_recoverable_impulse']:>18.2f}{mark:>5}"
+                     f"{r['ankle_only_bound']:>24.2f}{r['ratio']:>8.2f}{r['d']:>8.3f}")
+    return "\n".join(lines)
