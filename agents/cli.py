@@ -1,8 +1,9 @@
-"""The ``biped`` command line: list, eval, bench, reproduce.
+"""The ``biped`` command line: list, eval, bench, push-sweep, reproduce.
 
     biped list
     biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0
     biped bench --env biped_envs/AnklePrototype-v0 --num-envs 1,16,64 --json bench.json
+    biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 --json sweep.json
     biped reproduce thesis-sip --out out/thesis-sip
 """
 
@@ -129,6 +130,31 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_push_sweep(args: argparse.Namespace) -> int:
+    from .policy import make_policy, policy_names
+    from .push_sweep import format_table, push_sweep
+
+    _check_env(args.env)
+    if args.policy not in policy_names():
+        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
+    env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
+    policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
+    try:
+        result = push_sweep(args.env, lambda env: make_policy(args.policy, env, **policy_kwargs), trials=args.trials,
+                            seed=args.seed, push_time=args.push_time, episode_seconds=args.episode_seconds,
+                            tol=args.tol, start=args.start, env_kwargs=env_kwargs, progress=not args.quiet)
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"error: {exc}")
+    result["policy"] = args.policy
+    result["policy_kwargs"] = policy_kwargs
+    print(format_table(result))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(result, indent=2))
+        print(f"wrote {args.json}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="biped", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -157,6 +183,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_bench)
+
+    p = sub.add_parser("push-sweep", help="largest recoverable pelvis push per direction vs the ankle-only bound")
+    p.add_argument("--env", default="biped_envs/TEOBalance-v0")
+    p.add_argument("--policy", default="balance")
+    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--trials", type=int, default=3, help="seeded trials that must all recover (K)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--push-time", type=float, default=1.0, help="s after reset")
+    p.add_argument("--episode-seconds", type=float, default=4.0, help="trial length (s)")
+    p.add_argument("--tol", type=float, default=0.25, help="bisection stops at this bracket width (N s)")
+    p.add_argument("--start", type=float, default=None, help="first upper bracket (N s; default 2 x the largest bound)")
+    p.add_argument("--json", help="write the result JSON here")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_push_sweep)
 
     p = sub.add_parser("reproduce", help="rerun an experiment of the source documents and write a report")
     p.add_argument("name")

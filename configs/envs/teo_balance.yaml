@@ -1,4 +1,5 @@
-# biped_envs/TEOBalance-v0 — task settings (env kwargs override episode_seconds, reset_noise_deg, the push impulse).
+# biped_envs/TEOBalance-v0 — task settings (env kwargs override episode_seconds, reset_noise_deg, the push impulse;
+# push_schedule replaces the random pushes by deterministic ones of push.duration).
 timestep: 0.002            # s, physics step (teo.xml's own)
 frame_skip: 10             # control at 50 Hz
 episode_seconds: 10.0
@@ -22,7 +23,13 @@ reward_scales:
   upright_deg: 10.0        # Gaussian width of the pelvis tilt
 push:
   body: pelvis
-  impulse: [10.0, 30.0]    # N s, uniform per push (env kwarg push_impulse overrides)
+  # N s, uniform per push (env kwarg push_impulse overrides). The ankle-only bound J_max = m omega d (SPEC §5;
+  # m = 55.9 kg, omega = sqrt(g / 0.853 m) = 3.39 1/s, d = CoM projection to the sole edge in the nominal
+  # stance: 0.168 m +x, 0.077 m -x, 0.20 m +-y) is 31.8 / 14.6 / 38.0 / 37.2 N s (+x / -x / +y / -y)
+  # (agents.push_sweep.ankle_only_bounds). Pushes come from any direction, so the default range is
+  # [0.24, 0.58] x the smallest bound (-x, 14.6 N s). The former default [10, 30] N s exceeds the -x bound
+  # (and the -x recoverable 17.5 N s of the balance controller) for most of its range.
+  impulse: [3.5, 8.5]
   duration: 0.1            # s
   interval: [2.0, 4.0]     # s between pushes (the first one after that long too)
   directions: [0.0, 360.0] # deg, uniform horizontal direction
