@@ -180,7 +180,231 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
                   {"experiment": "thesis-dip", "env": env_id, "env_kwargs": env_kwargs, "metrics": metrics})
 
 
+SQUAT_JOINT_PANELS = (("hip_pitch", "hip pitch"), ("knee", "knee"), ("ankle_pitch", "ankle pitch"),
+                      ("hip_roll", "hip roll"), ("ankle_roll", "ankle roll"))
+
+
+def _squat_episode(env_kwargs: dict, seed: int) -> dict[str, np.ndarray]:
+    """One TEOSquat-v0 episode under the squat controller, stepped here: the time series of the figures."""
+    import gymnasium as gym
+
+    from biped_envs import physics
+
+    env = gym.make("biped_envs/TEOSquat-v0", **env_kwargs)
+    task = env.unwrapped.task
+    policy = make_policy("squat", env)
+    model = task.model
+    jids = model.actuator_trnid[:, 0]
+    lo, hi = model.jnt_range[jids].T
+    act_cols = [list(task.joints).index(model.joint(int(j)).name) for j in jids]
+    foot = task.spec.feet[0]
+    obs, info = env.reset(seed=seed)
+    rec: dict[str, list] = {k: [] for k in ("t", "q", "target", "h_ref", "com", "com_ref", "com_error", "zmp",
+                                            "zmp_margin", "cp_margin", "soles", "reward")}
+    state, start, steps, fell = None, np.ones(1, bool), 0, False
+    while True:
+        action, state = policy.predict(obs, state, start)
+        start = np.zeros(1, bool)
+        obs, reward, terminated, truncated, info = env.step(action)
+        steps += 1
+        t = steps * task.dt
+        target = np.empty(task.njoints)
+        target[act_cols] = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.asarray(action, float)
+        centres, yaw = task.sole_frames(env.unwrapped.core.sim.sensordata[:1])
+        rec["t"].append(t)
+        rec["q"].append(obs[:task.njoints].copy())
+        rec["target"].append(target)
+        rec["h_ref"].append(obs[-3])
+        rec["com"].append(np.asarray(info["com"]).copy())
+        rec["com_ref"].append(np.asarray(info["com_reference"]).copy())
+        rec["com_error"].append(np.asarray(info["com_error"]).copy())
+        rec["zmp"].append(np.asarray(info["zmp"]).copy())
+        rec["zmp_margin"].append(float(info["zmp_margin"]))
+        rec["cp_margin"].append(float(info["capture_point_margin"]))
+        rec["soles"].append(physics.sole_corners(centres[0, :, :2], yaw[0], foot.length, foot.width))
+        rec["reward"].append(float(reward))
+        if terminated or truncated:
+            fell = bool(terminated)
+            break
+    out = {k: np.asarray(v) for k, v in rec.items()}
+    out["fell"] = np.array(fell)
+    out["joints"] = np.array(task.joints)
+    out["depth"] = np.array(task.depth)
+    out["max_depth"] = np.array(task.max_depth)
+    out["h0"] = np.array(task.com_height0)
+    out["times"] = task.squat.times
+    out["transition"] = np.array(task.squat.transition)
+    env.close()
+    return out
+
+
+def _squat_figures(ep: dict[str, np.ndarray], out: Path) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = ep["t"]
+    joints = list(ep["joints"])
+    names = []
+    # joint trajectories of both legs (thesis Fig. 6.6 layout: one panel per joint, right and left leg)
+    fig, axes = plt.subplots(len(SQUAT_JOINT_PANELS), 2, figsize=(11, 11), sharex=True)
+    for r, (kind, label) in enumerate(SQUAT_JOINT_PANELS):
+        for c, side in enumerate(("right", "left")):
+            j = joints.index(f"{side}_{kind}")
+            ax = axes[r, c]
+            ax.plot(t, np.degrees(ep["target"][:, j]), "k--", lw=1.0, label="servo target")
+            ax.plot(t, np.degrees(ep["q"][:, j]), lw=1.4, label="measured (joint sensor)")
+            ax.set_ylabel(f"{side} {label} (deg)")
+            ax.grid(alpha=0.3)
+            if r == 0:
+                ax.set_title(f"{side} leg")
+                ax.legend(loc="best", fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle("TEO knee bends: leg joint trajectories (cf. thesis Fig. 6.6)")
+    fig.tight_layout()
+    fig.savefig(out / "squat_joints.png", dpi=110)
+    plt.close(fig)
+    names.append("squat_joints.png")
+    # CoM height: reference vs obtained, and the error
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    axes[0].plot(t, 1000 * ep["com_ref"][:, 2], "k--", lw=1.2, label="reference")
+    axes[0].plot(t, 1000 * ep["com"][:, 2], lw=1.4, label="obtained")
+    axes[0].set_ylabel("CoM height (mm)")
+    axes[0].legend(loc="best", fontsize=8)
+    axes[1].plot(t, 1000 * ep["com_error"][:, 2], label="height")
+    axes[1].plot(t, 1000 * ep["com_error"][:, 0], label="x")
+    axes[1].plot(t, 1000 * ep["com_error"][:, 1], label="y")
+    axes[1].set_ylabel("CoM error (mm)")
+    axes[1].set_xlabel("time (s)")
+    axes[1].legend(loc="best", fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle("CoM height reference vs obtained")
+    fig.tight_layout()
+    fig.savefig(out / "squat_com.png", dpi=110)
+    plt.close(fig)
+    names.append("squat_com.png")
+    # ZMP against the support polygon: x-y, and x / y over time
+    fig = plt.figure(figsize=(12, 6))
+    ax = fig.add_subplot(1, 2, 1)
+    soles = 1000 * ep["soles"][0]
+    for k, corners in enumerate(soles):
+        poly = np.vstack([corners, corners[:1]])
+        ax.plot(poly[:, 0], poly[:, 1], color="tab:green", lw=1.5, label="soles" if k == 0 else None)
+    hull = np.vstack([soles[0][[0, 1]], soles[1][[2, 3]], soles[0][[0]]])
+    ax.plot(hull[:, 0], hull[:, 1], color="tab:green", lw=0.8, ls=":", label="support polygon")
+    zmp = 1000 * ep["zmp"]
+    ax.plot(zmp[:, 0], zmp[:, 1], color="tab:red", lw=1.0, label="ZMP")
+    ax.plot(1000 * ep["com"][:, 0], 1000 * ep["com"][:, 1], color="tab:blue", lw=1.0, label="CoM (ground projection)")
+    ax.plot(1000 * ep["com_ref"][0, 0], 1000 * ep["com_ref"][0, 1], "k+", ms=10, label="CoM target")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title("ZMP path in the support polygon")
+    xlo, xhi = soles[..., 0].min(), soles[..., 0].max()
+    ylo, yhi = soles[..., 1].min(), soles[..., 1].max()
+    for i, (axis, lo, hi) in enumerate((("x", xlo, xhi), ("y", ylo, yhi))):
+        a = fig.add_subplot(2, 2, 2 * (i + 1))
+        a.plot(t, zmp[:, i], color="tab:red", label=f"ZMP {axis}")
+        a.plot(t, 1000 * ep["com"][:, i], color="tab:blue", lw=0.8, label=f"CoM {axis}")
+        a.axhspan(lo, hi, color="tab:green", alpha=0.12, label="support polygon")
+        a.set_ylabel(f"{axis} (mm)")
+        a.grid(alpha=0.3)
+        a.legend(loc="best", fontsize=8)
+        if i == 1:
+            a.set_xlabel("time (s)")
+    fig.tight_layout()
+    fig.savefig(out / "squat_zmp.png", dpi=110)
+    plt.close(fig)
+    names.append("squat_zmp.png")
+    return names
+
+
+def thesis_teo_squat(out: Path, progress: bool = True) -> Path:
+    """TEO bends its knees twice in 8 s (thesis §6.4.1, Fig. 6.6) under the ``squat`` controller."""
+    out.mkdir(parents=True, exist_ok=True)
+    env_id = "biped_envs/TEOSquat-v0"
+    env_kwargs: dict[str, Any] = {}
+    ep = _squat_episode(env_kwargs, seed=0)
+    figures = _squat_figures(ep, out)
+    err = ep["com_error"]
+    joints = list(ep["joints"])
+    q = np.degrees(ep["q"])
+    ranges = {j: {"min_deg": float(q[:, i].min()), "max_deg": float(q[:, i].max()),
+                  "range_deg": float(np.ptp(q[:, i]))} for i, j in enumerate(joints)}
+    depth = float(ep["depth"])
+    metrics: dict[str, Any] = {
+        "com_rms_mm": float(1000 * np.sqrt(np.mean(err[:, 2] ** 2))),
+        "com_max_mm": float(1000 * np.max(np.abs(err[:, 2]))),
+        "com_xy_rms_mm": [float(v) for v in 1000 * np.sqrt(np.mean(err[:, :2] ** 2, axis=0))],
+        "com_xy_max_mm": [float(v) for v in 1000 * np.max(np.abs(err[:, :2]), axis=0)],
+        "com_depth_reached_mm": float(1000 * (ep["com"][0, 2] - ep["com"][:, 2].min())),
+        "zmp_margin_min_mm": float(1000 * ep["zmp_margin"].min()),
+        "zmp_margin_p5_mm": float(1000 * np.percentile(ep["zmp_margin"], 5)),
+        "capture_point_margin_min_mm": float(1000 * ep["cp_margin"].min()),
+        "fell": bool(ep["fell"]),
+        "episode_seconds": float(ep["t"][-1]),
+        "return": float(ep["reward"].sum()),
+        "depth_m": depth,
+        "max_depth_m": float(ep["max_depth"]),
+        "joint_ranges_deg": ranges,
+    }
+    # the same controller over 8 seeded episodes (reset noise), native vector env
+    res = evaluate(env_id, lambda e: make_policy("squat", e), episodes=8, seed=0, num_envs=8,
+                   env_kwargs=env_kwargs, progress=progress)
+    seeds_m = res["result"]["metrics"]
+    metrics["seeds_0_7"] = {"fall_rate": seeds_m["fall_rate"], "zmp_margin_min_mm": seeds_m["zmp_margin_min_mm"],
+                            "zmp_margin_p5_mm": seeds_m["zmp_margin_p5_mm"], "return_mean": seeds_m["return_mean"]}
+    m = metrics
+    times = ", ".join(f"{v:.2f}" for v in ep["times"])
+    jrows = [f"| {j} | {r['min_deg']:.1f} | {r['max_deg']:.1f} | {r['range_deg']:.1f} |" for j, r in ranges.items()]
+    body = [
+        "Thesis §6.4.1 (SPEC §4 end): \"the robot bends its knees twice. The simulation time, in this case, is",
+        "8 seconds\" (joint curves only in Fig. 6.6, no numbers). Here the bend is defined by the CoM: its height",
+        f"goes down by {1000 * depth:.0f} mm and back up twice in minimum-jerk transitions of "
+        f"{float(ep['transition']):.1f} s starting at {times} s,",
+        "x, y held over the mid-point of the ankle axes (configs/envs/teo_squat.yaml). The controller (policy `squat`,",
+        "configs/controllers/squat.yaml): whole-body IK table (pelvis position putting the model's CoM on the",
+        "reference, soles fixed) -> analytic leg IK -> servo targets with the servo-lag feed-forward, slow",
+        "integrals of the measured CoM error and of the joint errors, capture-point feedback through the ankles.",
+        "",
+        f"Depth limit: the IK pose keeps every leg joint 1 deg inside its soft range down to "
+        f"{1000 * m['max_depth_m']:.1f} mm; the ankle pitch",
+        "(soft limit −23.1°) is the limiting joint — deeper bends are rejected at construction.",
+        "",
+        "| metric | value |",
+        "|---|---|",
+        f"| CoM height tracking RMS / max (mm) | {m['com_rms_mm']:.2f} / {m['com_max_mm']:.2f} |",
+        f"| CoM x, y RMS (mm) | {m['com_xy_rms_mm'][0]:.2f}, {m['com_xy_rms_mm'][1]:.2f} |",
+        f"| CoM x, y max (mm; the first includes the reset's offset) | {m['com_xy_max_mm'][0]:.2f}, "
+        f"{m['com_xy_max_mm'][1]:.2f} |",
+        f"| CoM depth reached (mm) | {m['com_depth_reached_mm']:.1f} (reference {1000 * depth:.0f}) |",
+        f"| min / 5th-percentile ZMP margin (mm) | {m['zmp_margin_min_mm']:.1f} / {m['zmp_margin_p5_mm']:.1f} |",
+        f"| min capture-point margin (mm) | {m['capture_point_margin_min_mm']:.1f} |",
+        f"| fell | {m['fell']} |",
+        f"| 8 seeds: fall rate, min ZMP margin (mm) | {m['seeds_0_7']['fall_rate']:.2f}, "
+        f"{m['seeds_0_7']['zmp_margin_min_mm']:.1f} |",
+        "",
+        "| joint | min (deg) | max (deg) | range (deg) |",
+        "|---|---|---|---|",
+        *jrows,
+        "",
+        *[f"![]({f})" for f in figures],
+        "",
+        "The thesis's figure compares OpenHRP3 with the real robot's encoders; here the comparison is the servo",
+        "target against the simulated joint sensor. The thesis does not give the bend depth: with the CoM held",
+        "over the feet, TEO's ankle-pitch range allows only about 3 cm of CoM travel in this model.",
+    ]
+    return _write(out, "Reproduction: TEO knee bends (thesis §6.4.1, Fig. 6.6)", body,
+                  {"experiment": "thesis-teo-squat", "env": env_id, "env_kwargs": env_kwargs, "seed": 0,
+                   "metrics": metrics, "figures": figures})
+
+
 EXPERIMENTS: dict[str, tuple[Callable[..., Path], str]] = {
     "thesis-sip": (thesis_sip, "ankle prototype, ±10° steps, model matching vs corrected vs PID vs LQR"),
     "thesis-dip": (thesis_dip, "double pendulum, smooth references, controllers + eigenvalue check"),
+    "thesis-teo-squat": (thesis_teo_squat, "TEO bends its knees twice in 8 s: CoM tracking, ZMP, joint curves"),
 }

@@ -23,6 +23,9 @@ ENV_IDS: dict[str, tuple[str, str]] = {
     "biped_envs/TEOBalance-v0": (
         "biped_envs.platforms:make_teo_balance_task",
         "TEO (55.9 kg) standing balance in its nominal pose under optional random pelvis pushes"),
+    "biped_envs/TEOSquat-v0": (
+        "biped_envs.platforms:make_teo_squat_task",
+        "TEO bends its knees twice in 8 s along a minimum-jerk CoM-height reference, ZMP in the support polygon"),
 }
 
 

@@ -34,3 +34,8 @@ def make_dip_task(**kwargs: Any) -> Task:
 def make_teo_balance_task(**kwargs: Any) -> Task:
     from .tasks.teo_balance import TEOBalanceTask
     return TEOBalanceTask(**kwargs)
+
+
+def make_teo_squat_task(**kwargs: Any) -> Task:
+    from .tasks.teo_squat import TEOSquatTask
+    return TEOSquatTask(**kwargs)

@@ -10,14 +10,16 @@ Per control step, on a batch of observations (layout: :mod:`biped_envs.tasks.teo
    under the target point).
 3. Slow CoM correction: the measured CoM error e = (CoM - mid-feet) - (target offset, h) from the
    observation is integrated, ``I += e dt``, and the pelvis moves by ``-com_ki * I`` (per axis,
-   clamped to ``com_windup``): it removes the static offsets the kinematic model does not know
+   at most ``com_max``): it removes the static offsets the kinematic model does not know
    (servo sag under load, sole penetration, the reset noise's settled foot placement).
 4. Analytic leg IK (:func:`agents.controllers.leg_ik.leg_ik_batch`) of both legs for the corrected
    pelvis with the soles at their standing poses -> joint targets q*.
 5. Servo feed-forward: a position servo tau = kp (q_t - q) - kv qdot lags a moving target by
    (kv/kp) qdot*; the target sent is q_t = q* + velocity_feedforward (kv/kp) (dq*/dh) h_dot + I_q,
-   with I_q = joint_ki * integral (q* - q) dt (clamped to ``joint_windup_deg``) taking out the
-   servos' steady-state sag under the gravity load.
+   with I_q = joint_ki * integral (q* - q) dt (at most ``joint_max_deg``) taking out the servos'
+   steady-state sag under the gravity load. Keep joint_ki small: in stance the ankle servos carry
+   the whole robot as an inverted pendulum, a lightly damped mode (~7 rad/s, zeta ~0.2 from the
+   servo gains) that a fast integrator destabilizes (joint_ki = 5 1/s makes it diverge).
 6. Optional ankle feedback (``ankle_kp`` > 0, off by default): the horizontal capture-point error
    xi - xi_ref (xi = c + cdot / omega) moves both ankle pitches by ``ankle_kp * error_x`` (rad/m,
    pitch + = toes down pushes the CoP forward), the ankle rolls by ``-ankle_kp * error_y``.
@@ -45,7 +47,7 @@ from .leg_ik import leg_ik_batch
 GRAVITY = 9.81
 CONFIG = "controllers/squat.yaml"
 SECTION = "TEOSquat-v0"
-VECTOR_GAINS = ("com_ki", "com_windup")
+VECTOR_GAINS = ("com_ki", "com_max")
 
 
 def squat_gains(overrides: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -124,7 +126,9 @@ class SquatPolicy(BatchPolicy):
         self.act_of_leg = np.array([act_joints.index(n) for n in leg_names])
         self.lag = (kv / kp)[self.act_of_leg]
         self.obs_of_leg = np.array([joints.index(n) for n in leg_names])
-        self.joint_windup = math.radians(g["joint_windup_deg"])
+        # anti-windup: clamp the integrals so that each correction stays within its maximum
+        self.joint_windup = math.radians(g["joint_max_deg"]) / max(g["joint_ki"], 1e-12)
+        self.com_windup = g["com_max"] / np.maximum(g["com_ki"], 1e-12)
         self.i_pitch = np.array([leg_names.index(f"{s}_ankle_pitch") for s in SIDES])
         self.i_roll = np.array([leg_names.index(f"{s}_ankle_roll") for s in SIDES])
         self.xi_ref = np.zeros(2)  # the CoM target is the capture point's target at rest
@@ -154,7 +158,7 @@ class SquatPolicy(BatchPolicy):
         # slow CoM correction from the measured error
         target = np.concatenate([np.broadcast_to(self.offset, (n, 2)), h[:, None]], axis=1)
         err = o["com"] - target
-        ic = np.clip(ic + err * self.dt, -g["com_windup"], g["com_windup"])
+        ic = np.clip(ic + err * self.dt, -self.com_windup, self.com_windup)
         pelvis = self.interp(self.pelvis_table, h) - g["com_ki"] * ic
 
         # analytic IK of both legs, soles at their standing poses
@@ -165,8 +169,7 @@ class SquatPolicy(BatchPolicy):
 
         # servo feed-forward and sag integrator
         q_meas = o["q"][:, self.obs_of_leg]
-        iq = np.clip(iq + (q_star - q_meas) * self.dt, -self.joint_windup / max(g["joint_ki"], 1e-12),
-                     self.joint_windup / max(g["joint_ki"], 1e-12))
+        iq = np.clip(iq + (q_star - q_meas) * self.dt, -self.joint_windup, self.joint_windup)
         qd_star = self.interp(self.dq_dh, h) * hd[:, None]
         q_cmd = q_star + g["velocity_feedforward"] * self.lag * qd_star + g["joint_ki"] * iq
 

@@ -1,7 +1,7 @@
 # biped_envs/TEOSquat-v0 — TEO bends its knees twice in 8 s (thesis §6.4.1, Fig. 6.6).
 # Everything but the `squat` section and the com_tracking reward entries is TEOBalance's
 # (configs/envs/teo_balance.yaml documents those keys). Env kwargs override episode_seconds,
-# reset_noise_deg, the push impulse and squat.depth.
+# reset_noise_deg, the push impulse, push_schedule (all as TEOBalance-v0) and squat.depth (kwarg `depth`).
 timestep: 0.002            # s, physics step (teo.xml's own)
 frame_skip: 10             # control at 50 Hz
 episode_seconds: 8.0       # the thesis's 8 s
@@ -9,6 +9,7 @@ reset_noise_deg: 0.5       # uniform noise on every leg joint around the nominal
 min_normal_force_fraction: 0.05
 fall_height_fraction: 0.7
 fall_tilt_deg: 45.0
+fall_on_contact: true      # fall: floor contact of a non-foot body (teo.xml *_floor_contact sensors)
 reward_weights:
   zmp_margin: 1.0
   zmp_outside: -20.0
@@ -26,13 +27,13 @@ reward_scales:
   com_tracking: 0.01       # m, Gaussian width of the CoM height error
 push:                      # off unless the env kwarg pushes=True
   body: pelvis
-  impulse: [10.0, 30.0]
+  impulse: [3.5, 8.5]      # N s (see teo_balance.yaml: below the ankle-only bound of the nominal stance)
   duration: 0.1
   interval: [2.0, 4.0]
   directions: [0.0, 360.0]
 squat:
   depth: 0.025             # m, CoM height change per bend (env kwarg `depth`); must be <= the IK limit
-                           # (about 0.029 m over the ankles, 0.015 m over the sole centres, 1 deg margin)
+                           # (0.0310 m over the ankles, 0.0144 m over the sole centres, with the 1 deg margin)
   com_over: ankles         # CoM held over the mid-point of the ankle axes ("ankles") or of the sole centres
   start: 0.2               # s, still before the first bend
   transition: 1.6          # s, each minimum-jerk transition (down or up)

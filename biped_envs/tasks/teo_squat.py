@@ -1,0 +1,373 @@
+"""TEO knee bends (``biped_envs/TEOSquat-v0``): the thesis's TEO test (§6.4.1, Fig. 6.6).
+
+"In the motion pattern simulated for the robot TEO, the robot bends its knees twice. The simulation
+time, in this case, is 8 seconds." The thesis publishes the joint curves only as a figure, so the
+motion here is defined by its centre of mass: the CoM height goes down by ``depth`` and back up,
+twice, in minimum-jerk transitions (Flash & Hogan 1985), while its horizontal position is held over a
+fixed point of the feet (``squat.com_over`` in the config: the mid-point of the two ankle axes by
+default, or the mid-point of the sole centres). Everything else is :class:`TEOBalanceTask` (model,
+sensors, ZMP, support polygon, capture point, fall detection, optional pushes — off by default).
+
+Reference (config section ``squat``): h(t) = h0 - depth * sum_k sign_k s((t - t_k) / T), s the
+minimum-jerk step 10 tau^3 - 15 tau^4 + 6 tau^5, transitions at t_k = start, start + T + hold, ...
+(``2 * squats`` of them, alternately down and up), h0 = the CoM height above the mid-feet point in
+the nominal standing pose. Default: 0.2 s still, four 1.6 s transitions with 0.3 s holds, done at
+7.5 s of the 8 s episode.
+
+Depth limit: the IK pose of the legs (both soles fixed at their standing poses, pelvis upright, the
+CoM exactly at the reference) is solved with the analytic leg IK (:mod:`agents.controllers.leg_ik`)
+and the model's CoM; ``depth`` must keep every leg joint inside its soft range less
+``squat.joint_limit_margin_deg``. On the default model the limiting joint is the ankle pitch (soft
+limit -23.1 deg: the shank cannot lean further forward); with the default 1 deg margin that allows
+31.0 mm of CoM travel with the CoM over the ankles and 14.4 mm with it over the sole centres (the
+nominal stance's CoM is 45 mm behind the sole centres, so holding it there leans the shanks forward
+from the start). Deeper values of ``depth`` are rejected at construction, naming the limit.
+
+Observation: TEOBalance's (see :mod:`biped_envs.tasks.teo_balance`) followed by the reference
+``[h_ref, dh_ref/dt, d2h_ref/dt2]`` (m, m/s, m/s^2; CoM height above the mid-feet point), so a
+controller and an RL agent see the same input. The horizontal target is a constant offset from the
+mid-feet point (:attr:`TEOSquatTask.com_target_offset`), so the CoM error is
+``obs[com block] - (offset_x, offset_y, h_ref)``.
+
+Reward terms: ``com_tracking`` (Gaussian kernel of the CoM height error, scale
+``reward_scales.com_tracking`` m) after TEOBalance's ``zmp_margin``, ``zmp_outside``,
+``capture_margin``, ``posture`` (weight 0 by default: the bend departs from the nominal pose on
+purpose), ``upright``, ``control``, ``alive``; weights in ``configs/envs/teo_squat.yaml``.
+``info`` adds ``com_reference`` (world, m) and ``com_error`` (CoM minus reference, world, m).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+import yaml
+
+from .. import rewards
+from ..config import ConfigError, from_mapping, load_yaml
+from ..robots.teo import TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
+from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
+from .teo_balance import TEOBalanceTask
+
+DEFAULT_CONFIG = "envs/teo_squat.yaml"
+SQUAT_TERMS = ("com_tracking",)
+COM_OVER_OPTIONS = ("ankles", "sole_centres")
+LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+SIDES = ("right", "left")
+OWN_KWARGS = frozenset({"depth"})
+#: TEOBalanceTask's keyword arguments, passed through (keep in step with teo_balance.py)
+BALANCE_KWARGS = frozenset({"upper_body", "actuation", "pushes", "push_impulse", "push_schedule", "episode_seconds",
+                            "reset_noise_deg", "config"})
+
+
+class DepthError(ValueError, TypeError):
+    """A bad ``depth``: caught as ValueError (the brief of this env) and as TypeError (the package's
+    convention for wrong types)."""
+
+
+@dataclass(frozen=True)
+class SquatSettings:
+    depth: float = 0.025
+    com_over: str = "ankles"
+    start: float = 0.2
+    transition: float = 1.6
+    hold: float = 0.3
+    squats: int = 2
+    joint_limit_margin_deg: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_positive("squat.depth", self.depth)
+        check_choice("squat.com_over", self.com_over, COM_OVER_OPTIONS)
+        check_real("squat.start", self.start, low=0.0)
+        check_positive("squat.transition", self.transition)
+        check_real("squat.hold", self.hold, low=0.0)
+        check_int("squat.squats", self.squats, low=1)
+        check_real("squat.joint_limit_margin_deg", self.joint_limit_margin_deg, low=0.0)
+
+    @property
+    def times(self) -> np.ndarray:
+        """Start times of the 2 * squats transitions (down, up, down, up, ...)."""
+        return self.start + (self.transition + self.hold) * np.arange(2 * self.squats, dtype=float)
+
+    @property
+    def end(self) -> float:
+        return float(self.times[-1] + self.transition)
+
+
+def split_squat_config(path: str) -> tuple[dict[str, Any], SquatSettings, dict[str, float], dict[str, float]]:
+    """Read a TEOSquat YAML: (the TEOBalance part, squat settings, squat reward weights, squat scales)."""
+    data = dict(load_yaml(path))
+    where = str(path)
+    raw = data.pop("squat", None)
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where}: squat must be a mapping with keys "
+                          f"{', '.join(f.name for f in SquatSettings.__dataclass_fields__.values())}")
+    squat = from_mapping(SquatSettings, raw, f"{where}:squat")
+    weights, scales = {}, {}
+    for key, out in (("reward_weights", weights), ("reward_scales", scales)):
+        section = data.get(key)
+        if not isinstance(section, dict):
+            raise ConfigError(f"{where}: {key} must be a mapping")
+        section = dict(section)
+        for term in SQUAT_TERMS:
+            if term not in section:
+                raise ConfigError(f"{where}: {key} lacks {term!r} (the squat's own term)")
+            value = section.pop(term)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"{where}: {key}.{term}={value!r} must be a number")
+            out[term] = float(value)
+        data[key] = section
+    if not scales["com_tracking"] > 0:
+        raise ConfigError(f"{where}: reward_scales.com_tracking={scales['com_tracking']!r} must be > 0")
+    return data, squat, weights, scales
+
+
+def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarray, transition: float) -> tuple[
+        np.ndarray, np.ndarray, np.ndarray]:
+    """CoM height reference, rate and acceleration at times t (n,): down by ``depth`` at times[0],
+    up at times[1], ...; minimum-jerk transitions of ``transition`` s. Summed transition by transition
+    (elementwise, so every batch size gives the same bits)."""
+    t = np.asarray(t, dtype=np.float64)
+    inv = 1.0 / transition
+    h = np.full(t.shape, h0)
+    hd = np.zeros(t.shape)
+    hdd = np.zeros(t.shape)
+    for k, tk in enumerate(times):
+        delta = -depth if k % 2 == 0 else depth
+        tau = np.clip((t - tk) * inv, 0.0, 1.0)
+        tau2 = tau * tau
+        inside = (tau > 0.0) & (tau < 1.0)
+        h = h + delta * (tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2))
+        hd = hd + np.where(inside, delta * 30.0 * tau2 * (1.0 - tau) ** 2 * inv, 0.0)
+        hdd = hdd + np.where(inside, delta * 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) * inv * inv, 0.0)
+    return h, hd, hdd
+
+
+# ------------------------------------------------------------------------------------------ kinematics
+class SquatKinematics:
+    """Whole-body IK of the knee bend on TEO's model: the pelvis position (upright) that puts the
+    model's CoM at a given height over the target point with both soles at their standing poses.
+
+    Frame ``T``: world-aligned, origin on the floor under the CoM target (the mid-point of the ankle
+    axes or of the sole centres of the standing pose). Leg joint order: ``TEO_SPEC.joints`` (right
+    hip yaw ... ankle roll, then left).
+    """
+
+    def __init__(self, upper_body: str, com_over: str):
+        from agents.controllers.leg_ik import leg_ik, teo_leg_geometry  # pure NumPy, no MuJoCo/torch
+
+        self._leg_ik = leg_ik
+        model = build_teo_model(upper_body, "position")
+        self.model = model
+        self.data = mujoco.MjData(model)
+        q0 = standing_qpos(model)
+        self.standing_qpos = q0
+        d = self.data
+        d.qpos[:] = q0
+        mujoco.mj_kinematics(model, d)
+        mujoco.mj_comPos(model, d)
+        feet = [(d.site(f.sole_site).xpos.copy(), d.site(f.sole_site).xmat.reshape(3, 3).copy())
+                for f in TEO_SPEC.feet]
+        mid = 0.5 * (feet[0][0] + feet[1][0])
+        foot = TEO_SPEC.feet[0]
+        back = 0.5 * foot.length - foot.ankle_to_heel if com_over == "ankles" else 0.0
+        #: the CoM target point relative to the mid-feet point (sole centres), world axes
+        self.offset = np.array([-back, 0.0])
+        origin = np.array([mid[0] - back, mid[1], mid[2]])
+        self.feet = [(p - origin, r) for p, r in feet]
+        self.geoms = [teo_leg_geometry(side) for side in SIDES]
+        self._adr = [np.array([model.jnt_qposadr[model.joint(f"{side}_{k}").id] for k in LEG_KINDS])
+                     for side in SIDES]
+        root = model.jnt_qposadr[model.joint("root").id]
+        self._root = root
+        #: standing pelvis position and CoM in T
+        self.pelvis0 = q0[root:root + 3] - origin
+        self.com0 = d.subtree_com[0] - origin
+        #: CoM height above the mid-feet point in the nominal stance: the reference's start value
+        self.h0 = float(self.com0[2])
+        names = [f"{side}_{k}" for side in SIDES for k in LEG_KINDS]
+        self.joint_names = tuple(names)
+        jids = [model.joint(n).id for n in names]
+        self.lower = model.jnt_range[jids, 0].copy()
+        self.upper = model.jnt_range[jids, 1].copy()
+
+    def legs(self, pelvis: np.ndarray) -> np.ndarray:
+        """Leg joint angles (12,) for the pelvis at ``pelvis`` (T frame, upright)."""
+        eye = np.eye(3)
+        return np.concatenate([self._leg_ik(g, (pelvis, eye), f) for g, f in zip(self.geoms, self.feet)])
+
+    def com(self, pelvis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(CoM in T (3,), leg joint angles (12,)) with the pelvis at ``pelvis``."""
+        q = self.legs(pelvis)
+        d = self.data
+        d.qpos[:] = self.standing_qpos
+        d.qpos[self._root:self._root + 3] = pelvis
+        d.qpos[self._adr[0]] = q[:6]
+        d.qpos[self._adr[1]] = q[6:]
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        return d.subtree_com[0].copy(), q
+
+    def solve(self, height: float, guess: np.ndarray | None = None, tol: float = 1e-10) -> tuple[
+            np.ndarray, np.ndarray]:
+        """(pelvis position in T, leg joint angles) with the CoM at (0, 0, height) in T."""
+        target = np.array([0.0, 0.0, height])
+        p = (self.pelvis0 + np.array([0.0, 0.0, height - self.h0])) if guess is None else np.array(guess, float)
+        eps = 1e-6
+        for _ in range(30):
+            c, q = self.com(p)
+            err = c - target
+            if np.max(np.abs(err)) < tol:
+                return p, q
+            jac = np.empty((3, 3))
+            for i in range(3):
+                dp = p.copy()
+                dp[i] += eps
+                jac[:, i] = (self.com(dp)[0] - c) / eps
+            p = p - np.linalg.solve(jac, err)
+        raise RuntimeError(f"squat IK did not converge at CoM height {height:.4f} m (error {err})")
+
+    def violation(self, q: np.ndarray, margin: float) -> tuple[float, int]:
+        """Largest excursion (rad) of q beyond [lower + margin, upper - margin] and its joint index."""
+        excess = np.maximum(self.lower + margin - q, q - (self.upper - margin))
+        i = int(np.argmax(excess))
+        return float(excess[i]), i
+
+    def reachable_depth(self, margin: float, upper_bound: float = 0.3) -> tuple[float, str, float]:
+        """(largest CoM depth (m) keeping every leg joint within its soft range less ``margin`` rad,
+        the limiting joint, its limit (rad))."""
+        p, q = self.solve(self.h0)
+        bad, i = self.violation(q, margin)
+        if bad > 0:
+            return 0.0, self.joint_names[i], self._limit(q, i)
+        lo, hi = 0.0, upper_bound
+        guess = p
+        limiting = None
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            try:
+                pm, qm = self.solve(self.h0 - mid, guess)
+                bad, i = self.violation(qm, margin)
+            except (ValueError, RuntimeError):  # beyond the legs' reach
+                bad, i, qm = 1.0, None, None
+            if bad > 0:
+                hi = mid
+                if i is not None:
+                    limiting = (self.joint_names[i], self._limit(qm, i))
+            else:
+                lo, guess = mid, pm
+            if hi - lo < 1e-7:
+                break
+        name, limit = limiting if limiting is not None else ("reach", math.nan)
+        return lo, name, limit
+
+    def _limit(self, q: np.ndarray, i: int) -> float:
+        return float(self.lower[i] if q[i] - self.lower[i] < self.upper[i] - q[i] else self.upper[i])
+
+
+@functools.lru_cache(maxsize=16)
+def squat_kinematics(upper_body: str, com_over: str) -> SquatKinematics:
+    """Cached :class:`SquatKinematics` (treat as read-only; not thread-safe)."""
+    check_choice("upper_body", upper_body, UPPER_BODY_OPTIONS)
+    check_choice("com_over", com_over, COM_OVER_OPTIONS)
+    return SquatKinematics(upper_body, com_over)
+
+
+@functools.lru_cache(maxsize=32)
+def reachable_depth(upper_body: str, com_over: str, margin_deg: float) -> tuple[float, str, float]:
+    """Cached :meth:`SquatKinematics.reachable_depth` (m, limiting joint, its soft limit in rad)."""
+    return squat_kinematics(upper_body, com_over).reachable_depth(math.radians(margin_deg))
+
+
+def check_depth(value: Any, upper_body: str, com_over: str, margin_deg: float) -> float:
+    """``depth`` as a float in (0, reachable]; DepthError (a ValueError) naming the limit otherwise."""
+    limit, joint, soft = reachable_depth(upper_body, com_over, float(margin_deg))
+    allowed = (f"allowed: 0 < depth <= {limit:.4f} m, where {joint} reaches its soft limit "
+               f"{math.degrees(soft):.1f} deg less the {margin_deg:g} deg margin "
+               f"(CoM held over the {com_over.replace('_', ' ')}, upper_body={upper_body!r})")
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise DepthError(f"depth={value!r} must be a real number (m); {allowed}")
+    depth = float(value)
+    if not math.isfinite(depth) or depth <= 0.0:
+        raise DepthError(f"depth={value!r} must be finite and > 0 (m); {allowed}")
+    if depth > limit:
+        raise DepthError(f"depth={depth!r} m is deeper than the joint limits allow; {allowed}")
+    return depth
+
+
+# ------------------------------------------------------------------------------------------------ task
+class TEOSquatTask(TEOBalanceTask):
+    """TEO bending its knees twice in 8 s along a CoM-height reference (see the module docstring)."""
+
+    def __init__(self, **kwargs: Any):
+        check_kwargs("biped_envs/TEOSquat-v0", kwargs, OWN_KWARGS | BALANCE_KWARGS)
+        config = kwargs.pop("config", DEFAULT_CONFIG)
+        if not isinstance(config, str):
+            raise TypeError(f"config={config!r} must be a path string")
+        depth = kwargs.pop("depth", None)
+        balance, squat, weights, scales = split_squat_config(config)
+        # TEOBalanceTask reads its settings from a file: hand it the TEOBalance part of this config
+        fd, tmp = tempfile.mkstemp(prefix="teo_squat_", suffix=".yaml")
+        try:
+            with os.fdopen(fd, "w") as fh:
+                yaml.safe_dump(balance, fh, sort_keys=False)
+            try:
+                super().__init__(config=tmp, **kwargs)
+            except ConfigError as exc:
+                raise ConfigError(str(exc).replace(tmp, str(config))) from None
+        finally:
+            os.unlink(tmp)
+        self.config = config
+        self.squat = squat
+        self.squat_weights = weights
+        self.squat_scales = scales
+        kin = squat_kinematics(self.upper_body, squat.com_over)
+        margin = squat.joint_limit_margin_deg
+        self.depth = check_depth(squat.depth if depth is None else depth, self.upper_body, squat.com_over, margin)
+        self.max_depth = reachable_depth(self.upper_body, squat.com_over, margin)[0]
+        self.com_height0 = kin.h0
+        #: CoM target relative to the mid-feet point (world axes; the standing feet face +x), m
+        self.com_target_offset = kin.offset.copy()
+        self._times = squat.times
+        base_shape = self.observation_space.shape[0]
+        from gymnasium import spaces
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(base_shape + 3,), dtype=np.float64)
+
+    # ------------------------------------------------------------------------------ reference
+    def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)."""
+        return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
+
+    def com_reference(self, sensordata: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """World CoM reference (n, 3): the mid-feet point of the current soles plus the target offset
+        (world-aligned, as the observation's CoM block; the feet stay at their standing headings) and
+        the reference height."""
+        centres, _ = self.sole_frames(sensordata)
+        mid = 0.5 * (centres[:, 0] + centres[:, 1])
+        ox, oy = self.com_target_offset
+        h, _, _ = self.reference(t)
+        return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + h], axis=1)
+
+    # ------------------------------------------------------------------------------ task hooks
+    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        obs = super().observe(sensordata, t, rows)
+        h, hd, hdd = self.reference(t)
+        return np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
+
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        reward, terminated, info = super().evaluate(sensordata, action, t)
+        ref = self.com_reference(sensordata, t)
+        error = info["com"] - ref
+        terms = {"com_tracking": rewards.gaussian_kernel(error[:, 2], self.squat_scales["com_tracking"])}
+        extra, parts = rewards.compose(terms, self.squat_weights)
+        info["com_reference"] = ref
+        info["com_error"] = error
+        info.update(parts)  # after TEOBalance's reward/<term>: the info order is the summation order
+        return reward + extra, terminated, info
