@@ -26,6 +26,7 @@ from gymnasium import spaces
 
 from .. import physics, rewards
 from ..config import ConfigError
+from ..pushes import PushGenerator
 from ..references import (REFERENCE_KINDS, Schedule, interleave_joints, random_setpoints,
                           schedule_from_setpoints, thesis_step_setpoints)
 from ..robots.spec import RobotSpec
@@ -111,9 +112,9 @@ class PendulumTask(Task):
             bodies = [model.body(i).name for i in range(1, model.nbody)]
             raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
         self.push_body = model.body(push_body).id
+        self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled)
         self.schedule: Schedule | None = None
         self._ref_cache: tuple | None = None
-        self._push_next = None
 
     # ----------------------------------------------------------------- batch
     def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
@@ -125,9 +126,7 @@ class PendulumTask(Task):
         ref = self.settings.reference
         rate = ref.motor_bandwidth if transition == "filtered" else 1.0 / ref.min_jerk_duration
         self.schedule = Schedule(np.zeros((n, nj)), np.full((n, k), np.inf), np.zeros((n, k, nj)), transition, rate)
-        self._push_next = np.full(n, np.inf)
-        self._push_end = np.zeros(n)
-        self._push_force = np.zeros((n, 3))
+        self.pusher.allocate(n, rngs)
 
     def _schedule_length(self) -> int:
         ref = self.settings.reference
@@ -183,10 +182,7 @@ class PendulumTask(Task):
         if self.free_foot:  # start in contact equilibrium, not touching at zero force
             qpos[self._foot_z_adr] = self._foot_rest_z
         qvel = np.zeros(self.model.nv)
-        if self.pushes_enabled:
-            lo, hi = self.settings.push.interval
-            self._push_next[row] = rng.uniform(lo, hi)
-            self._push_end[row] = 0.0
+        self.pusher.reset_row(row, rng)
         return qpos, qvel
 
     # -------------------------------------------------------------- readouts
@@ -234,21 +230,8 @@ class PendulumTask(Task):
 
     # ---------------------------------------------------------------- pushes
     def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Write this control step's push forces into ``xfrc`` (N, nbody, 6); rows not
-        ``active`` (about to be reset) draw nothing."""
-        if not self.pushes_enabled:
-            return
-        p = self.settings.push
-        start = (t >= self._push_next) & active
-        for row in np.flatnonzero(start):
-            rng = self._rngs[row]
-            impulse = rng.uniform(*p.impulse)
-            angle = math.radians(rng.uniform(*p.directions))
-            self._push_force[row] = impulse / p.duration * np.array([math.cos(angle), math.sin(angle), 0.0])
-            self._push_end[row] = t[row] + p.duration
-            self._push_next[row] = t[row] + p.duration + rng.uniform(*p.interval)
-        pushing = t < self._push_end - 1e-12
-        xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
+        """Write this control step's push forces into ``xfrc`` (N, nbody, 6) (see biped_envs.pushes)."""
+        self.pusher.apply(t, xfrc, active)
 
     # ------------------------------------------------------------ evaluation
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[

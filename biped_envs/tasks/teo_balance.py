@@ -51,6 +51,7 @@ from gymnasium import spaces
 
 from .. import physics, rewards
 from ..config import ConfigError, from_mapping, load_yaml
+from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
@@ -138,28 +139,6 @@ def _check_push_impulse(value: Any) -> tuple[float, float]:
     return low, high
 
 
-
-
-def check_push_schedule(value: Any, name: str = "push_schedule") -> np.ndarray:
-    """A push schedule: a ``[t, impulse_x, impulse_y]`` triple or a sequence of them -> (K, 3) array sorted by t.
-
-    Times are s (>= 0), impulses N s (world frame); everything finite. An empty sequence means no pushes.
-    """
-    if isinstance(value, (str, bytes, dict)) or not isinstance(value, (list, tuple, np.ndarray)):
-        raise TypeError(f"{name}={value!r} must be a [t, impulse_x, impulse_y] triple or a list of them")
-    items = list(value)
-    if items and not isinstance(items[0], (list, tuple, np.ndarray)):
-        items = [items]
-    rows = []
-    for item in items:
-        if not isinstance(item, (list, tuple, np.ndarray)) or len(item) != 3:
-            raise ValueError(f"{name}={value!r}: each entry must be a [t, impulse_x, impulse_y] triple, got {item!r}")
-        t = check_real(f"{name} time", item[0], low=0.0)
-        jx = check_real(f"{name} impulse_x", item[1])
-        jy = check_real(f"{name} impulse_y", item[2])
-        rows.append((t, jx, jy))
-    out = np.array(sorted(rows), dtype=np.float64).reshape(-1, 3)
-    return out
 
 
 def _has_sensor(model: mujoco.MjModel, name: str) -> bool:
@@ -253,9 +232,6 @@ class TEOBalanceTask(Task):
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
         schedule = kwargs.pop("push_schedule", None)
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
-        if self.pushes_enabled and self.push_schedule is not None:
-            raise ValueError("pushes=True (random pushes) and push_schedule (deterministic pushes) exclude each "
-                             "other; pass one of them")
         push_overrides = {}
         if "push_impulse" in kwargs:
             push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
@@ -317,6 +293,7 @@ class TEOBalanceTask(Task):
         self.weights = dict(s.reward_weights)
         self.scales = dict(s.reward_scales)
         self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
+        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.push_schedule)
 
         qpos = standing_qpos(model)
         self.standing_qpos = qpos
@@ -326,7 +303,6 @@ class TEOBalanceTask(Task):
         self.nominal_action = self._action_for(qpos)
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
         self._prev_action = None
-        self._push_next = None
 
     def _action_for(self, qpos: np.ndarray) -> np.ndarray:
         """Normalized ctrl whose servo targets are the joint angles of ``qpos`` (zeros for motors)."""
@@ -341,12 +317,7 @@ class TEOBalanceTask(Task):
     def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
         self._rngs = rngs
         self._prev_action = np.tile(self.nominal_action, (n, 1))
-        self._push_next = np.full(n, np.inf)
-        self._push_end = np.zeros(n)
-        self._push_force = np.zeros((n, 3))
-        empty = np.zeros((0, 3))
-        self._row_schedule = [empty if self.push_schedule is None else self.push_schedule for _ in range(n)]
-        self._schedule_index = np.zeros(n, dtype=np.int64)
+        self.pusher.allocate(n, rngs)
 
     def set_push_schedule(self, rows: Any, schedule: Any) -> None:
         """Give batch ``rows`` (an index or a sequence of them) the deterministic push ``schedule``.
@@ -354,27 +325,14 @@ class TEOBalanceTask(Task):
         ``schedule`` is as for the ``push_schedule`` kwarg (module docstring). It takes effect at the rows'
         next reset; the task must have been built with ``push_schedule`` (``push_schedule=[]`` for none yet).
         """
-        if self.push_schedule is None:
-            raise ValueError("set_push_schedule needs a task built with push_schedule (e.g. push_schedule=[])")
-        n = len(self._row_schedule)
-        rows = np.atleast_1d(np.asarray(rows, dtype=np.int64))
-        if rows.size and (rows.min() < 0 or rows.max() >= n):
-            raise ValueError(f"rows={rows.tolist()} must lie in [0, {n})")
-        sched = check_push_schedule(schedule)
-        for row in rows:
-            self._row_schedule[row] = sched
+        self.pusher.set_schedule(rows, schedule)
 
     def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         qpos = self.standing_qpos.copy()
         noise = math.radians(self.settings.reset_noise_deg)
         qpos[self._joint_qadr] += rng.uniform(-noise, noise, size=self.njoints)
         self._prev_action[row] = self.nominal_action
-        if self.pushes_enabled:
-            lo, hi = self.settings.push.interval
-            self._push_next[row] = rng.uniform(lo, hi)
-        self._push_end[row] = 0.0
-        self._push_force[row] = 0.0
-        self._schedule_index[row] = 0
+        self.pusher.reset_row(row, rng)
         return qpos, np.zeros(self.model.nv)
 
     # -------------------------------------------------------------- readouts
@@ -447,35 +405,8 @@ class TEOBalanceTask(Task):
 
     # ---------------------------------------------------------------- pushes
     def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Write this control step's push forces into ``xfrc`` (N, nbody, 6); rows not ``active`` draw nothing."""
-        if self.push_schedule is not None:
-            self._apply_scheduled(t, xfrc, active)
-            return
-        if not self.pushes_enabled:
-            return
-        p = self.settings.push
-        start = (t >= self._push_next) & active
-        for row in np.flatnonzero(start):
-            rng = self._rngs[row]
-            impulse = rng.uniform(*p.impulse)
-            angle = math.radians(rng.uniform(*p.directions))
-            self._push_force[row] = impulse / p.duration * np.array([math.cos(angle), math.sin(angle), 0.0])
-            self._push_end[row] = t[row] + p.duration
-            self._push_next[row] = t[row] + p.duration + rng.uniform(*p.interval)
-        pushing = t < self._push_end - 1e-12
-        xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
-
-    def _apply_scheduled(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        duration = self.settings.push.duration
-        for row in np.flatnonzero(active):
-            sched = self._row_schedule[row]
-            k = self._schedule_index[row]
-            if k < len(sched) and t[row] >= sched[k, 0] - 1e-9:
-                self._push_force[row] = np.array([sched[k, 1], sched[k, 2], 0.0]) / duration
-                self._push_end[row] = t[row] + duration
-                self._schedule_index[row] = k + 1
-        pushing = t < self._push_end - 1e-12
-        xfrc[:, self.push_body, :3] = np.where(pushing[:, None], self._push_force, 0.0)
+        """Write this control step's push forces into ``xfrc`` (N, nbody, 6) (see biped_envs.pushes)."""
+        self.pusher.apply(t, xfrc, active)
 
     def fall_flags(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
         """Per-row fall causes: ``fall_contact`` (non-foot floor contact), ``fall_height``, ``fall_tilt``."""
