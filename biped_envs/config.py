@@ -48,6 +48,57 @@ def load_yaml(name: str | os.PathLike) -> dict[str, Any]:
     return data
 
 
+class ConfigSource:
+    """An in-memory configuration (e.g. a section split off a larger file) with a label for messages."""
+
+    def __init__(self, data: Mapping[str, Any], label: str):
+        self.data = dict(data)
+        self.label = label
+
+    def __str__(self) -> str:
+        return self.label
+
+
+def read_config(source: "str | os.PathLike | ConfigSource") -> tuple[dict[str, Any], str]:
+    """(mapping, label) of a config file name/path or an in-memory :class:`ConfigSource`."""
+    if isinstance(source, ConfigSource):
+        return dict(source.data), source.label
+    if not isinstance(source, (str, os.PathLike)):
+        raise TypeError(f"config={source!r} must be a path string")
+    return load_yaml(source), str(source)
+
+
+def section(cls: type[T], data: dict[str, Any], key: str, where: str,
+            overrides: Mapping[str, Any] | None = None) -> T:
+    """Pop ``data[key]`` (a mapping, lists read as tuples) into dataclass ``cls``, ``overrides`` on top."""
+    raw = data.pop(key, {}) or {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where}: {key} must be a mapping")
+    raw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
+    raw.update(overrides or {})
+    try:
+        return from_mapping(cls, raw, f"{where}:{key}")
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{where}:{key}: {exc}") from exc
+
+
+def number_table(data: dict[str, Any], key: str, allowed: tuple[str, ...], where: str) -> dict[str, float]:
+    """Pop ``data[key]``: a mapping with exactly the keys ``allowed``, each a number (e.g. reward weights)."""
+    raw = data.pop(key, None)
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where}: {key} must be a mapping with keys {', '.join(allowed)}")
+    missing = sorted(set(allowed) - set(raw))
+    extra = sorted(set(raw) - set(allowed))
+    if missing or extra:
+        raise ConfigError(f"{where}: {key} has unknown {extra} / missing {missing}; allowed: {', '.join(allowed)}")
+    for k, v in raw.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ConfigError(f"{where}: {key}.{k}={v!r} must be a number")
+    return {k: float(v) for k, v in raw.items()}
+
+
 def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
     """Build dataclass ``cls`` from ``data``, rejecting unknown keys and wrong scalar types."""
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]

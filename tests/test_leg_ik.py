@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from agents.controllers.leg_ik import (
+from biped_envs.robots.leg_ik import (
     LegGeometry,
     leg_fk,
     leg_fk_batch,

@@ -12,7 +12,7 @@ Per control step, on a batch of observations (layout: :mod:`biped_envs.tasks.teo
    observation is integrated, ``I += e dt``, and the pelvis moves by ``-com_ki * I`` (per axis,
    at most ``com_max``): it removes the static offsets the kinematic model does not know
    (servo sag under load, sole penetration, the reset noise's settled foot placement).
-4. Analytic leg IK (:func:`agents.controllers.leg_ik.leg_ik_batch`) of both legs for the corrected
+4. Analytic leg IK (:func:`biped_envs.robots.leg_ik.leg_ik_batch`) of both legs for the corrected
    pelvis with the soles at their standing poses -> joint targets q*.
 5. Servo feed-forward: a position servo tau = kp (q_t - q) - kv qdot lags a moving target by
    (kv/kp) qdot*; the target sent is q_t = q* + velocity_feedforward (kv/kp) (dq*/dh) h_dot + I_q,
@@ -42,7 +42,7 @@ from biped_envs.config import load_yaml
 from biped_envs.validation import check_kwargs, check_real
 
 from ..policy import BatchPolicy
-from .leg_ik import leg_ik_batch
+from biped_envs.robots.leg_ik import leg_ik_batch
 
 GRAVITY = 9.81
 CONFIG = "controllers/squat.yaml"

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-from ..config import ConfigError, from_mapping, load_yaml
+from ..config import ConfigSource, from_mapping, number_table, read_config, section
 from ..validation import check_int, check_positive, check_real
 
 
@@ -83,34 +83,13 @@ REWARD_TERMS = ("tracking", "zmp_margin", "zmp_outside", "control", "alive")
 REWARD_SCALES = ("tracking_deg", "zmp_margin")
 
 
-def load_task_settings(path: str, overrides: Mapping[str, Any] | None = None) -> TaskSettings:
-    """Read a task YAML file into :class:`TaskSettings`; ``overrides`` replace top-level scalars."""
-    data = dict(load_yaml(path))
+def load_task_settings(path: "str | ConfigSource", overrides: Mapping[str, Any] | None = None) -> TaskSettings:
+    """Read a task config (file or :class:`ConfigSource`) into :class:`TaskSettings`; ``overrides``
+    replace top-level scalars."""
+    data, where = read_config(path)
     data.update(overrides or {})
-    where = str(path)
-    nested = {}
-    for key, cls in (("reference", ReferenceSettings), ("push", PushSettings)):
-        raw = data.pop(key, {}) or {}
-        if not isinstance(raw, dict):
-            raise ConfigError(f"{where}: {key} must be a mapping")
-        raw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
-        try:
-            nested[key] = from_mapping(cls, raw, f"{where}:{key}")
-        except ConfigError:
-            raise
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(f"{where}:{key}: {exc}") from exc
-    for key, allowed in (("reward_weights", REWARD_TERMS), ("reward_scales", REWARD_SCALES)):
-        raw = data.pop(key, None)
-        if not isinstance(raw, dict):
-            raise ConfigError(f"{where}: {key} must be a mapping with keys {', '.join(allowed)}")
-        missing = sorted(set(allowed) - set(raw))
-        extra = sorted(set(raw) - set(allowed))
-        if missing or extra:
-            raise ConfigError(f"{where}: {key} has unknown {extra} / missing {missing}; allowed: {', '.join(allowed)}")
-        for k, v in raw.items():
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ConfigError(f"{where}: {key}.{k}={v!r} must be a number")
-        nested[key] = {k: float(v) for k, v in raw.items()}
-    settings = from_mapping(TaskSettings, {**data, **nested}, where)
-    return settings
+    nested: dict[str, Any] = {key: section(cls, data, key, where)
+                              for key, cls in (("reference", ReferenceSettings), ("push", PushSettings))}
+    nested["reward_weights"] = number_table(data, "reward_weights", REWARD_TERMS, where)
+    nested["reward_scales"] = number_table(data, "reward_scales", REWARD_SCALES, where)
+    return from_mapping(TaskSettings, {**data, **nested}, where)

@@ -50,7 +50,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import physics, rewards
-from ..config import ConfigError, from_mapping, load_yaml
+from ..config import ConfigSource, from_mapping, number_table, read_config, section
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
@@ -91,36 +91,14 @@ class TEOBalanceSettings:
             check_positive(f"reward_scales.{k}", v)
 
 
-def load_teo_balance_settings(path: str, overrides: Mapping[str, Any] | None = None,
+def load_teo_balance_settings(path: "str | ConfigSource", overrides: Mapping[str, Any] | None = None,
                               push_overrides: Mapping[str, Any] | None = None) -> TEOBalanceSettings:
-    """Read a TEO balance YAML into :class:`TEOBalanceSettings` (unknown keys are rejected)."""
-    data = dict(load_yaml(path))
+    """Read a TEO balance config (file or :class:`ConfigSource`) into :class:`TEOBalanceSettings`."""
+    data, where = read_config(path)
     data.update(overrides or {})
-    where = str(path)
-    raw = data.pop("push", {}) or {}
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{where}: push must be a mapping")
-    raw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
-    raw.update(push_overrides or {})
-    try:
-        push = from_mapping(PushSettings, raw, f"{where}:push")
-    except ConfigError:
-        raise
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{where}:push: {exc}") from exc
-    nested: dict[str, Any] = {"push": push}
-    for key, allowed in (("reward_weights", REWARD_TERMS), ("reward_scales", REWARD_SCALES)):
-        section = data.pop(key, None)
-        if not isinstance(section, dict):
-            raise ConfigError(f"{where}: {key} must be a mapping with keys {', '.join(allowed)}")
-        missing = sorted(set(allowed) - set(section))
-        extra = sorted(set(section) - set(allowed))
-        if missing or extra:
-            raise ConfigError(f"{where}: {key} has unknown {extra} / missing {missing}; allowed: {', '.join(allowed)}")
-        for k, v in section.items():
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ConfigError(f"{where}: {key}.{k}={v!r} must be a number")
-        nested[key] = {k: float(v) for k, v in section.items()}
+    nested: dict[str, Any] = {"push": section(PushSettings, data, "push", where, push_overrides)}
+    nested["reward_weights"] = number_table(data, "reward_weights", REWARD_TERMS, where)
+    nested["reward_scales"] = number_table(data, "reward_scales", REWARD_SCALES, where)
     return from_mapping(TEOBalanceSettings, {**data, **nested}, where)
 
 
@@ -223,10 +201,12 @@ class _SoleChain:
 class TEOBalanceTask(Task):
     """TEO standing in its nominal pose under optional random pushes (see the module docstring)."""
 
+    #: the constructor's keyword arguments (subclasses pass them through)
+    KWARGS = frozenset({"upper_body", "actuation", "pushes", "push_impulse", "push_schedule", "episode_seconds",
+                        "reset_noise_deg", "config"})
+
     def __init__(self, **kwargs: Any):
-        own = {"upper_body", "actuation", "pushes", "push_impulse", "push_schedule", "episode_seconds",
-               "reset_noise_deg", "config"}
-        check_kwargs("biped_envs/TEOBalance-v0", kwargs, own)
+        check_kwargs("biped_envs/TEOBalance-v0", kwargs, self.KWARGS)
         self.upper_body = check_choice("upper_body", kwargs.pop("upper_body", "rigid"), UPPER_BODY_OPTIONS)
         self.actuation = check_choice("actuation", kwargs.pop("actuation", "position"), ACTUATION_OPTIONS)
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
@@ -240,8 +220,6 @@ class TEOBalanceTask(Task):
             if key in kwargs:
                 overrides[key] = check_real(key, kwargs.pop(key), low=0.0, low_open=key == "episode_seconds")
         config = kwargs.pop("config", DEFAULT_CONFIG)
-        if not isinstance(config, str):
-            raise TypeError(f"config={config!r} must be a path string")
         self.settings = load_teo_balance_settings(config, overrides, push_overrides)
         s = self.settings
 

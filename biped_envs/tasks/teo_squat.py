@@ -40,17 +40,14 @@ from __future__ import annotations
 
 import functools
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from typing import Any
 
 import mujoco
 import numpy as np
-import yaml
 
 from .. import rewards
-from ..config import ConfigError, from_mapping, load_yaml
+from ..config import ConfigError, ConfigSource, from_mapping, load_yaml
 from ..robots.teo import TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
 from .teo_balance import TEOBalanceTask
@@ -62,8 +59,6 @@ LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_r
 SIDES = ("right", "left")
 OWN_KWARGS = frozenset({"depth"})
 #: TEOBalanceTask's keyword arguments, passed through (keep in step with teo_balance.py)
-BALANCE_KWARGS = frozenset({"upper_body", "actuation", "pushes", "push_impulse", "push_schedule", "episode_seconds",
-                            "reset_noise_deg", "config"})
 
 
 class DepthError(ValueError, TypeError):
@@ -160,7 +155,7 @@ class SquatKinematics:
     """
 
     def __init__(self, upper_body: str, com_over: str):
-        from agents.controllers.leg_ik import leg_ik, teo_leg_geometry  # pure NumPy, no MuJoCo/torch
+        from ..robots.leg_ik import leg_ik, teo_leg_geometry
 
         self._leg_ik = leg_ik
         model = build_teo_model(upper_body, "position")
@@ -306,23 +301,13 @@ class TEOSquatTask(TEOBalanceTask):
     """TEO bending its knees twice in 8 s along a CoM-height reference (see the module docstring)."""
 
     def __init__(self, **kwargs: Any):
-        check_kwargs("biped_envs/TEOSquat-v0", kwargs, OWN_KWARGS | BALANCE_KWARGS)
+        check_kwargs("biped_envs/TEOSquat-v0", kwargs, OWN_KWARGS | TEOBalanceTask.KWARGS)
         config = kwargs.pop("config", DEFAULT_CONFIG)
         if not isinstance(config, str):
             raise TypeError(f"config={config!r} must be a path string")
         depth = kwargs.pop("depth", None)
         balance, squat, weights, scales = split_squat_config(config)
-        # TEOBalanceTask reads its settings from a file: hand it the TEOBalance part of this config
-        fd, tmp = tempfile.mkstemp(prefix="teo_squat_", suffix=".yaml")
-        try:
-            with os.fdopen(fd, "w") as fh:
-                yaml.safe_dump(balance, fh, sort_keys=False)
-            try:
-                super().__init__(config=tmp, **kwargs)
-            except ConfigError as exc:
-                raise ConfigError(str(exc).replace(tmp, str(config))) from None
-        finally:
-            os.unlink(tmp)
+        super().__init__(config=ConfigSource(balance, str(config)), **kwargs)
         self.config = config
         self.squat = squat
         self.squat_weights = weights
