@@ -45,6 +45,18 @@ def _check_env(env_id: str) -> None:
         raise SystemExit(f"error: --env {env_id!r} is not registered; choose one of {', '.join(_env_ids())}")
 
 
+def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[str, Any]]:
+    """Check ``--env`` / ``--policy``; return (policy factory, env kwargs, policy kwargs)."""
+    from .policy import make_policy, policy_names
+
+    _check_env(args.env)
+    if args.policy not in policy_names():
+        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
+    env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
+    policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
+    return (lambda env: make_policy(args.policy, env, **policy_kwargs)), env_kwargs, policy_kwargs
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     import biped_envs
     from .policy import policy_names
@@ -52,8 +64,10 @@ def cmd_list(args: argparse.Namespace) -> int:
     for env_id, (_, text) in biped_envs.ENV_IDS.items():
         print(f"  {env_id:<34} {text}")
     print("policies:")
+    from .policy import POLICIES
     for name in policy_names():
-        print(f"  {name}")
+        envs = POLICIES[name][1]
+        print(f"  {name:<16} {', '.join(envs) if envs else 'every env'}")
     print("experiments (biped reproduce):")
     from .reproduce import EXPERIMENTS
     for name, (_, text) in EXPERIMENTS.items():
@@ -64,15 +78,10 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_eval(args: argparse.Namespace) -> int:
     from .evaluate import evaluate, format_metrics
     from .plots import plot_tracking_and_zmp
-    from .policy import make_policy, policy_names
 
-    _check_env(args.env)
-    if args.policy not in policy_names():
-        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
-    env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
-    policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
+    factory, env_kwargs, policy_kwargs = _policy_setup(args)
     try:
-        out = evaluate(args.env, lambda env: make_policy(args.policy, env, **policy_kwargs), args.episodes,
+        out = evaluate(args.env, factory, args.episodes,
                        seed=args.seed, num_envs=args.num_envs, env_kwargs=env_kwargs, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
         raise SystemExit(f"error: {exc}")
@@ -131,16 +140,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_push_sweep(args: argparse.Namespace) -> int:
-    from .policy import make_policy, policy_names
     from .push_sweep import format_table, push_sweep
 
-    _check_env(args.env)
-    if args.policy not in policy_names():
-        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
-    env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
-    policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
+    factory, env_kwargs, policy_kwargs = _policy_setup(args)
     try:
-        result = push_sweep(args.env, lambda env: make_policy(args.policy, env, **policy_kwargs), trials=args.trials,
+        result = push_sweep(args.env, factory, trials=args.trials,
                             seed=args.seed, push_time=args.push_time, episode_seconds=args.episode_seconds,
                             tol=args.tol, start=args.start, env_kwargs=env_kwargs, progress=not args.quiet)
     except (TypeError, ValueError) as exc:

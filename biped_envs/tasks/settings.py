@@ -59,16 +59,14 @@ class PushSettings:
 
 
 @dataclass(frozen=True)
-class TaskSettings:
+class BaseTaskSettings:
+    """Settings every task config has (physics step, control rate, episode, resets, rewards, pushes)."""
+
     timestep: float = 0.002
     frame_skip: int = 5
     episode_seconds: float = 10.0
     reset_noise_deg: float = 0.5
-    balance_tilt_deg: float = 5.0
-    fall_deg: float = 20.0
-    foot_tip_deg: float = 10.0
     min_normal_force_fraction: float = 0.05
-    reference: ReferenceSettings = field(default_factory=ReferenceSettings)
     reward_weights: Mapping[str, float] = field(default_factory=dict)
     reward_scales: Mapping[str, float] = field(default_factory=dict)
     push: PushSettings = field(default_factory=PushSettings)
@@ -77,6 +75,20 @@ class TaskSettings:
         check_positive("timestep", self.timestep)
         check_int("frame_skip", self.frame_skip, low=1)
         check_positive("episode_seconds", self.episode_seconds)
+        check_real("reset_noise_deg", self.reset_noise_deg, low=0.0)
+        check_real("min_normal_force_fraction", self.min_normal_force_fraction, low=0.0)
+        for k, v in self.reward_scales.items():
+            check_positive(f"reward_scales.{k}", v)
+
+
+@dataclass(frozen=True)
+class TaskSettings(BaseTaskSettings):
+    """The pendulum tasks' settings (configs/envs/ankle_prototype.yaml, double_pendulum.yaml)."""
+
+    balance_tilt_deg: float = 5.0
+    fall_deg: float = 20.0
+    foot_tip_deg: float = 10.0
+    reference: ReferenceSettings = field(default_factory=ReferenceSettings)
 
 
 REWARD_TERMS = ("tracking", "zmp_margin", "zmp_outside", "control", "alive")

@@ -56,7 +56,7 @@ from ..robots.spec import RobotSpec
 from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
 from .base import Task, sensor_slice
-from .settings import PushSettings
+from .settings import BaseTaskSettings, PushSettings
 
 DEFAULT_CONFIG = "envs/teo_balance.yaml"
 REWARD_TERMS = ("zmp_margin", "zmp_outside", "capture_margin", "posture", "upright", "control", "alive")
@@ -65,30 +65,17 @@ GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
-class TEOBalanceSettings:
-    timestep: float = 0.002
+class TEOBalanceSettings(BaseTaskSettings):
     frame_skip: int = 10
-    episode_seconds: float = 10.0
-    reset_noise_deg: float = 0.5
-    min_normal_force_fraction: float = 0.05
     fall_height_fraction: float = 0.7
     fall_tilt_deg: float = 45.0
     fall_on_contact: bool = True
-    reward_weights: Mapping[str, float] = field(default_factory=dict)
-    reward_scales: Mapping[str, float] = field(default_factory=dict)
-    push: PushSettings = field(default_factory=PushSettings)
 
     def __post_init__(self) -> None:
-        check_positive("timestep", self.timestep)
-        check_int("frame_skip", self.frame_skip, low=1)
-        check_positive("episode_seconds", self.episode_seconds)
-        check_real("reset_noise_deg", self.reset_noise_deg, low=0.0)
-        check_real("min_normal_force_fraction", self.min_normal_force_fraction, low=0.0)
+        super().__post_init__()
         check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
         check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
         check_bool("fall_on_contact", self.fall_on_contact)
-        for k, v in self.reward_scales.items():
-            check_positive(f"reward_scales.{k}", v)
 
 
 def load_teo_balance_settings(path: "str | ConfigSource", overrides: Mapping[str, Any] | None = None,
