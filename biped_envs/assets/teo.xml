@@ -282,6 +282,11 @@
     <framexaxis name="right_sole_xaxis" objtype="site" objname="right_sole"/>
     <framepos name="left_sole_pos" objtype="site" objname="left_sole"/>
     <framexaxis name="left_sole_xaxis" objtype="site" objname="left_sole"/>
+    <!-- JR3 sensor frames, to express the ankle F/T readings in the world frame. -->
+    <framepos name="right_ft_pos" objtype="site" objname="right_ft"/>
+    <framequat name="right_ft_quat" objtype="site" objname="right_ft"/>
+    <framepos name="left_ft_pos" objtype="site" objname="left_ft"/>
+    <framequat name="left_ft_quat" objtype="site" objname="left_ft"/>
 
     <accelerometer name="imu_acc" site="imu"/>
     <gyro name="imu_gyro" site="imu"/>

@@ -236,6 +236,8 @@ class TEOBalanceTask(Task):
         self._com = sensors["com"]
         self._com_vel = sensors["com_vel"]
         self._contacts = [sensors[f.contact_sensor] for f in TEO_SPEC.feet]
+        self._ft = [(sensors[f.force_sensor], sensors[f.torque_sensor], sensors[f"{f.ft_site}_pos"],
+                     sensors[f"{f.ft_site}_quat"]) for f in TEO_SPEC.feet]
         # fall detection: floor contact of non-foot bodies (the upper-body sensor is absent for upper_body="none")
         self.fall_contact_sensors = tuple(name for name in sensors if name.endswith("_floor_contact"))
         self._fall_contact_cols = np.array([sensors[name].start for name in self.fall_contact_sensors], dtype=np.int64)
@@ -345,6 +347,26 @@ class TEOBalanceTask(Task):
                 "capture_point": cp, "capture_point_margin": cp_margin, "support_polygon": verts,
                 "support_count": count, "normal_force": fz, "sole_centre": centres}
 
+    def zmp_from_ankle_ft(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Net ZMP (N, 2) and valid (N,) from the two ankle JR3 force/torque sensors (SPEC §5).
+
+        A sensor reads the wrench its parent (the ankle-roll link) exerts on the sole plate, in the
+        sensor frame. The plate below the sensor carries no mass (teo.xml puts the whole published foot
+        mass above the JR3), so the ground wrench on the plate is exactly minus that reading, rotated
+        to the world; per-foot CoPs come from :func:`physics.cop_from_ft` and are combined by normal force.
+        """
+        n = sensordata.shape[0]
+        nf = len(self._ft)
+        cops = np.empty((n, nf, 2))
+        valid = np.empty((n, nf), dtype=bool)
+        fz = np.empty((n, nf))
+        for k, (fs, ts, ps, qs) in enumerate(self._ft):
+            rot = _quat_to_mat(sensordata[:, qs])
+            force, torque = physics.ft_sensor_wrench_to_world(rot, sensordata[:, fs], sensordata[:, ts])
+            cops[:, k], valid[:, k] = physics.cop_from_ft(sensordata[:, ps], -force, -torque, self.min_fz)
+            fz[:, k] = -force[:, 2]
+        return physics.combine_cops(cops, fz, valid, self.min_fz)
+
     def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Net ZMP (N, 2), valid (N,), signed margin to the support polygon (N,), total normal force (N,)."""
         r = self.readouts(sensordata)
@@ -411,6 +433,7 @@ class TEOBalanceTask(Task):
         fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
         info = {k: r[k] for k in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
                                   "capture_point_margin", "support_polygon", "support_count", "normal_force")}
+        info["zmp_ft"], info["zmp_ft_valid"] = self.zmp_from_ankle_ft(sensordata)
         info["trunk_tilt"] = tilt
         info["fallen"] = fallen
         info.update(flags)
