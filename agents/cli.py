@@ -97,7 +97,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
         import gymnasium as gym
         env = gym.make(args.env, **env_kwargs)
         task = env.unwrapped.task
-        path = plot_tracking_and_zmp(out["traces"][0].arrays(), task.spec.joints, task.spec.feet[0], args.plot,
+        sole = task.spec.feet[0] if len(task.spec.feet) == 1 else None
+        path = plot_tracking_and_zmp(out["traces"][0].arrays(), task.spec.joints, sole, args.plot,
                                      title=f"{args.env} — {args.policy} (seed {args.seed})")
         env.close()
         print(f"wrote {path}")

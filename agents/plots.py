@@ -12,8 +12,9 @@ import numpy as np
 def plot_tracking_and_zmp(trace: dict[str, np.ndarray], joints: Sequence[str], sole: Any, path: str | Path,
                           title: str = "") -> Path:
     """Save a figure with one panel per joint (reference vs obtained, deg) and the ZMP x/y against
-    the sole limits. ``sole`` is the task's FootSpec; the clamped foot's sole centre is at the
-    ankle + (length/2 - ankle_to_heel) along x."""
+    the sole limits. ``sole`` is the FootSpec of a single clamped foot (its sole spans
+    [-ankle_to_heel, length - ankle_to_heel] along x), or None for robots with several feet, whose
+    panel shows the signed ZMP margin to the support polygon instead."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -35,15 +36,19 @@ def plot_tracking_and_zmp(trace: dict[str, np.ndarray], joints: Sequence[str], s
         ax.set_ylabel(f"{name} (deg)")
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
-    heel = -sole.ankle_to_heel
-    toe = sole.length - sole.ankle_to_heel
     zmp = 1000.0 * trace["zmp"]
     axes[nj].plot(t, zmp[:, 0], color="tab:red", label="ZMP x")
-    axes[nj].axhspan(1000 * heel, 1000 * toe, color="tab:green", alpha=0.12, label="sole")
+    axes[nj + 1].plot(t, zmp[:, 1], color="tab:purple", label="ZMP y")
+    if sole is not None:  # one clamped foot: the sole's extent in world coordinates
+        heel, toe = -sole.ankle_to_heel, sole.length - sole.ankle_to_heel
+        axes[nj].axhspan(1000 * heel, 1000 * toe, color="tab:green", alpha=0.12, label="sole")
+        axes[nj + 1].axhspan(-500 * sole.width, 500 * sole.width, color="tab:green", alpha=0.12, label="sole")
+    else:  # several feet: the signed margin to the support polygon says more than bands
+        twin = axes[nj + 1].twinx()
+        twin.plot(t, 1000.0 * trace["margin"], color="tab:green", lw=1.0, label="margin")
+        twin.set_ylabel("ZMP margin (mm)")
     axes[nj].set_ylabel("ZMP x (mm)")
     axes[nj].legend(loc="upper right", fontsize=8)
-    axes[nj + 1].plot(t, zmp[:, 1], color="tab:purple", label="ZMP y")
-    axes[nj + 1].axhspan(-500 * sole.width, 500 * sole.width, color="tab:green", alpha=0.12, label="sole")
     axes[nj + 1].set_ylabel("ZMP y (mm)")
     axes[nj + 1].set_xlabel("time (s)")
     axes[nj + 1].legend(loc="upper right", fontsize=8)

@@ -83,3 +83,13 @@ def test_reproduce_thesis_dip_eigenvalues(tmp_path):
     eig = json.loads((tmp_path / "results.json").read_text())["metrics"]["eigenvalues"]
     assert eig["max_rel_error_vs_published"] < 0.01
     assert eig["A_rel_error"] < 1e-3 and eig["B_rel_error"] < 1e-3
+
+
+def test_eval_teo_balance_with_plot(tmp_path):
+    png, js = tmp_path / "teo.png", tmp_path / "teo.json"
+    assert main(["eval", "--env", "biped_envs/TEOBalance-v0", "--policy", "balance", "--episodes", "2",
+                 "--num-envs", "2", "--env-kwargs", "episode_seconds=1", "--json", str(js), "--plot", str(png),
+                 "--quiet"]) == 0
+    data = json.loads(js.read_text())
+    assert data["metrics"]["fall_rate"] == 0.0 and data["metrics"]["zmp_margin_min_mm"] > 0
+    assert png.stat().st_size > 10_000

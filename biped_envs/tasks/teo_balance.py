@@ -235,9 +235,14 @@ class TEOBalanceTask(Task):
         self._gyro = sensors["imu_gyro"]
         self._com = sensors["com"]
         self._com_vel = sensors["com_vel"]
-        self._contacts = [sensors[f.contact_sensor] for f in TEO_SPEC.feet]
-        self._ft = [(sensors[f.force_sensor], sensors[f.torque_sensor], sensors[f"{f.ft_site}_pos"],
-                     sensors[f"{f.ft_site}_quat"]) for f in TEO_SPEC.feet]
+        cols = lambda name: np.arange(sensors[name].start, sensors[name].stop)  # noqa: E731
+        feet = TEO_SPEC.feet
+        #: (F, k) sensordata columns, so one fancy index reads every foot at once
+        self._contact_idx = np.stack([cols(f.contact_sensor) for f in feet])
+        self._ft_force_idx = np.stack([cols(f.force_sensor) for f in feet])
+        self._ft_torque_idx = np.stack([cols(f.torque_sensor) for f in feet])
+        self._ft_pos_idx = np.stack([cols(f"{f.ft_site}_pos") for f in feet])
+        self._ft_quat_idx = np.stack([cols(f"{f.ft_site}_quat") for f in feet])
         # fall detection: floor contact of non-foot bodies (the upper-body sensor is absent for upper_body="none")
         self.fall_contact_sensors = tuple(name for name in sensors if name.endswith("_floor_contact"))
         self._fall_contact_cols = np.array([sensors[name].start for name in self.fall_contact_sensors], dtype=np.int64)
@@ -318,7 +323,7 @@ class TEOBalanceTask(Task):
 
     def contact_wrenches(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Per foot (N, F, ...): found, ground force on the foot, torque about pos, pos (world)."""
-        c = np.stack([sensordata[:, s] for s in self._contacts], axis=1)
+        c = sensordata[:, self._contact_idx]
         return c[..., 0] > 0, c[..., 1:4], c[..., 4:7], c[..., 7:10]
 
     def readouts(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
@@ -326,10 +331,9 @@ class TEOBalanceTask(Task):
         n = sensordata.shape[0]
         found, force, torque, point = self.contact_wrenches(sensordata)
         nf = found.shape[1]
-        cops = np.empty((n, nf, 2))
-        valid = np.empty((n, nf), dtype=bool)
-        for f in range(nf):
-            cops[:, f], valid[:, f] = physics.zmp_from_wrench(point[:, f], force[:, f], torque[:, f], self.min_fz)
+        cops, valid = physics.zmp_from_wrench(point.reshape(-1, 3), force.reshape(-1, 3), torque.reshape(-1, 3),
+                                              self.min_fz)  # all feet of all rows as one batch
+        cops, valid = cops.reshape(n, nf, 2), valid.reshape(n, nf)
         fz = force[..., 2]
         zmp, zmp_valid = physics.combine_cops(cops, fz, valid, self.min_fz)
         centres, yaw = self.sole_frames(sensordata)
@@ -337,12 +341,14 @@ class TEOBalanceTask(Task):
         corners = physics.sole_corners(centres[..., :2], yaw, foot.length, foot.width)
         loaded = found & (fz >= self.min_fz)
         verts, count = physics.support_polygon(corners, loaded)
-        margin = physics.signed_distance_to_polygon(zmp, verts, count)
-        margin = np.where(zmp_valid, margin, physics.NO_SUPPORT_MARGIN)
         com = sensordata[:, self._com]
         com_vel = sensordata[:, self._com_vel]
         cp = physics.capture_point(com, com_vel, g=GRAVITY)
-        cp_margin = physics.signed_distance_to_polygon(cp, verts, count)
+        # the ZMP's and the capture point's margins in one call (rows 0..n-1, then n..2n-1)
+        both = physics.signed_distance_to_polygon(np.concatenate([zmp, cp]), np.concatenate([verts, verts]),
+                                                  np.concatenate([count, count]))
+        margin = np.where(zmp_valid, both[:n], physics.NO_SUPPORT_MARGIN)
+        cp_margin = both[n:]
         return {"zmp": zmp, "zmp_valid": zmp_valid, "zmp_margin": margin, "com": com.copy(),
                 "capture_point": cp, "capture_point_margin": cp_margin, "support_polygon": verts,
                 "support_count": count, "normal_force": fz, "sole_centre": centres}
@@ -355,16 +361,12 @@ class TEOBalanceTask(Task):
         mass above the JR3), so the ground wrench on the plate is exactly minus that reading, rotated
         to the world; per-foot CoPs come from :func:`physics.cop_from_ft` and are combined by normal force.
         """
-        n = sensordata.shape[0]
-        nf = len(self._ft)
-        cops = np.empty((n, nf, 2))
-        valid = np.empty((n, nf), dtype=bool)
-        fz = np.empty((n, nf))
-        for k, (fs, ts, ps, qs) in enumerate(self._ft):
-            rot = _quat_to_mat(sensordata[:, qs])
-            force, torque = physics.ft_sensor_wrench_to_world(rot, sensordata[:, fs], sensordata[:, ts])
-            cops[:, k], valid[:, k] = physics.cop_from_ft(sensordata[:, ps], -force, -torque, self.min_fz)
-            fz[:, k] = -force[:, 2]
+        n, nf = sensordata.shape[0], self._ft_force_idx.shape[0]
+        rot = _quat_to_mat(sensordata[:, self._ft_quat_idx].reshape(-1, 4))
+        force, torque = physics.ft_sensor_wrench_to_world(
+            rot, sensordata[:, self._ft_force_idx].reshape(-1, 3), sensordata[:, self._ft_torque_idx].reshape(-1, 3))
+        cops, valid = physics.cop_from_ft(sensordata[:, self._ft_pos_idx].reshape(-1, 3), -force, -torque, self.min_fz)
+        cops, valid, fz = cops.reshape(n, nf, 2), valid.reshape(n, nf), -force[:, 2].reshape(n, nf)
         return physics.combine_cops(cops, fz, valid, self.min_fz)
 
     def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
