@@ -57,6 +57,14 @@ def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[s
     return (lambda env: make_policy(args.policy, env, **policy_kwargs)), env_kwargs, policy_kwargs
 
 
+def _write_json(path: str | None, result: dict[str, Any]) -> None:
+    """Write ``result`` as indented JSON to ``path`` (parents created), if a path was given."""
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(result, indent=2))
+        print(f"wrote {path}")
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     import biped_envs
     from .policy import policy_names
@@ -89,10 +97,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
     print(format_metrics(result))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result, indent=2))
-        print(f"wrote {args.json}")
+    _write_json(args.json, result)
     if args.plot and out["traces"]:
         import gymnasium as gym
         env = gym.make(args.env, **env_kwargs)
@@ -123,10 +128,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise SystemExit(f"error: {exc}")
     print(format_table(result))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result, indent=2))
-        print(f"wrote {args.json}")
+    _write_json(args.json, result)
     return 0
 
 
@@ -153,10 +155,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
     print(format_table(result))
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result, indent=2))
-        print(f"wrote {args.json}")
+    _write_json(args.json, result)
     return 0
 
 
