@@ -75,6 +75,8 @@ class BatchSim:
         self._datas = [mujoco.MjData(model) for _ in range(max(1, self.nthread))]
         self._pool = rollout.Rollout(nthread=self.nthread)
         self._models = [model] * self.nbatch
+        # small chunks balance the threads (rows with more contacts take longer); MuJoCo's own default
+        self._chunk = max(1, self.nbatch // (10 * max(1, self.nthread)))
         n, fs = self.nbatch, self.frame_skip
         self.state = np.zeros((n, self.nstate))
         self.sensordata = np.zeros((n, model.nsensordata))
@@ -126,7 +128,7 @@ class BatchSim:
             self._models, self._datas, self.state, self._control,
             control_spec=CONTROL_SPEC, skip_checks=True, nstep=self.frame_skip,
             initial_warmstart=self._warmstart, state=self._out_state, sensordata=self._out_sensor,
-            chunk_size=max(1, self.nbatch // max(1, self.nthread)),
+            chunk_size=self._chunk,
         )
         self.state[:] = self._out_state[:, -1]
         self.sensordata[:] = self._out_sensor[:, -1]
