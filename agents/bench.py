@@ -36,7 +36,7 @@ import platform
 import statistics
 import sys
 import time
-from importlib import metadata
+
 from typing import Any, Callable, Sequence
 
 import gymnasium as gym
@@ -46,6 +46,8 @@ from mujoco import rollout
 
 import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs.config import load_yaml
+
+from .provenance import package_versions
 
 MODES: tuple[str, ...] = ("single", "sync", "async", "native", "physics")
 REFERENCE_ID = "InvertedDoublePendulum-v5"
@@ -165,15 +167,11 @@ def machine_info() -> dict[str, Any]:
             "loadavg_start": _loadavg()}
 
 
+BENCH_PACKAGES = {"biped_envs": "biped-envs", "mujoco": "mujoco", "gymnasium": "gymnasium", "numpy": "numpy"}
+
+
 def versions() -> dict[str, str | None]:
-    out: dict[str, str | None] = {}
-    for key, dist in (("biped_envs", "biped-envs"), ("mujoco", "mujoco"),
-                      ("gymnasium", "gymnasium"), ("numpy", "numpy")):
-        try:
-            out[key] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            out[key] = None
-    return out
+    return package_versions(BENCH_PACKAGES, keep_missing=True)
 
 
 # ---------------------------------------------------------------- measurements

@@ -14,32 +14,20 @@ episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``.
 from __future__ import annotations
 
 import math
-import platform as _platform
 import sys
 from dataclasses import dataclass, field
-from importlib import metadata
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from .policy import Policy
+from .provenance import RESULT_PACKAGES, package_versions
 
 
 def versions() -> dict[str, str]:
-    out = {"python": sys.version.split()[0]}
-    for pkg in ("biped-envs", "mujoco", "gymnasium", "numpy", "scipy", "stable-baselines3", "torch"):
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            pass
-    return out
-
-
-def machine() -> dict[str, Any]:
-    import os
-    return {"platform": _platform.platform(), "processor": _platform.processor() or _platform.machine(),
-            "cpus": os.cpu_count(), "python": sys.version.split()[0]}
+    """Python and the installed versions of the packages a result depends on."""
+    return {"python": sys.version.split()[0], **package_versions(RESULT_PACKAGES)}
 
 
 def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:

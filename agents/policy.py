@@ -7,7 +7,7 @@ policy works on batches: ``obs`` is (N, obs_dim) or (obs_dim,) for one env.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 

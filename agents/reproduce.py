@@ -14,7 +14,6 @@ Each writes ``DIR/report.md``, ``DIR/results.json`` (with a ``metrics`` object) 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any, Callable
 
@@ -115,10 +114,8 @@ def thesis_sip(out: Path, progress: bool = True) -> Path:
 
 
 def thesis_dip(out: Path, progress: bool = True) -> Path:
-    import gymnasium as gym
-
     from biped_envs.linearize import linearize
-    from biped_envs.robots.dip import DIPParams, JOINT_TO_ABSOLUTE, TORQUE_TO_GENERALIZED, build_dip_model, linear_model
+    from biped_envs.robots.dip import DIPParams, TORQUE_TO_GENERALIZED, build_dip_model, linear_model
 
     out.mkdir(parents=True, exist_ok=True)
     env_id = "biped_envs/DoublePendulum-v0"
@@ -163,7 +160,7 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
         "",
         "## Open-loop eigenvalues at upright",
         "",
-        f"MuJoCo model linearized (central differences, damping off as in eq. 2.18), mapped to absolute angles:",
+        "MuJoCo model linearized (central differences, damping off as in eq. 2.18), mapped to absolute angles:",
         f"{np.round(eig_mj, 3).tolist()} 1/s; SPEC §3's A: {np.round(eig_spec, 3).tolist()}; published ±8.55, ±3.03.",
         f"Max relative error vs published: {100 * rel_err:.2f} %; ‖A_mujoco − A_spec‖max / ‖A_spec‖max = {a_err:.2e};",
         f"same for B: {b_err:.2e}.",

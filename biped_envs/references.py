@@ -65,13 +65,6 @@ class Schedule:
         return self.r0[rows] + out[:, 0], out[:, 1], out[:, 2]
 
 
-def schedule_from_setpoints(setpoints: np.ndarray, times: np.ndarray, transition: str, rate: float) -> Schedule:
-    """Build a schedule from set points (N, K+1, J) held from times (N, K) on (the first from t=0)."""
-    r0 = setpoints[:, 0]
-    deltas = np.diff(setpoints, axis=1)
-    return Schedule(r0=r0, times=times, deltas=deltas, transition=transition, rate=rate)
-
-
 def thesis_step_setpoints(amplitude: float, period: float, duration: float, njoints: int,
                           joint_lag: float) -> tuple[np.ndarray, np.ndarray]:
     """The thesis's ankle test (§3.3.2.3, §4.3): steps between +amplitude and -amplitude.

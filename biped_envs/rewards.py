@@ -11,8 +11,6 @@ from typing import Mapping
 
 import numpy as np
 
-from .physics import outside_penalty, zmp_kernel  # noqa: F401  (ZMP-stability kernels live with the read-outs)
-
 
 def row_mean(x: np.ndarray) -> np.ndarray:
     """Mean over the last axis of (N, K), summed column by column in a fixed order: NumPy's

@@ -85,7 +85,7 @@ class SquatPolicy(BatchPolicy):
         self.gains = g = squat_gains(kwargs)
         self.task = task
         self.dt = float(task.dt)
-        self.nj = nj = int(task.njoints)
+        self.nj = int(task.njoints)
         kin = squat_kinematics(task.upper_body, task.squat.com_over)
         self.kin = kin
         self.offset = np.asarray(task.com_target_offset, float)

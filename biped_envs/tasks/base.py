@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 
+import copy
+
 import mujoco
 import numpy as np
 from gymnasium import spaces
@@ -15,6 +17,16 @@ def sensor_slice(model: mujoco.MjModel, name: str) -> slice:
     """Columns of ``sensordata`` holding sensor ``name``."""
     s = model.sensor(name)
     return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+
+
+def with_timestep(model: mujoco.MjModel, timestep: float) -> mujoco.MjModel:
+    """``model`` itself if it already steps at ``timestep``, else a copy that does (builders cache and
+    share their models, so they are never edited in place)."""
+    if model.opt.timestep == timestep:
+        return model
+    model = copy.deepcopy(model)
+    model.opt.timestep = timestep
+    return model
 
 
 class Task(ABC):

@@ -15,7 +15,6 @@ the signed ZMP margin to the sole) + ``zmp_outside`` (distance outside the sole)
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, fields
 from typing import Any, Callable
@@ -27,11 +26,10 @@ from gymnasium import spaces
 from .. import physics, rewards
 from ..config import ConfigError
 from ..pushes import PushGenerator
-from ..references import (REFERENCE_KINDS, Schedule, interleave_joints, random_setpoints,
-                          schedule_from_setpoints, thesis_step_setpoints)
+from ..references import Schedule, interleave_joints, random_setpoints, thesis_step_setpoints
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
-from .base import Task, sensor_slice
+from .base import Task, sensor_slice, with_timestep
 from .settings import TaskSettings, load_task_settings
 
 TASKS = ("track", "balance")
@@ -72,9 +70,7 @@ class PendulumTask(Task):
             raise TypeError(f"config={config!r} must be a path string")
         self.settings: TaskSettings = load_task_settings(config, overrides)
         self.params = platform.params_cls(**kwargs)
-        model = platform.build(self.params)
-        if model.opt.timestep != self.settings.timestep:
-            model = _with_timestep(model, self.settings.timestep)
+        model = with_timestep(platform.build(self.params), self.settings.timestep)
         spec = platform.spec
         self.model = model
         self.spec = spec
@@ -279,10 +275,3 @@ def _site_world_position(model: mujoco.MjModel, site: str) -> np.ndarray:
     d = mujoco.MjData(model)
     mujoco.mj_kinematics(model, d)
     return d.site(site).xpos.copy()
-
-
-def _with_timestep(model: mujoco.MjModel, timestep: float) -> mujoco.MjModel:
-    """A copy of a (cached, shared) model with another physics time step."""
-    model = copy.deepcopy(model)
-    model.opt.timestep = timestep
-    return model

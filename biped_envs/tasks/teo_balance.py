@@ -40,9 +40,8 @@ given rows of a batch (the push-recovery sweep gives every vector-env row its ow
 
 from __future__ import annotations
 
-import copy
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 import mujoco
@@ -54,8 +53,8 @@ from ..config import ConfigSource, from_mapping, number_table, read_config, sect
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
-from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
-from .base import Task, sensor_slice
+from ..validation import check_bool, check_choice, check_kwargs, check_real
+from .base import Task, sensor_slice, with_timestep
 from .settings import BaseTaskSettings, PushSettings
 
 DEFAULT_CONFIG = "envs/teo_balance.yaml"
@@ -210,10 +209,7 @@ class TEOBalanceTask(Task):
         self.settings = load_teo_balance_settings(config, overrides, push_overrides)
         s = self.settings
 
-        model = build_teo_model(self.upper_body, self.actuation)
-        if model.opt.timestep != s.timestep:
-            model = copy.deepcopy(model)
-            model.opt.timestep = s.timestep
+        model = with_timestep(build_teo_model(self.upper_body, self.actuation), s.timestep)
         self.model = model
         joints = TEO_SPEC.joints + (TEO_TRUNK_JOINTS if self.upper_body == "trunk_joints" else ())
         self.spec: RobotSpec = TEO_SPEC
