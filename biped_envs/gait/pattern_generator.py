@@ -1,0 +1,225 @@
+"""Walking pattern generator (Kajita et al. 2003, ICRA, §4): footstep plan -> ZMP reference ->
+CoM (x, y at constant height ``z_c``, preview control of the cart-table model) -> swing-foot
+trajectories -> (optional) leg IK -> joint targets.
+
+:class:`WalkingPatternGenerator` ticks a batch of rows (environments), each with its own clock,
+all on one plan. Per tick it returns the task-space targets at the row's current time
+``t_k = k T`` (CoM, ZMP reference, both feet's sole poses, support phase) and then advances the
+preview controller by one period. :meth:`WalkingPatternGenerator.trajectory` precomputes the
+whole pattern of one row with the same code.
+
+Default numbers (:data:`HOAP3_GAIT`): the thesis's HOAP-3 walk (§6.4.2: CoG height 0.32 m,
+preview time 0.75 s, 8 cm steps); the sole is 0.108 x 0.073 m (HOAP-3 instruction manual, foot
+outline; SL-hoap3 ``SL_user.h``) and the sole centres are 0.088 m apart (hips 0.078 m apart,
+HOAP-3 manual Table 6.1-2 LEG_LINK1; sole centre 5 mm outboard of the ankle). The 5 ms period is
+the thesis's control period choice here; the 2 cm step height is an estimate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_envs.gait.footsteps import FootstepPlan
+from biped_envs.gait.phases import SupportPhaseMachine
+from biped_envs.gait.preview import PreviewController, PreviewGains, TwoStagePreviewController
+from biped_envs.gait.swing import foot_poses
+from biped_envs.gait.zmp_reference import sample_zmp_reference
+from biped_envs.validation import check_int, check_positive, check_real
+
+__all__ = ["GaitParameters", "HOAP3_GAIT", "GaitTargets", "WalkingPatternGenerator", "IKFunction"]
+
+FloatArray = NDArray[np.float64]
+
+#: ``ik(pelvis_pos (B, 3), pelvis_yaw (B,), feet_pos (B, 2, 3), feet_yaw (B, 2)) -> q (B, J)``.
+IKFunction = Callable[[FloatArray, FloatArray, FloatArray, FloatArray], FloatArray]
+#: ``multibody_zmp(com, com_vel, com_acc) -> p*``, each ``(2, B)`` (x and y rows).
+MultibodyZMP = Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
+
+
+@dataclass(frozen=True)
+class GaitParameters:
+    """Pattern-generator parameters (see the module docstring for the default numbers).
+
+    T: control period (s). z_c: CoM height (m). preview_time: s (>= T). Qe, Qx, R: preview cost
+    weights (Kajita 2003 eq. 8). g: gravity. step_height: swing apex (m). sole_length,
+    sole_width: sole rectangle (m), used for validation and plots. max_height: optional reach
+    bound on z_c (m).
+    """
+
+    T: float = 0.005
+    z_c: float = 0.32
+    preview_time: float = 0.75
+    Qe: float = 1.0
+    Qx: float = 0.0
+    R: float = 1e-6
+    g: float = 9.81
+    step_height: float = 0.02
+    sole_length: float = 0.108
+    sole_width: float = 0.073
+    max_height: float | None = None
+
+    def __post_init__(self) -> None:
+        check_positive("T", self.T)
+        check_positive("z_c", self.z_c)
+        check_positive("preview_time", self.preview_time)
+        check_real("step_height", self.step_height, low=0.0)
+        check_positive("sole_length", self.sole_length)
+        check_positive("sole_width", self.sole_width)
+
+    def gains(self) -> PreviewGains:
+        return PreviewGains.design(self.T, self.z_c, self.preview_time, self.g, self.Qe, self.Qx,
+                                   self.R, self.max_height)
+
+
+HOAP3_GAIT = GaitParameters()
+
+
+@dataclass
+class GaitTargets:
+    """Targets of one tick, rows first. Arrays are owned by the caller (fresh each tick).
+
+    t (B,); com, com_vel, com_acc (B, 3) (z = z_c, zero z rates); zmp_ref, zmp (B, 2) (the
+    reference and the cart-table ZMP ``C x`` of the CoM pattern); feet_pos (B, 2, 3), feet_vel
+    (B, 2, 3), feet_yaw (B, 2) (right, left sole centres); pelvis_yaw (B,); phase, step (B,) and
+    time_in_phase (B,); joint_targets (B, J) when an IK function is given.
+    """
+
+    t: FloatArray
+    com: FloatArray
+    com_vel: FloatArray
+    com_acc: FloatArray
+    zmp_ref: FloatArray
+    zmp: FloatArray
+    feet_pos: FloatArray
+    feet_vel: FloatArray
+    feet_yaw: FloatArray
+    pelvis_yaw: FloatArray
+    phase: NDArray[np.int8]
+    step: NDArray[np.int64]
+    time_in_phase: FloatArray
+    joint_targets: FloatArray | None = field(default=None)
+
+
+class WalkingPatternGenerator:
+    """Batched walking pattern generator on one footstep plan.
+
+    Args:
+        plan: the footstep plan (its timing sets the phases). params: :class:`GaitParameters`.
+        n_envs: number of rows. ik: optional :data:`IKFunction` turning (pelvis pose, foot poses)
+            into joint targets; the pelvis pose passed is the CoM position and ``pelvis_yaw``.
+        second_stage: add Kajita's second preview stage (needs ``multibody_zmp``).
+        multibody_zmp: :data:`MultibodyZMP` of the multibody model for the second stage.
+    """
+
+    def __init__(self, plan: FootstepPlan, params: GaitParameters = HOAP3_GAIT, n_envs: int = 1,
+                 ik: IKFunction | None = None, second_stage: bool = False,
+                 multibody_zmp: MultibodyZMP | None = None):
+        self.plan = plan
+        self.params = params
+        self.n_envs = check_int("n_envs", n_envs, low=1)
+        self.ik = ik
+        self.gains = params.gains()
+        n = self.gains.n_preview
+        if params.preview_time > plan.initial_hold + 1e-9:
+            raise ValueError(f"plan.initial_hold={plan.initial_hold!r} must be >= preview_time="
+                             f"{params.preview_time!r}: the preview controller must start at rest")
+        self.n_ticks = int(round(plan.duration / params.T)) + 1
+        _, ref = sample_zmp_reference(plan, params.T, pad=2 * n + 1)
+        self._ref_t = np.ascontiguousarray(ref.T)            # (2, n_samples)
+        # the feet do not depend on the CoM: sampled once on the tick grid
+        self._feet_pos, self._feet_vel, self._feet_yaw = foot_poses(
+            plan, np.arange(self.n_ticks) * params.T, params.step_height)
+        d = self._feet_yaw[:, 1] - self._feet_yaw[:, 0]
+        self._pelvis_yaw = self._feet_yaw[:, 0] + 0.5 * np.arctan2(np.sin(d), np.cos(d))
+        self._last = self._ref_t.shape[1] - 1
+        self._ahead = 0
+        if second_stage:
+            if multibody_zmp is None:
+                raise ValueError("second_stage=True needs multibody_zmp(com, com_vel, com_acc)")
+            self.controller: PreviewController | TwoStagePreviewController = \
+                TwoStagePreviewController(self.gains, (2, self.n_envs), multibody_zmp)
+            self._ahead = n
+        else:
+            self.controller = PreviewController(self.gains, (2, self.n_envs))
+        self.phases = SupportPhaseMachine(plan, params.T, self.n_envs)
+        self.k = np.zeros(self.n_envs, dtype=np.int64)
+        self._ar = np.arange(n + 1)
+        self._idx = np.empty((self.n_envs, n + 1), dtype=np.int64)
+        self._win = np.empty((2, self.n_envs, n + 1))
+        self.reset()
+
+    def reset(self, rows: NDArray[np.int64] | slice | None = None) -> None:
+        """Restart ``rows`` (default all) at ``t = 0``, CoM at rest above the initial ZMP."""
+        sel = slice(None) if rows is None else rows
+        self.k[sel] = 0
+        p0 = self._ref_t[:, 0][:, None]
+        if isinstance(self.controller, TwoStagePreviewController):
+            self.controller.reset(np.broadcast_to(p0, (2, self.n_envs)), (slice(None), sel))
+        else:
+            self.controller.reset((slice(None), sel), np.broadcast_to(p0, (2, self.n_envs))[:, sel])
+        self.phases.reset(sel)
+
+    def _com_arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        c = self.controller
+        if isinstance(c, TwoStagePreviewController):
+            return c.com, c.com_vel, c.com_acc, c.zmp
+        x = c.state
+        return x[..., 0], x[..., 1], x[..., 2], c.zmp
+
+    def tick(self) -> GaitTargets:
+        """Targets at every row's current time, then advance every row by one period."""
+        p = self.params
+        t = self.k * p.T
+        pos, vel, acc, zmp = self._com_arrays()
+        b = self.n_envs
+        com = np.empty((b, 3))
+        com[:, :2] = pos.T
+        com[:, 2] = p.z_c
+        com_vel = np.zeros((b, 3))
+        com_vel[:, :2] = vel.T
+        com_acc = np.zeros((b, 3))
+        com_acc[:, :2] = acc.T
+        kk = np.minimum(self.k, self.n_ticks - 1)
+        feet_pos = self._feet_pos[kk]
+        feet_vel = self._feet_vel[kk]
+        feet_yaw = self._feet_yaw[kk]
+        pelvis_yaw = self._pelvis_yaw[kk]
+        out = GaitTargets(t=t, com=com, com_vel=com_vel, com_acc=com_acc,
+                          zmp_ref=self._ref_t[:, kk].T.copy(),
+                          zmp=zmp.T.copy(), feet_pos=feet_pos, feet_vel=feet_vel,
+                          feet_yaw=feet_yaw, pelvis_yaw=pelvis_yaw, phase=self.phases.phase.copy(),
+                          step=self.phases.step.copy(), time_in_phase=self.phases.time_in_phase)
+        if self.ik is not None:
+            out.joint_targets = self.ik(com, pelvis_yaw, feet_pos, feet_yaw)
+        self._advance()
+        return out
+
+    def _advance(self) -> None:
+        np.add((self.k + self._ahead)[:, None], self._ar, out=self._idx)
+        np.minimum(self._idx, self._last, out=self._idx)
+        np.take(self._ref_t, self._idx, axis=1, out=self._win)
+        self.controller.step(self._win)
+        self.k += 1
+        self.phases.advance()
+
+    def trajectory(self) -> dict[str, FloatArray]:
+        """The whole pattern of one row (a fresh single-row generator on the same plan).
+
+        Returns arrays over ``n_ticks`` samples: ``t``, ``com``, ``com_vel``, ``com_acc`` (n, 3),
+        ``zmp_ref``, ``zmp`` (n, 2), ``feet_pos`` (n, 2, 3), ``feet_yaw`` (n, 2), ``phase``,
+        ``step``, and ``joint_targets`` if an IK function is set.
+        """
+        two = isinstance(self.controller, TwoStagePreviewController)
+        gen = WalkingPatternGenerator(self.plan, self.params, 1, self.ik, two,
+                                      self.controller.multibody_zmp if two else None)
+        ticks = [gen.tick() for _ in range(self.n_ticks)]
+        keys = ("t", "com", "com_vel", "com_acc", "zmp_ref", "zmp", "feet_pos", "feet_yaw", "phase",
+                "step")
+        res = {k: np.concatenate([getattr(x, k) for x in ticks]) for k in keys}
+        if self.ik is not None:
+            res["joint_targets"] = np.concatenate([x.joint_targets for x in ticks])
+        return res
