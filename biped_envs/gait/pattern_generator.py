@@ -210,16 +210,30 @@ class WalkingPatternGenerator:
         """The whole pattern of one row (a fresh single-row generator on the same plan).
 
         Returns arrays over ``n_ticks`` samples: ``t``, ``com``, ``com_vel``, ``com_acc`` (n, 3),
-        ``zmp_ref``, ``zmp`` (n, 2), ``feet_pos`` (n, 2, 3), ``feet_yaw`` (n, 2), ``phase``,
-        ``step``, and ``joint_targets`` if an IK function is set.
+        ``zmp_ref``, ``zmp`` (n, 2), ``feet_pos``, ``feet_vel`` (n, 2, 3), ``feet_yaw`` (n, 2),
+        ``pelvis_yaw``, ``phase``, ``step``, and ``joint_targets`` (the IK applied to all samples
+        at once) if an IK function is set. Equal to the rows of :meth:`tick` sample by sample.
         """
         two = isinstance(self.controller, TwoStagePreviewController)
         gen = WalkingPatternGenerator(self.plan, self.params, 1, self.ik, two,
                                       self.controller.multibody_zmp if two else None)
-        ticks = [gen.tick() for _ in range(self.n_ticks)]
-        keys = ("t", "com", "com_vel", "com_acc", "zmp_ref", "zmp", "feet_pos", "feet_yaw", "phase",
-                "step")
-        res = {k: np.concatenate([getattr(x, k) for x in ticks]) for k in keys}
+        n = self.n_ticks
+        cx = np.empty((4, n, 2))           # com, com_vel, com_acc, zmp
+        phase = np.empty(n, dtype=np.int8)
+        step = np.empty(n, dtype=np.int64)
+        for k in range(n):                 # the loop of tick() without its per-tick outputs
+            for j, arr in enumerate(gen._com_arrays()):
+                cx[j, k] = arr[:, 0]
+            phase[k] = gen.phases.phase[0]
+            step[k] = gen.phases.step[0]
+            gen._advance()
+        z = np.zeros((3, n, 3))
+        z[:, :, :2] = cx[:3]
+        z[0, :, 2] = self.params.z_c
+        res = {"t": np.arange(n) * self.params.T, "com": z[0], "com_vel": z[1], "com_acc": z[2],
+               "zmp_ref": self._ref_t[:, :n].T.copy(), "zmp": cx[3], "feet_pos": self._feet_pos,
+               "feet_vel": self._feet_vel, "feet_yaw": self._feet_yaw,
+               "pelvis_yaw": self._pelvis_yaw, "phase": phase, "step": step}
         if self.ik is not None:
-            res["joint_targets"] = np.concatenate([x.joint_targets for x in ticks])
+            res["joint_targets"] = self.ik(res["com"], self._pelvis_yaw, self._feet_pos, self._feet_yaw)
         return res

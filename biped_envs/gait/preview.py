@@ -50,6 +50,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
+_FLUSH = 2.0 ** -969
+
 
 def _check_height(z_c: float, max_height: float | None) -> float:
     z = check_positive("z_c", z_c)
@@ -162,26 +164,51 @@ class PreviewController:
     ``batch_shape`` is arbitrary, e.g. ``(2, B)`` (axes x, y times environments) or ``(B, 2)``.
     :meth:`step` takes the reference window ``p_ref[k .. k+N]`` (``batch_shape + (N+1,)``,
     index 0 the current sample), applies the law of Kajita 2003 eq. 12 and advances the state to
-    ``k+1``. Every row is computed independently (element-wise operations and a per-row
-    pairwise sum along the window), so a row's result does not depend on the batch size.
-    All work arrays are preallocated.
+    ``k+1``.
+
+    Implementation: each row keeps one contiguous vector ``z = [c, c_dot, c_ddot, E, p, w_0 ..
+    w_N]`` (state, error sum ``E``, ZMP ``p = C x`` and the window). With
+    ``u = -Gi (E + C x - w_0) - Gx x - sum_j Gp(j) w_j`` the update of the first five entries is
+    linear, ``z[:5] <- M z`` with ``M`` (5, N+6) built once (Kajita 2003 eq. 7 and 12)::
+
+        x' = A x + B u,   E' = E + C x - w_0,   p' = C x'
+
+    so a tick is one window copy and one small matrix product per row (the per-call overhead
+    of numpy dominates for small batches). Rows are computed independently.
     """
 
     def __init__(self, gains: PreviewGains, batch_shape: tuple[int, ...]):
         self.gains = gains
         self.batch_shape = tuple(int(s) for s in batch_shape)
-        self.n_preview = gains.n_preview
-        # window weights: index 0 -> p_ref,k (integral term), 1..N -> Gp(1..N)
-        self._w = np.empty(gains.n_preview + 1)
-        self._w[0] = 0.0          # p_ref,k enters through the error sum
-        self._w[1:] = gains.Gp
-        self.state = np.zeros(self.batch_shape + (3,))
-        self.error_sum = np.zeros(self.batch_shape)
-        self._tmp_win = np.empty(self.batch_shape + (gains.n_preview + 1,))
-        self._u = np.empty(self.batch_shape)
-        self._e = np.empty(self.batch_shape)
-        self._t3 = np.empty(self.batch_shape + (3,))
-        self.zmp = np.zeros(self.batch_shape)
+        n = gains.n_preview
+        self.n_preview = n
+        a, b, c = gains.A, gains.B, gains.C
+        # u = k . z
+        k = np.zeros(n + 6)
+        k[:3] = -(gains.Gx + gains.Gi * c)
+        k[3] = -gains.Gi
+        k[5] = gains.Gi
+        k[6:] = -gains.Gp
+        m = np.zeros((5, n + 6))
+        m[:3, :3] = a
+        m[:3, :] += np.outer(b, k)
+        m[3, :3] = c
+        m[3, 3] = 1.0
+        m[3, 5] = -1.0
+        m[4, :] = c @ m[:3, :]
+        self._mt = np.ascontiguousarray(m.T)
+        # one spare row: the product is always a 2-D matrix product with >= 2 rows, whose rows
+        # do not depend on how many there are (a 1-row product takes another BLAS path)
+        rows = int(np.prod(self.batch_shape, dtype=np.int64))
+        self._zall = np.zeros((rows + 1, n + 6))
+        self._new = np.empty((rows + 1, 5))
+        self._z = self._zall[:rows].reshape(self.batch_shape + (n + 6,))
+        #: writable view of the window part of the buffer: fill it and call ``step(None)``
+        self.window = self._z[..., 5:]
+        self.state = self._z[..., :3]
+        self.error_sum = self._z[..., 3]
+        self.zmp = self._z[..., 4]
+        self._out = (self._z[..., 0], self._z[..., 1], self._z[..., 2], self._z[..., 4])
 
     def reset(self, index: object = (), position: ArrayLike = 0.0) -> None:
         """Reset the entries ``state[index]`` to rest at ``position`` (integral cleared).
@@ -190,47 +217,33 @@ class PreviewController:
         for a ``(2, B)`` batch; ``position`` broadcasts to the selection.
         """
         sel = index if isinstance(index, tuple) else (index,)
-        st = self.state[sel]
-        st[...] = 0.0
-        st[..., 0] = position
-        self.state[sel] = st
-        self.error_sum[sel] = 0.0
-        self.zmp[sel] = self.state[sel][..., 0]
+        z = self._z[sel]
+        z[..., :5] = 0.0
+        z[..., 0] = position
+        z[..., 4] = z[..., 0]
+        self._z[sel] = z
 
-    def step(self, p_ref_window: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    def step(self, p_ref_window: ArrayLike | None) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Advance every row by one period.
 
         Args:
-            p_ref_window: ``batch_shape + (N+1,)``: ``p_ref`` at ``k, k+1, ..., k+N``.
+            p_ref_window: ``batch_shape + (N+1,)``: ``p_ref`` at ``k, k+1, ..., k+N``; ``None`` if
+                :attr:`window` was already filled in place.
 
         Returns:
             ``(com, com_vel, com_acc, zmp)`` at ``k+1`` (views of internal arrays, each
             ``batch_shape``); ``zmp = C x_{k+1}`` tracks ``p_ref_window[..., 1]``.
         """
-        g = self.gains
-        x = self.state
-        w = p_ref_window
-        # e_k = C x_k - p_ref,k ; sum
-        np.subtract(self.zmp, w[..., 0], out=self._e)
-        self.error_sum += self._e
-        # u = -Gi sum e - Gx x - [-Gi, Gp] . window   (the p_ref,k weight -Gi cancels inside sum e)
-        np.multiply(w, self._w, out=self._tmp_win)
-        np.sum(self._tmp_win, axis=-1, out=self._u)
-        np.multiply(x, g.Gx, out=self._t3)
-        self._u += self._t3[..., 0]
-        self._u += self._t3[..., 1]
-        self._u += self._t3[..., 2]
-        self._u += g.Gi * self.error_sum
-        np.negative(self._u, out=self._u)
-        # x_{k+1} = A x_k + B u_k (A upper triangular, written out)
-        T = g.T
-        c, v, a = x[..., 0], x[..., 1], x[..., 2]
-        c += T * v + (0.5 * T * T) * a + g.B[0] * self._u
-        v += T * a + g.B[1] * self._u
-        a += g.B[2] * self._u
-        np.multiply(a, g.C[2], out=self.zmp)
-        self.zmp += c
-        return c, v, a, self.zmp
+        if p_ref_window is not None:
+            self.window[...] = p_ref_window
+        np.matmul(self._zall, self._mt, out=self._new)
+        # flush subnormal numbers to zero (a state resting for long decays into them, and
+        # subnormal arithmetic is ~100x slower): x + c - c with c = 2^-969 rounds |x| < 2^-1021 to
+        # 0 or a normal number and leaves every |x| > 2^-916 unchanged
+        self._new += _FLUSH
+        self._new -= _FLUSH
+        self._zall[:, :5] = self._new
+        return self._out
 
 
 class TwoStagePreviewController:
