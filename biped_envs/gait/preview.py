@@ -269,11 +269,12 @@ class TwoStagePreviewController:
         self.stage1 = PreviewController(gains, self.batch_shape)
         self.stage2 = PreviewController(gains, self.batch_shape)
         self.multibody_zmp = multibody_zmp
-        # ring buffers of the last N+1 stage-1 samples (states and dp), slot = sample % (N+1)
-        self._x1 = np.zeros((n + 1,) + self.batch_shape + (3,))
-        self._dp = np.zeros((n + 1,) + self.batch_shape)
+        rows = int(np.prod(self.batch_shape, dtype=np.int64))
+        # ring buffers of the last N+1 stage-1 samples per row, slot = sample % (N+1)
+        self._x1 = np.zeros((rows, n + 1, 3))
+        self._dp = np.zeros((rows, n + 1))
         self._k = np.zeros(self.batch_shape, dtype=np.int64)
-        self._win = np.empty(self.batch_shape + (n + 1,))
+        self._base = (np.arange(rows) * (n + 1)).reshape(self.batch_shape)
         self._ar = np.arange(n + 1)
         self.com = np.zeros(self.batch_shape)
         self.com_vel = np.zeros(self.batch_shape)
@@ -286,22 +287,23 @@ class TwoStagePreviewController:
         pos = p_ref0 if position is None else position
         self.stage1.reset(sel, pos)
         x1 = self.stage1.state
-        dp = np.asarray(p_ref0, dtype=float) - self.multibody_zmp(x1[..., 0], x1[..., 1], x1[..., 2])
-        for s in range(self.n_preview + 1):
-            self._x1[(s,) + sel] = x1[sel]
-            self._dp[(s,) + sel] = np.broadcast_to(dp, self.batch_shape)[sel]
-        self.stage2.reset(sel, np.broadcast_to(dp, self.batch_shape)[sel])
+        dp = np.broadcast_to(np.asarray(p_ref0, dtype=float)
+                             - self.multibody_zmp(x1[..., 0], x1[..., 1], x1[..., 2]), self.batch_shape)
+        rows = np.arange(self._dp.shape[0]).reshape(self.batch_shape)[sel].ravel()
+        self._x1[rows] = x1.reshape(-1, 1, 3)[rows]
+        self._dp[rows] = dp.reshape(-1, 1)[rows]
+        self.stage2.reset(sel, dp[sel])
         self._k[sel] = 0
-        self._refresh(sel)
+        self._refresh()
 
-    def _refresh(self, sel: tuple) -> None:
-        slot = self._k % (self.n_preview + 1)
-        x1 = np.take_along_axis(self._x1, slot[None, ..., None], axis=0)[0]
+    def _refresh(self) -> None:
+        x1 = self._x1.reshape(-1, 3)[self._base + self._k % (self.n_preview + 1)]
         x2 = self.stage2.state
-        self.com[sel] = (x1[..., 0] + x2[..., 0])[sel]
-        self.com_vel[sel] = (x1[..., 1] + x2[..., 1])[sel]
-        self.com_acc[sel] = (x1[..., 2] + x2[..., 2])[sel]
-        self.zmp[sel] = (self.com + self.gains.C[2] * self.com_acc)[sel]
+        np.add(x1[..., 0], x2[..., 0], out=self.com)
+        np.add(x1[..., 1], x2[..., 1], out=self.com_vel)
+        np.add(x1[..., 2], x2[..., 2], out=self.com_acc)
+        np.multiply(self.com_acc, self.gains.C[2], out=self.zmp)
+        self.zmp += self.com
 
     def step(self, p_ref_window_ahead: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Advance one period; ``p_ref_window_ahead`` is ``p_ref[k+N .. k+2N]`` (``batch_shape + (N+1,)``).
@@ -312,15 +314,14 @@ class TwoStagePreviewController:
         n1 = self.n_preview + 1
         w = np.asarray(p_ref_window_ahead, dtype=float)
         # stage 2 at sample k on dp[k .. k+N] (oldest first: slots (k + j) % (N+1))
-        slots = (self._k[..., None] + self._ar) % n1
-        self._win[...] = np.take_along_axis(np.moveaxis(self._dp, 0, -1), slots, axis=-1)
-        self.stage2.step(self._win)
+        idx = self._base[..., None] + (self._k[..., None] + self._ar) % n1
+        self.stage2.window[...] = self._dp.ravel()[idx]
+        self.stage2.step(None)
         # stage 1 from sample k+N to k+N+1; its sample goes to the freed slot of sample k
         c, v, a, _ = self.stage1.step(w)
-        dp = w[..., 1] - self.multibody_zmp(c, v, a)
-        slot = (self._k % n1)
-        np.put_along_axis(self._x1, slot[None, ..., None], self.stage1.state[None], axis=0)
-        np.put_along_axis(self._dp, slot[None], dp[None], axis=0)
+        slot = self._base + self._k % n1
+        self._dp.ravel()[slot] = w[..., 1] - self.multibody_zmp(c, v, a)
+        self._x1.reshape(-1, 3)[slot] = self.stage1.state
         self._k += 1
-        self._refresh(())
+        self._refresh()
         return self.com, self.com_vel, self.com_acc, self.zmp
