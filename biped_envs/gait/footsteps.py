@@ -97,7 +97,7 @@ def _place(center: FloatArray, heading: float, side: int, width: float) -> Float
 def plan_footsteps(steps: int, step_length: float, step_width: float, turn_deg: float = 0.0,
                    lateral: float = 0.0, *, single_support: float = 0.7,
                    double_support: float = 0.3, initial_hold: float = 1.5, final_hold: float = 1.5,
-                   first_side: int = RIGHT, close: bool = True,
+                   first_side: int | None = None, close: bool = True,
                    start: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> FootstepPlan:
     """Plan ``steps`` advancing steps (and a closing step) from a side-by-side stance.
 
@@ -112,7 +112,8 @@ def plan_footsteps(steps: int, step_length: float, step_width: float, turn_deg: 
         turn_deg: heading change per step (deg). lateral: sideways advance per step (m, left +).
         single_support, double_support: phase durations (s, > 0). initial_hold: >= 0 s before
             the first double support (hold at least one preview time). final_hold: >= 0 s.
-        first_side: side of the first swing foot. close: add the closing half step.
+        first_side: side of the first swing foot; default: the side the walk moves to (sign of
+            ``lateral``, else of ``turn_deg``), else RIGHT. close: add the closing half step.
         start: initial centre pose ``(x, y, yaw)`` (m, m, rad).
     """
     steps = check_int("steps", steps, low=0)
@@ -125,6 +126,9 @@ def plan_footsteps(steps: int, step_length: float, step_width: float, turn_deg: 
     initial_hold = check_real("initial_hold", initial_hold, low=0.0)
     final_hold = check_real("final_hold", final_hold, low=0.0)
     close = check_bool("close", close)
+    if first_side is None:
+        lead = lateral if lateral != 0.0 else turn
+        first_side = LEFT if lead > 0.0 else RIGHT
     if first_side not in (LEFT, RIGHT):
         raise ValueError(f"first_side={first_side!r} must be LEFT ({LEFT}) or RIGHT ({RIGHT})")
     x0, y0, th0 = (check_real(f"start[{i}]", v) for i, v in enumerate(start))
