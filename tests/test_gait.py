@@ -69,6 +69,8 @@ def test_plan_validation_errors() -> None:
         validate_plan(plan_footsteps(3, 0.0, WIDTH, lateral=-0.03), *SOLE)  # right foot crosses in
     with pytest.raises(ValueError, match="reach"):
         validate_plan(plan_footsteps(3, 0.2, WIDTH), *SOLE, reach=max_step_length(0.21, 0.19))
+    with pytest.raises(ValueError, match="empty plan"):
+        validate_plan(plan_footsteps(0, 0.08, WIDTH), *SOLE, min_steps=1)
     with pytest.raises(ValueError, match="steps"):
         plan_footsteps(-1, 0.08, WIDTH)
     with pytest.raises(ValueError, match="step_width"):
@@ -257,6 +259,10 @@ def test_generator_outputs_and_errors() -> None:
         WalkingPatternGenerator(plan_footsteps(2, 0.08, WIDTH, initial_hold=0.5))
     with pytest.raises(ValueError, match="z_c"):
         GaitParameters(z_c=-0.1)
+    with pytest.raises(ValueError, match="R"):
+        GaitParameters(R=0.0)
+    with pytest.raises(ValueError, match="Qe"):
+        GaitParameters(Qe=float("nan"))
 
 
 @pytest.mark.slow

@@ -221,3 +221,24 @@ def test_second_stage_on_cart_table_error_only_improves_tracking() -> None:
     e1, e2 = _rms(_errors(one, 0.32)), _rms(_errors(two, 0.32))
     assert e2 < 0.5 * e1
     assert np.abs(two["com"] - one["com"]).max() < 2e-3
+
+
+def test_fused_update_equals_the_textbook_law() -> None:
+    """The controller's one-product update equals Kajita 2003 eq. 12 written out term by term."""
+    T, z_c = 0.005, 0.32
+    gains = PreviewGains.design(T, z_c, 0.3)
+    a, b, c = cart_table_matrices(T, z_c)
+    gi, gx, gp = preview_gains(T, z_c, n_preview=gains.n_preview)
+    rng = np.random.default_rng(5)
+    ref = np.cumsum(rng.normal(scale=1e-3, size=400 + gains.n_preview + 1))
+    pc = PreviewController(gains, (1,))
+    pc.reset((), 0.01)
+    x = np.array([0.01, 0.0, 0.0])
+    esum = 0.0
+    for k in range(400):
+        w = ref[k:k + gains.n_preview + 1]
+        esum += c @ x - w[0]
+        u = -gi * esum - gx @ x - gp @ w[1:]
+        x = a @ x + b * u
+        com, vel, acc, zmp = pc.step(w[None])
+        np.testing.assert_allclose([com[0], vel[0], acc[0], zmp[0]], [*x, c @ x], rtol=1e-9, atol=1e-12)

@@ -208,11 +208,11 @@ def _rectangles_overlap(a: FloatArray, b: FloatArray) -> bool:
 
 
 def validate_plan(plan: FootstepPlan, sole_length: float, sole_width: float,
-                  reach: float | None = None) -> FootstepPlan:
+                  reach: float | None = None, min_steps: int = 0) -> FootstepPlan:
     """Check a plan against the feet and legs; return it unchanged or raise ``ValueError``.
 
-    * empty: no swing step where one is required is not an error (standing plan), but a plan
-      without the stance pair cannot be built (see :class:`FootstepPlan`);
+    * empty: fewer than ``min_steps`` swing steps (``min_steps = 0`` accepts a standing plan; a
+      plan without the stance pair cannot even be built, see :class:`FootstepPlan`);
     * self-intersection: the sole rectangle of each footstep must not overlap the stance sole of
       the previous footstep (the foot it is placed beside), nor the initial pair each other;
     * reach: the distance from each footstep to the stance footstep must not exceed ``reach``
@@ -222,6 +222,9 @@ def validate_plan(plan: FootstepPlan, sole_length: float, sole_width: float,
     sole_width = check_positive("sole_width", sole_width)
     if reach is not None:
         reach = check_positive("reach", reach)
+    min_steps = check_int("min_steps", min_steps, low=0)
+    if plan.n_steps < min_steps:
+        raise ValueError(f"empty plan: {plan.n_steps} swing steps, min_steps={min_steps} required")
     if not np.all(np.isfinite(plan.positions)) or not np.all(np.isfinite(plan.yaw)):
         raise ValueError("FootstepPlan: positions and yaw must be finite")
     corners = sole_corners(plan.positions, plan.yaw, sole_length, sole_width)
