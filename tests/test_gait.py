@@ -213,7 +213,6 @@ def test_batched_generator_rows_equal_single_trajectory_bitwise() -> None:
     ref = gen.trajectory()
     n = gen.n_ticks
     late = 57
-    got = {key: np.zeros((4,) + ref[key].shape[1:]) for key in ("com", "zmp", "feet_pos", "phase")}
     rows = {key: [[] for _ in range(4)] for key in ("com", "zmp", "feet_pos", "phase", "joint_targets")}
     for k in range(n + late):
         if k == late:
@@ -225,7 +224,6 @@ def test_batched_generator_rows_equal_single_trajectory_bitwise() -> None:
             if 0 <= kk < n and (r != 2 or k >= late):
                 for key in rows:
                     rows[key][r].append(getattr(out, key)[r])
-    del got
     for r in range(4):
         for key in ("com", "zmp", "feet_pos", "phase", "joint_targets"):
             a = np.array(rows[key][r][:n])

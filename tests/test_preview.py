@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from agents.controllers.preview import (PreviewController, PreviewGains, TwoStagePreviewController,
-                                        cart_table_matrices, preview_gains, preview_samples)
+from agents.controllers.preview import (PreviewController, PreviewGains, cart_table_matrices,
+                                        preview_gains, preview_samples)
 from biped_envs.gait import GaitParameters, WalkingPatternGenerator, plan_footsteps
 from biped_envs.physics import cart_table_zmp
 
