@@ -271,3 +271,18 @@ def test_walk_plot_renders(tmp_path) -> None:
     path = plot_walk(tr, plan, tmp_path / "walk.png", *SOLE, measured_zmp=tr["zmp"] + 0.002,
                      measured_com=tr["com"])
     assert path.stat().st_size > 20000
+
+
+def test_pattern_zmp_inside_support_polygon_of_loaded_feet() -> None:
+    """The planned ZMP (reference and the cart-table output C x) stays inside the convex hull of
+    the soles in contact at every sample (double support: both soles; single: the stance sole)."""
+    from biped_envs.physics import signed_distance_to_polygon, sole_corners, support_polygon
+    plan = plan_footsteps(6, 0.08, WIDTH, turn_deg=6.0)
+    tr = WalkingPatternGenerator(plan).trajectory()
+    feet = tr["feet_pos"]
+    corners = sole_corners(feet[:, :, :2], tr["feet_yaw"], *SOLE)           # (n, 2, 4, 2)
+    loaded = feet[:, :, 2] == 0.0
+    verts, count = support_polygon(corners, loaded)
+    for key in ("zmp_ref", "zmp"):
+        margin = signed_distance_to_polygon(tr[key], verts, count)
+        assert margin.min() > 0.02, key
