@@ -12,7 +12,14 @@ i.e. the sole pose in the pelvis frame is (``Rz, Rx, Ry`` elementary rotations, 
 
     T(hip_offset) Rz(q1) T(0,0,-d) Rx(q2) Ry(q3) T(0,0,-L1) Ry(q4) T(0,j,-L2) Ry(q5) Rx(q6) T(s)
 
-Signs (TEO's, robots.md 1.3): knee + = flexion, hip pitch + = the leg swings backward, ankle pitch + = toes down.
+Signs (TEO's joint tables and the HOAP-3 instruction manual's Table 6.4-1 agree): knee + = flexion, hip pitch + = the
+leg swings backward, ankle pitch + = toes down.  One :class:`LegGeometry` describes either robot:
+
+* TEO: hip yaw 0.092 m above the roll/pitch centre, thigh 0.330, shank 0.300 with a 0.0175 m jog towards the
+  mid-line, sole 0.123 m below the ankle (:func:`teo_leg_geometry`);
+* HOAP-3: hip yaw, roll and pitch intersecting 0.035 m behind, 0.039 m beside and 0.055 m below the waist joint,
+  thigh 0.105, shank 0.105, no jog, sole centre 0.040 m below, 0.014 m ahead of and 0.005 m outward of the ankle
+  (:func:`hoap3_leg_geometry`; HOAP-3 instruction manual Table 6.1-2 and the SL HOAP-3 foot constants).
 
 Closed form.  Without the lateral jog ``j`` this is the classic analytic solution (S. Kajita et al., *Introduction
 to Humanoid Robotics*, Springer 2014, sec. 2.5: the hip-ankle vector seen from the foot gives the knee by the law of
@@ -40,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,6 +55,8 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "LegGeometry",
     "teo_leg_geometry",
+    "hoap3_leg_geometry",
+    "mirrored_leg_geometry",
     "leg_fk",
     "leg_ik",
     "leg_fk_batch",
@@ -107,6 +117,42 @@ class LegGeometry:
         return math.hypot(self.thigh - self.shank, self.shank_jog)
 
 
+_SIDES: tuple[str, ...] = ("right", "left")
+
+
+def mirrored_leg_geometry(
+    side: str,
+    *,
+    hip_offset: tuple[float, float, float],
+    hip_yaw_to_roll: float,
+    thigh: float,
+    shank: float,
+    ankle_to_sole: tuple[float, float, float],
+    shank_jog: float = 0.0,
+) -> LegGeometry:
+    """The ``side`` (``"right"`` or ``"left"``) leg of a robot symmetric about its sagittal (x-z) plane.
+
+    Every argument is the RIGHT leg's value (:class:`LegGeometry` fields); the left leg negates the y components
+    of ``hip_offset`` and ``ankle_to_sole`` and the sign of ``shank_jog``.
+
+    Raises:
+        ValueError: for another ``side``.
+    """
+    if side not in _SIDES:
+        raise ValueError(f"side={side!r} is not allowed; choose one of 'right', 'left'")
+    flip = 1.0 if side == "right" else -1.0
+    hx, hy, hz = hip_offset
+    sx, sy, sz = ankle_to_sole
+    return LegGeometry(
+        hip_offset=(hx, flip * hy, hz),
+        hip_yaw_to_roll=hip_yaw_to_roll,
+        thigh=thigh,
+        shank=shank,
+        shank_jog=flip * shank_jog,
+        ankle_to_sole=(sx, flip * sy, sz),
+    )
+
+
 def teo_leg_geometry(side: str) -> LegGeometry:
     """TEO's leg (``side`` = ``"right"`` or ``"left"``) from ``TEO_SPEC.published`` (robots.md 1.2, 1.3, 1.6).
 
@@ -115,18 +161,42 @@ def teo_leg_geometry(side: str) -> LegGeometry:
     """
     from biped_envs.robots.teo import TEO_SPEC  # local: keeps this module importable without MuJoCo
 
-    sides = {"right": -1.0, "left": 1.0}
-    if side not in sides:
-        raise ValueError(f"side={side!r} is not allowed; choose one of 'right', 'left'")
-    sign = sides[side]
     pub = TEO_SPEC.published
-    return LegGeometry(
-        hip_offset=(0.0, sign * 0.5 * pub["hip_spacing"], 0.0),
+    return mirrored_leg_geometry(
+        side,
+        hip_offset=(0.0, -0.5 * pub["hip_spacing"], 0.0),
         hip_yaw_to_roll=pub["hip_yaw_to_roll"],
         thigh=pub["thigh"],
         shank=pub["shank"],
-        shank_jog=-sign * pub["shank_jog"],
+        shank_jog=pub["shank_jog"],
         ankle_to_sole=(0.5 * pub["sole_length"] - pub["ankle_to_heel"], 0.0, -pub["ankle_height"]),
+    )
+
+
+def hoap3_leg_geometry(side: str, published: Mapping[str, float] | None = None) -> LegGeometry:
+    """HOAP-3's leg (``side`` = ``"right"`` or ``"left"``) in the WAIST frame (the waist-pitch joint).
+
+    Figures (``published``, default ``HOAP3_SPEC.published``; HOAP-3 instruction manual Table 6.1-2): hip yaw,
+    roll and pitch axes intersect at (-WAIST_LINK2, -/+LEG_LINK1, -WAIST_LINK1) = (-0.035, -/+0.039, -0.055);
+    thigh LEG_LINK2 = 0.105, shank LEG_LINK3 = 0.105, no jog; the sole frame sits LEG_LINK4 = 0.040 below the
+    ankle, at the centre of the 0.108 x 0.073 m sole outline (0.014 m ahead of the ankle, 0.005 m outward).
+    """
+    if published is None:
+        from biped_envs.robots.hoap3 import HOAP3_SPEC  # local: keeps this module importable without MuJoCo
+
+        published = HOAP3_SPEC.published
+    pub = published
+    return mirrored_leg_geometry(
+        side,
+        hip_offset=(pub["hip_x"], -0.5 * pub["hip_spacing"], -pub["waist_to_hip"]),
+        hip_yaw_to_roll=0.0,
+        thigh=pub["thigh"],
+        shank=pub["shank"],
+        ankle_to_sole=(
+            0.5 * pub["sole_length"] - pub["ankle_to_heel"],
+            -(pub["ankle_to_outer_edge"] - 0.5 * pub["sole_width"]),
+            -pub["ankle_height"],
+        ),
     )
 
 

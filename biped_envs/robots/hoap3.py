@@ -1,0 +1,459 @@
+"""HOAP-3 (Fujitsu miniature humanoid): data sheet, RobotSpec, MuJoCo model builder, FSR ZMP and stances.
+
+Figures come from the Fujitsu *HOAP-3 instruction manual* (2006): section 1 (outline: about 0.60 m, about 8 kg),
+section 6.1 (28 joints; Table 6.1-2 link lengths), section 6.2 with the attached mass sheet (link masses, CoMs,
+inertias), Table 6.4-1 (allowable joint ranges), Table 6.5-1 (allowable joint torques, average / peak), section 6.6
+(posture sensor; FSR foot sensors) and App. S.2 (velocity command saturation); the foot outline from the SL
+HOAP-3 model's foot constants (``SL_user.h``: 0.040 / 0.068 m heel / toe, 0.0415 / 0.0315 m outer / inner edge of
+the ankle) and the FSR geometry from the ``hoap3_read_sensors`` driver (``sensors.h``, ``sensors.cpp``).  The MJCF
+asset ``assets/hoap3.xml`` holds the geometry, mass sheet, ranges, sites and sensors; this module holds the drive
+train (torque limits, armature, damping, servo gains) and derives the model with :class:`mujoco.MjSpec`.
+
+Joints (28, the manual's numbering within each chain; :data:`HOAP3_JOINTS`): right leg RLEG_JOINT[1..6] (hip yaw,
+hip roll, hip pitch, knee, ankle pitch, ankle roll), left leg LLEG_JOINT[1..6], right arm RARM_JOINT[1..6]
+(shoulder pitch, shoulder roll, shoulder yaw, elbow, fingers, hand torsion), left arm, waist BODY_JOINT[1]
+(pitch), head HEAD_JOINT[1..3] (pan, tilt, roll).  The hands and the head are RC servos, the rest DC motors.
+Signs at the zero pose (legs straight, ARMS HANGING): knee + = flexion, hip pitch + = the leg swings backward,
+ankle pitch + = toes down, waist pitch + = the chest leans forward, right hip roll - = abduction, right
+shoulder roll - = the arm swings outward, elbow - = flexion.  The manual's shoulder-pitch zero points the arm
+forward; here it hangs, so ``q_model = q_manual - 90 deg``.
+
+Estimates (EST, none published):
+
+* torque limits: the manual's PEAK allowable torques (Table 6.5-1), times ``torque_scale``;
+* armature 0.005 kg m^2 on the DC-motor joints and 0.001 kg m^2 on the RC servos; joint damping 0.1 / 0.02
+  N m s/rad; no Coulomb friction (the manual gives no gear ratios, rotor inertias or friction);
+* position-servo gains :data:`HOAP3_SERVO_GAINS`: the nominal stance sags by under 0.5 deg, kv near or above
+  critical damping of the armature plus the link inertia;
+* the split of the 0.216 kg forearm link between forearm, hand and fingers (see the asset) and the 1 mm FSR pad
+  protrusion below the sole box;
+* the posture-sensor position (the mc_rtc HOAP-3 module's accelerometer frame).
+
+Mass and CoM of the compiled model (zero pose): 8.8024 kg (sheet sum; the manual says "about 8 kg"), CoM 0.3020 m
+above the soles and 17 mm behind the sole centres.  With straight legs the CoM cannot reach the 0.32 m CoG height
+of the thesis walking experiment: see :func:`max_com_height`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+from typing import Callable, Mapping
+
+import mujoco
+import numpy as np
+
+from biped_envs.physics import combine_cops
+from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators
+from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_ik
+from biped_envs.robots.spec import FootSpec, RobotSpec
+from biped_envs.robots.teo import _spec_to_radians
+from biped_envs.validation import check_choice, check_positive, check_real
+
+__all__ = [
+    "ACTUATION_OPTIONS",
+    "HOAP3_ARM_JOINTS",
+    "HOAP3_ASSET",
+    "HOAP3_AVERAGE_TORQUE",
+    "HOAP3_FSR_SENSORS",
+    "HOAP3_HEAD_JOINTS",
+    "HOAP3_JOINTS",
+    "HOAP3_JOINT_NAMES",
+    "HOAP3_LEG_JOINTS",
+    "HOAP3_PEAK_TORQUE",
+    "HOAP3_SERVO_GAINS",
+    "HOAP3_SPEC",
+    "HOAP3_TRUNK_JOINTS",
+    "TORSO_OPTIONS",
+    "actuator_force_range",
+    "build_hoap3_model",
+    "fsr_positions",
+    "fsr_zmp",
+    "leg_pose",
+    "max_com_height",
+    "stance_for_com_height",
+    "standing_qpos",
+]
+
+HOAP3_ASSET: Path = Path(__file__).resolve().parent.parent / "assets" / "hoap3.xml"
+
+SIDES: tuple[str, ...] = ("right", "left")
+LEG_JOINT_KINDS: tuple[str, ...] = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+ARM_JOINT_KINDS: tuple[str, ...] = (
+    "shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "fingers", "wrist_yaw",
+)
+HOAP3_LEG_JOINTS: tuple[str, ...] = tuple(f"{s}_{k}" for s in SIDES for k in LEG_JOINT_KINDS)
+HOAP3_ARM_JOINTS: tuple[str, ...] = tuple(f"{s}_{k}" for s in SIDES for k in ARM_JOINT_KINDS)
+HOAP3_TRUNK_JOINTS: tuple[str, ...] = ("waist_pitch",)
+HOAP3_HEAD_JOINTS: tuple[str, ...] = ("head_pan", "head_tilt", "head_roll")
+#: all 28 joints: legs, arms, waist, head (each chain in the manual's numbering).
+HOAP3_JOINTS: tuple[str, ...] = HOAP3_LEG_JOINTS + HOAP3_ARM_JOINTS + HOAP3_TRUNK_JOINTS + HOAP3_HEAD_JOINTS
+
+#: model joint name -> the manual's joint name (section 6.1).
+HOAP3_JOINT_NAMES: dict[str, str] = {
+    **{f"{s}_{k}": f"{s[0].upper()}LEG_JOINT[{i}]" for s in SIDES for i, k in enumerate(LEG_JOINT_KINDS, 1)},
+    **{f"{s}_{k}": f"{s[0].upper()}ARM_JOINT[{i}]" for s in SIDES for i, k in enumerate(ARM_JOINT_KINDS, 1)},
+    "waist_pitch": "BODY_JOINT[1]",
+    **{k: f"HEAD_JOINT[{i}]" for i, k in enumerate(HOAP3_HEAD_JOINTS, 1)},
+}
+
+# --- drive train (manual Table 6.5-1; EST where stated) ---------------------------------------------------------
+#: allowable joint torque, (average, peak) N m, per joint kind (Table 6.5-1).
+_TORQUES: dict[str, tuple[float, float]] = {
+    "hip_yaw": (1.5, 3.0),
+    "hip_roll": (2.0, 4.5),
+    "hip_pitch": (1.5, 3.0),
+    "knee": (2.0, 4.5),
+    "ankle_pitch": (2.0, 4.5),
+    "ankle_roll": (1.5, 3.0),
+    "shoulder_pitch": (1.5, 3.0),
+    "shoulder_roll": (1.5, 3.0),
+    "shoulder_yaw": (1.5, 3.0),
+    "elbow": (1.5, 3.0),
+    "fingers": (0.28, 0.36),
+    "wrist_yaw": (0.28, 0.36),
+    "waist_pitch": (2.0, 4.5),
+    "head_pan": (0.87, 1.12),
+    "head_tilt": (0.87, 1.12),
+    "head_roll": (0.87, 1.12),
+}
+HOAP3_AVERAGE_TORQUE: dict[str, float] = {k: v[0] for k, v in _TORQUES.items()}
+HOAP3_PEAK_TORQUE: dict[str, float] = {k: v[1] for k, v in _TORQUES.items()}
+RC_SERVO_KINDS: frozenset[str] = frozenset({"fingers", "wrist_yaw", "head_pan", "head_tilt", "head_roll"})
+ARMATURE_EST: dict[bool, float] = {False: 0.005, True: 0.001}  # kg m^2: DC motor joint, RC servo (EST)
+DAMPING_EST: dict[bool, float] = {False: 0.1, True: 0.02}  # N m s/rad (EST)
+#: position-servo gains (kp N m/rad, kv N m s/rad), EST.
+HOAP3_SERVO_GAINS: dict[str, tuple[float, float]] = {
+    "hip_yaw": (50.0, 1.0),
+    "hip_roll": (150.0, 3.0),
+    "hip_pitch": (150.0, 3.0),
+    "knee": (150.0, 3.0),
+    "ankle_pitch": (150.0, 3.0),
+    "ankle_roll": (150.0, 3.0),
+    "shoulder_pitch": (30.0, 0.5),
+    "shoulder_roll": (30.0, 0.5),
+    "shoulder_yaw": (20.0, 0.3),
+    "elbow": (20.0, 0.3),
+    "fingers": (2.0, 0.05),
+    "wrist_yaw": (2.0, 0.05),
+    "waist_pitch": (400.0, 4.0),
+    "head_pan": (10.0, 0.2),
+    "head_tilt": (10.0, 0.2),
+    "head_roll": (10.0, 0.2),
+}
+
+ACTUATION_OPTIONS: tuple[str, ...] = tuple(ACTUATION_MODES)
+
+# --- published figures ---------------------------------------------------------------------------------------
+_PUBLISHED: dict[str, float] = {
+    "mass": 8.80,  # mass sheet sum (legs 2 x 1.4647, arms 2 x 0.8565, pelvis 0.417, head 0.483, body 3.26)
+    "height": 0.603,  # sole to waist 0.305 + 0.125 + 0.103 (neck) + 0.070 (head top above the tilt axis)
+    "pelvis_height": 0.305,  # waist-pitch joint above the soles at the zero pose
+    "com_height": 0.302,  # whole-body CoM above the soles at the zero pose (mass-sheet FK, arms down)
+    "thigh": 0.105,  # LEG_LINK2
+    "shank": 0.105,  # LEG_LINK3
+    "ankle_height": 0.040,  # LEG_LINK4: ankle axes to the sole
+    "hip_spacing": 0.078,  # 2 x LEG_LINK1
+    "waist_to_hip": 0.055,  # WAIST_LINK1: waist joint down to the hip axes
+    "hip_x": -0.035,  # -WAIST_LINK2: hip axes behind the waist joint
+    "waist_to_shoulder": 0.125,  # BODY_LINK1
+    "shoulder_spacing": 0.222,  # 2 x ARM_LINK1
+    "upper_arm": 0.111,  # ARM_LINK2
+    "neck": 0.103,  # HEAD_LINK1
+    "sole_length": 0.108,  # SL foot: heel 0.040 + toe 0.068
+    "sole_width": 0.073,  # SL foot: outer 0.0415 + inner 0.0315
+    "ankle_to_heel": 0.040,
+    "ankle_to_outer_edge": 0.0415,
+    "sole_thickness": 0.010,  # SL FOOTTHICK
+    "fsr_front": 0.0555,  # FSR rows ahead of / behind the ankle (driver sensors.h)
+    "fsr_back": 0.0275,
+    "fsr_outer": 0.0285,  # FSR columns outward / inward of the ankle
+    "fsr_inner": 0.0185,
+    "joint_speed": 4.76,  # rad/s: 57 pulse/ms saturation (App. S.2) / 0.209 pulse/ms per deg/s (Table 6.3-2), EST
+    "walk_com_height": 0.32,  # the thesis walking experiment's CoG height (not reachable, see max_com_height)
+}
+
+#: nominal stance: the whole-body CoM at this height above the soles, centred over the soles (see leg_pose).
+NOMINAL_COM_HEIGHT: float = 0.29
+#: waist-joint height and forward offset (from the sole centres' midpoint) of that stance, solved by
+#: :func:`stance_for_com_height` on the compiled model (a test checks them).
+_NOMINAL_PELVIS_HEIGHT: float = 0.290865764
+_NOMINAL_PELVIS_X: float = 0.015931215
+_FSR_PLACES: tuple[tuple[str, str], ...] = (("front", "outer"), ("front", "inner"), ("back", "outer"), ("back", "inner"))
+#: side -> the four FSR sensor (and site) names of that sole.
+HOAP3_FSR_SENSORS: dict[str, tuple[str, ...]] = {
+    side: tuple(f"{side}_fsr_{row}_{col}" for row, col in _FSR_PLACES) for side in SIDES
+}
+
+
+def fsr_positions(side: str) -> np.ndarray:
+    """``(4, 3)`` FSR points of ``side``'s sole in the ankle frame (order of :data:`HOAP3_FSR_SENSORS`).
+
+    x = +fsr_front / -fsr_back, y = fsr_outer outward / fsr_inner inward of the ankle, z = -ankle_height (the sole
+    plane) -- the driver's ``sensors.h`` geometry (manual section 6.6.3: four FSRs at the corners of each sole).
+    """
+    check_choice("side", side, SIDES)
+    out = 1.0 if side == "left" else -1.0  # outward = -y on the right foot
+    pub = _PUBLISHED
+    xs = {"front": pub["fsr_front"], "back": -pub["fsr_back"]}
+    ys = {"outer": out * pub["fsr_outer"], "inner": -out * pub["fsr_inner"]}
+    return np.array([[xs[r], ys[c], -pub["ankle_height"]] for r, c in _FSR_PLACES])
+
+
+def _foot(side: str) -> FootSpec:
+    return FootSpec(
+        body=f"{side}_foot",
+        sole_site=f"{side}_sole",
+        length=_PUBLISHED["sole_length"],
+        width=_PUBLISHED["sole_width"],
+        ankle_to_heel=_PUBLISHED["ankle_to_heel"],
+        ankle_height=_PUBLISHED["ankle_height"],
+        contact_sensor=f"{side}_foot_contact",
+    )
+
+
+def leg_pose(pelvis_height: float, pelvis_x: float = 0.0) -> dict[str, float]:
+    """Leg joint angles (name -> rad) of a symmetric flat-footed stance, by the analytic leg IK.
+
+    The soles lie flat on the floor where they are at the zero pose (sole centres 0.044 m either side of the
+    mid-plane); the pelvis (WAIST frame) is upright, ``pelvis_height`` above the floor and ``pelvis_x`` ahead of
+    its zero-pose position.  Raises ValueError (from the IK) if the stance is out of the legs' reach.
+    """
+    h = check_real("pelvis_height", pelvis_height, low=0.0, low_open=True)
+    dx = check_real("pelvis_x", pelvis_x)
+    pose: dict[str, float] = {}
+    for side in SIDES:
+        geom = hoap3_leg_geometry(side, _PUBLISHED)
+        sole = np.array(geom.hip_offset) + np.array(geom.ankle_to_sole) + [0.0, 0.0, -(geom.thigh + geom.shank)]
+        sole[2] = 0.0  # the zero-pose sole position, in the floor frame with the pelvis at x = y = 0
+        q = leg_ik(geom, (np.array([dx, 0.0, h]), np.eye(3)), (sole, np.eye(3)))
+        pose.update({f"{side}_{kind}": float(a) for kind, a in zip(LEG_JOINT_KINDS, q)})
+    return pose
+
+
+HOAP3_SPEC: RobotSpec = RobotSpec(
+    name="hoap3",
+    joints=HOAP3_JOINTS,
+    actuators=HOAP3_JOINTS,
+    feet=(_foot("right"), _foot("left")),
+    published=_PUBLISHED,
+    nominal_pose={
+        **leg_pose(_NOMINAL_PELVIS_HEIGHT, _NOMINAL_PELVIS_X),
+        **{j: 0.0 for j in HOAP3_ARM_JOINTS + HOAP3_TRUNK_JOINTS + HOAP3_HEAD_JOINTS},
+    },
+    sources=(
+        "Fujitsu HOAP-3 instruction manual (2006): sec. 1, sec. 6.1 Table 6.1-2, sec. 6.2 mass sheet, "
+        "Table 6.4-1, Table 6.5-1, sec. 6.6; SL HOAP-3 model SL_user.h (foot); hoap3_read_sensors sensors.h (FSRs)"
+    ),
+)
+
+
+def _joint_kind(joint: str) -> str:
+    for side in SIDES:
+        if joint.startswith(side + "_"):
+            return joint[len(side) + 1 :]
+    return joint
+
+
+def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
+    """Symmetric actuator force limit (N m) of ``joint``: the manual's peak allowable torque x ``torque_scale``."""
+    kind = _joint_kind(joint)
+    if kind not in HOAP3_PEAK_TORQUE:
+        raise ValueError(f"joint={joint!r} is not a HOAP-3 joint; choose one of {', '.join(HOAP3_JOINTS)}")
+    return HOAP3_PEAK_TORQUE[kind] * torque_scale
+
+
+# --- torso variants ------------------------------------------------------------------------------------------
+
+
+def _full_torso(spec: mujoco.MjSpec) -> None:
+    """``"full"``: the articulated upper body of the asset (waist, arms, head), held by its servos."""
+
+
+#: torso option -> the function that edits the asset's spec into that variant.  A lumped ``"rigid"`` upper body
+#: and the 4-DOF torso ``"emulator"`` are to be added here as further entries.
+_TORSO_VARIANTS: dict[str, Callable[[mujoco.MjSpec], None]] = {"full": _full_torso}
+TORSO_OPTIONS: tuple[str, ...] = tuple(_TORSO_VARIANTS)
+_PLANNED_TORSO_OPTIONS: tuple[str, ...] = ("rigid", "emulator")
+
+
+@functools.lru_cache(maxsize=16)
+def build_hoap3_model(torso: str = "full", actuation: str = "position", torque_scale: float = 1.0) -> mujoco.MjModel:
+    """Compile HOAP-3's model from ``assets/hoap3.xml``.
+
+    Args:
+        torso: ``"full"``: the articulated upper body (waist pitch, two 6-joint arms, 3-joint head) held by its
+            position servos at the nominal pose.  (``"rigid"`` and ``"emulator"`` are planned.)
+        actuation: ``"position"`` (PD servos, gains :data:`HOAP3_SERVO_GAINS`) or ``"torque"`` (motors); the
+            control is normalized to [-1, 1] either way (:mod:`biped_envs.robots.actuation`).
+        torque_scale: factor (> 0) on every torque limit (the manual's peak torques, Table 6.5-1).
+
+    The model has a keyframe ``home``: the nominal stance (:data:`HOAP3_SPEC` ``.nominal_pose``, CoM
+    :data:`NOMINAL_COM_HEIGHT` above the soles) with the soles flat on the floor and, for servos, ``ctrl`` holding
+    the nominal targets.  Models are cached per argument tuple: treat them as read-only.
+
+    Raises:
+        ValueError: for an unknown ``torso`` or ``actuation`` (naming the value and the allowed ones) or a
+            non-positive ``torque_scale`` (TypeError if it is not a real number).
+    """
+    if torso in _PLANNED_TORSO_OPTIONS:
+        raise ValueError(
+            f"torso={torso!r} is not implemented yet; choose one of {', '.join(map(repr, TORSO_OPTIONS))}"
+        )
+    check_choice("torso", torso, TORSO_OPTIONS)
+    check_choice("actuation", actuation, ACTUATION_OPTIONS)
+    scale = check_positive("torque_scale", torque_scale)
+
+    spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
+    _spec_to_radians(spec)
+    _TORSO_VARIANTS[torso](spec)
+    joints = [actuator.target for actuator in spec.actuators]
+    for name in joints:
+        rc = _joint_kind(name) in RC_SERVO_KINDS
+        joint = spec.joint(name)
+        joint.armature = ARMATURE_EST[rc]
+        joint.damping = [DAMPING_EST[rc], 0.0, 0.0]
+    configure_actuators(
+        spec,
+        joints,
+        actuation,
+        [actuator_force_range(name, scale) for name in joints],
+        [HOAP3_SERVO_GAINS[_joint_kind(name)][0] for name in joints],
+        [HOAP3_SERVO_GAINS[_joint_kind(name)][1] for name in joints],
+    )
+    model = spec.compile()
+    qpos = standing_qpos(model)
+    ctrl = np.zeros(model.nu)
+    if actuation == "position":
+        jids = model.actuator_trnid[:, 0]
+        lo, hi = model.jnt_range[jids].T
+        ctrl = (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+    spec.add_key(name="home", qpos=qpos, ctrl=ctrl)
+    return spec.compile()
+
+
+# --- stances -------------------------------------------------------------------------------------------------
+
+
+def standing_qpos(model: mujoco.MjModel, pose: Mapping[str, float] | None = None) -> np.ndarray:
+    """qpos of the robot standing with its lowest sole corner on the floor (z = 0).
+
+    The pelvis sits at x = y = 0, upright; the joints in ``pose`` (name -> rad; default
+    ``HOAP3_SPEC.nominal_pose``) are set, the others stay at ``model.qpos0``; the pelvis height puts the lowest
+    corner of the two sole outlines on z = 0 (for a flat-footed pose, the FSR pads of both soles touch the floor).
+
+    Raises:
+        ValueError: if ``pose`` names a joint the model does not have.
+    """
+    if pose is None:
+        pose = HOAP3_SPEC.nominal_pose
+    qpos = model.qpos0.copy()
+    adr = model.jnt_qposadr[model.joint("root").id]
+    qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+    for name, angle in pose.items():
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid < 0:
+            raise ValueError(f"pose names joint {name!r}, which this model does not have")
+        qpos[model.jnt_qposadr[jid]] = angle
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    lowest = math.inf
+    for foot in HOAP3_SPEC.feet:
+        site = data.site(foot.sole_site)
+        rot = site.xmat.reshape(3, 3)
+        for sx in (-0.5, 0.5):
+            for sy in (-0.5, 0.5):
+                corner = site.xpos + rot @ np.array([sx * foot.length, sy * foot.width, 0.0])
+                lowest = min(lowest, float(corner[2]))
+    qpos[adr + 2] = -lowest
+    return qpos
+
+
+def _com_of_stance(model: mujoco.MjModel, data: mujoco.MjData, pose: Mapping[str, float]) -> np.ndarray:
+    """Whole-body CoM (floor frame) of the flat-footed stance ``pose`` (upper body at qpos0)."""
+    data.qpos[:] = standing_qpos(model, pose)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    return data.subtree_com[model.body("pelvis").id].copy()
+
+
+def _sole_mid_x(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    return float(np.mean([data.site(f.sole_site).xpos[0] for f in HOAP3_SPEC.feet]))
+
+
+def stance_for_com_height(
+    model: mujoco.MjModel, com_height: float, tol: float = 1e-9, max_iter: int = 100
+) -> tuple[float, float]:
+    """``(pelvis_height, pelvis_x)`` of the :func:`leg_pose` stance whose CoM is ``com_height`` above the floor and
+    straight above the midpoint of the sole centres (upper body at ``model.qpos0``).
+
+    Fixed-point iteration: move the pelvis by the CoM error (the pelvis carries most of the mass, so the CoM
+    follows it with a gain near 1 and the error shrinks geometrically).
+
+    Raises:
+        ValueError: if the legs cannot reach the stance (e.g. a CoM above the straight-leg height).
+    """
+    z_target = check_positive("com_height", com_height)
+    data = mujoco.MjData(model)
+    h = _PUBLISHED["pelvis_height"] + z_target - _PUBLISHED["com_height"]
+    dx = 0.0
+    for _ in range(max_iter):
+        try:
+            com = _com_of_stance(model, data, leg_pose(h, dx))
+        except ValueError as err:
+            raise ValueError(f"com_height={com_height!r} m is out of the legs' reach: {err}") from err
+        ex, ez = _sole_mid_x(model, data) - com[0], z_target - com[2]
+        if abs(ex) < tol and abs(ez) < tol:
+            return h, dx
+        h, dx = h + ez, dx + ex
+    raise ValueError(f"com_height={com_height!r}: stance did not converge in {max_iter} iterations")
+
+
+def max_com_height(model: mujoco.MjModel, min_knee: float) -> float:
+    """Highest CoM height (m above the soles) of a centred flat-footed stance with both knees >= ``min_knee`` (rad).
+
+    The knee angle of the symmetric stance (:func:`stance_for_com_height`) decreases monotonically as the CoM
+    rises, until the straight leg's reach ends it, so the bound is found by bisection on the CoM height (to 1e-9 m).
+    """
+    knee_min = check_real("min_knee", min_knee, low=0.0, high=math.radians(120.0))
+
+    def feasible(z: float) -> bool:
+        try:
+            h, dx = stance_for_com_height(model, z)
+        except ValueError:
+            return False
+        return leg_pose(h, dx)["right_knee"] >= knee_min
+
+    lo, hi = 0.5 * _PUBLISHED["com_height"], _PUBLISHED["pelvis_height"]
+    if not feasible(lo):
+        raise ValueError(f"min_knee={min_knee!r} rad: no centred stance with a CoM above {lo:.3f} m bends that far")
+    while hi - lo > 1e-9:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+# --- FSR read-outs -------------------------------------------------------------------------------------------
+
+
+def fsr_zmp(model: mujoco.MjModel, data: mujoco.MjData, min_normal_force: float = 1.0) -> tuple[np.ndarray, bool]:
+    """ZMP on the floor from the eight FSR readings, as the HOAP-3 driver computes it.
+
+    ``p = sum_i f_i p_i / sum_i f_i`` over the four FSRs of each sole (manual section 6.6.3; driver
+    ``sensors.cpp``), with ``f_i`` the normal force of FSR ``i`` (its ``touch`` sensor) and ``p_i`` the FSR point
+    on the floor (its site).  Over both soles this is the force-weighted mean of the per-foot CoPs
+    (:func:`biped_envs.physics.combine_cops`).
+
+    Returns:
+        ``(zmp (2,), valid)``; invalid (total force below ``min_normal_force``) gives the plain mean of the points.
+    """
+    names = [n for side in SIDES for n in HOAP3_FSR_SENSORS[side]]
+    forces = np.array([data.sensor(n).data[0] for n in names])
+    points = np.array([data.site(n).xpos[:2] for n in names])
+    zmp, valid = combine_cops(points[None], forces[None], (forces > 0.0)[None], min_normal_force)
+    return zmp[0], bool(valid[0])
