@@ -1,4 +1,4 @@
-"""Analytic leg IK (agents.controllers.leg_ik): round trips, agreement with the MuJoCo TEO model, errors."""
+"""Analytic leg IK (biped_envs.robots.leg_ik): round trips, agreement with the MuJoCo TEO and HOAP-3 models, errors."""
 
 from __future__ import annotations
 
@@ -13,7 +13,9 @@ from biped_envs.robots.leg_ik import (
     leg_fk,
     leg_fk_batch,
     leg_ik,
+    hoap3_leg_geometry,
     leg_ik_batch,
+    mirrored_leg_geometry,
     teo_leg_geometry,
 )
 from biped_envs.robots.teo import TEO_SPEC, build_teo_model
@@ -170,3 +172,115 @@ def test_unreachable_target(side):
     # full stretch is still reachable (rounding slack)
     straight = leg_fk(geom, np.zeros(6))
     np.testing.assert_allclose(leg_ik(geom, pelvis, straight), np.zeros(6), atol=1e-6)
+
+
+# --------------------------------------------------------------------------------------------------------------
+# HOAP-3: the same IK with HOAP-3's leg (no hip-yaw drop, no jog, sole centre off the ankle in x and y)
+# --------------------------------------------------------------------------------------------------------------
+
+
+def _hoap3_leg_joints(side: str) -> list[str]:
+    from biped_envs.robots.hoap3 import HOAP3_LEG_JOINTS
+
+    return [j for j in HOAP3_LEG_JOINTS if j.startswith(side + "_")]
+
+
+def _sample_hoap3_q(side: str, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Joint angles inside HOAP-3's ranges (manual Table 6.4-1) on the IK's branch: knee flexed and the hip above
+    the ankle in the ankle-pitch frame (HOAP-3's knee folds to 130 deg, so that has to be checked)."""
+    from biped_envs.robots.hoap3 import build_hoap3_model
+
+    m = build_hoap3_model()
+    lo, hi = m.jnt_range[[m.joint(j).id for j in _hoap3_leg_joints(side)]].T
+    lo, hi = lo.copy(), hi.copy()
+    lo[3] = 0.02
+    q = rng.uniform(lo, hi, size=(4 * n, 6))
+    # the hip above the ankle in the ankle-pitch frame: L2 cos q5 + L1 cos(q4 + q5) > 0 (5 mm margin)
+    above = 0.105 * np.cos(q[:, 4]) + 0.105 * np.cos(q[:, 3] + q[:, 4]) > 0.005
+    assert above.sum() >= n
+    return q[above][:n]
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_hoap3_geometry_matches_the_manual(side):
+    from biped_envs.robots.hoap3 import HOAP3_SPEC
+
+    pub = HOAP3_SPEC.published
+    geom = hoap3_leg_geometry(side)
+    sign = -1.0 if side == "right" else 1.0
+    assert (geom.thigh, geom.shank, geom.shank_jog, geom.hip_yaw_to_roll) == (0.105, 0.105, 0.0, 0.0)
+    np.testing.assert_allclose(geom.hip_offset, [-0.035, sign * 0.039, -0.055], atol=1e-15)
+    assert 2.0 * abs(geom.hip_offset[1]) == pytest.approx(pub["hip_spacing"])
+    # sole centre: 0.040 below the ankle, centred on the 0.108 x 0.073 outline (heel 0.040, outer edge 0.0415)
+    np.testing.assert_allclose(geom.ankle_to_sole, [0.014, sign * 0.005, -0.040], atol=1e-15)
+    assert geom.max_reach == pytest.approx(0.21)
+    assert geom.min_reach == pytest.approx(0.0)
+    # straight legs: the sole 0.305 m below the waist joint
+    pos, rot = leg_fk(geom, np.zeros(6))
+    assert pos[2] == pytest.approx(-pub["pelvis_height"])
+    np.testing.assert_allclose(rot, np.eye(3))
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_hoap3_round_trip(side):
+    geom = hoap3_leg_geometry(side)
+    rng = np.random.default_rng(2024 + SIDES.index(side))
+    qs = _sample_hoap3_q(side, rng, N)
+    p0 = rng.normal(scale=0.3, size=(N, 3))
+    r0 = np.stack([_random_rotation(rng) for _ in range(N)])
+    pos, rot = leg_fk_batch(geom, qs)
+    foot = (p0 + np.einsum("nij,nj->ni", r0, pos), r0 @ rot)
+    q_ik = leg_ik_batch(geom, (p0, r0), foot)
+    np.testing.assert_allclose(q_ik, qs, atol=1e-9)
+    back = leg_fk_batch(geom, q_ik)
+    np.testing.assert_allclose(back[0], pos, atol=1e-12)
+    np.testing.assert_allclose(back[1], rot, atol=1e-12)
+    for k in range(0, N, 37):
+        np.testing.assert_allclose(leg_ik(geom, (p0[k], r0[k]), (foot[0][k], foot[1][k])), q_ik[k], atol=1e-12)
+
+
+@pytest.mark.parametrize("side", SIDES)
+def test_hoap3_ik_matches_mujoco_model(side):
+    """leg_fk / leg_ik against the compiled HOAP-3 MJCF: the sole site relative to the pelvis (WAIST) site."""
+    from biped_envs.robots.hoap3 import HOAP3_SPEC, build_hoap3_model
+
+    m = build_hoap3_model()
+    d = mujoco.MjData(m)
+    geom = hoap3_leg_geometry(side)
+    foot = HOAP3_SPEC.feet[SIDES.index(side)]
+    rng = np.random.default_rng(77 + SIDES.index(side))
+    adrs = [m.joint(j).qposadr[0] for j in _hoap3_leg_joints(side)]
+    for q in _sample_hoap3_q(side, rng, 50):
+        d.qpos[:] = m.qpos0
+        d.qpos[:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        d.qpos[3:7] = quat / np.linalg.norm(quat)
+        d.qpos[adrs] = q
+        mujoco.mj_kinematics(m, d)
+        pelvis, sole = d.site("pelvis"), d.site(foot.sole_site)
+        rp, rs = pelvis.xmat.reshape(3, 3), sole.xmat.reshape(3, 3)
+        pos, rot = leg_fk(geom, q)
+        np.testing.assert_allclose(pos, rp.T @ (sole.xpos - pelvis.xpos), atol=1e-12)
+        np.testing.assert_allclose(rot, rp.T @ rs, atol=1e-12)
+        q_ik = leg_ik(geom, (pelvis.xpos.copy(), rp), (sole.xpos.copy(), rs))
+        np.testing.assert_allclose(q_ik, q, atol=1e-9)
+
+
+def test_hoap3_unreachable_target_names_the_reach():
+    geom = hoap3_leg_geometry("left")
+    hip = np.array(geom.hip_centre)
+    sole = hip + np.array([0.0, 0.0, -0.25]) + np.array(geom.ankle_to_sole)
+    with pytest.raises(ValueError, match=r"distance 0\.25 m exceeds the leg's reach 0\.21 m.*thigh 0\.105 m, shank 0\.105"):
+        leg_ik(geom, (np.zeros(3), np.eye(3)), (sole, np.eye(3)))
+    with pytest.raises(ValueError, match="side='middle'"):
+        hoap3_leg_geometry("middle")
+
+
+def test_mirrored_geometry_is_teo_geometry():
+    """The shared mirroring helper reproduces TEO's left leg from its right-leg figures bit for bit."""
+    right, left = teo_leg_geometry("right"), teo_leg_geometry("left")
+    mirrored = mirrored_leg_geometry("left", hip_offset=right.hip_offset, hip_yaw_to_roll=right.hip_yaw_to_roll,
+                                     thigh=right.thigh, shank=right.shank, shank_jog=right.shank_jog,
+                                     ankle_to_sole=right.ankle_to_sole)
+    assert mirrored == left
+    assert left.hip_offset[1] == -right.hip_offset[1] and left.shank_jog == -right.shank_jog
