@@ -26,7 +26,8 @@
     pads per sole (spheres of radius 4 mm, bottoms on the sole plane, 0.040 m below the ankle axes) at the
     FSR positions of the driver: 55.5 mm forward / 27.5 mm back, 28.5 mm outward / 18.5 mm inward of the
     ankle.  A touch sensor on each pad reads its normal force (the FSR).  The pad protrusion (1 mm) is EST:
-    the sole box touches the floor only once the foot tilts by about 4.5 deg.
+    the sole box touches the floor only once the foot tilts by about 4 deg.  Soles and pads use a stiffer
+    contact (solref 0.008 s instead of 0.02 s; EST) so that the pads sink by about 0.15 mm, not 1 mm, in stance.
   * Posture sensor (IMU): on the chest at (-0.0325, 0, 0.1095) from the waist joint (EST, the mc_rtc HOAP-3
     module's accelerometer frame; the manual gives no position).
   * Visual geoms (contype 0): boxes/capsules with the links' real extents; collision primitives in group 3.
@@ -66,10 +67,10 @@
       <geom contype="6" conaffinity="5" group="3" material="collision"/>
     </default>
     <default class="sole">
-      <geom type="box" contype="6" conaffinity="5" group="0" material="sole"/>
+      <geom type="box" contype="6" conaffinity="5" group="0" material="sole" solref="0.008 1"/>
     </default>
     <default class="fsr_pad">
-      <geom type="sphere" size="0.004" contype="6" conaffinity="5" group="0" material="dark"/>
+      <geom type="sphere" size="0.004" contype="6" conaffinity="5" group="0" material="dark" solref="0.008 1"/>
     </default>
     <default class="fsr">
       <site type="sphere" size="0.0065" group="4" rgba="1 0.6 0 0.6"/>

@@ -411,31 +411,31 @@ def stance_for_com_height(
     raise ValueError(f"com_height={com_height!r}: stance did not converge in {max_iter} iterations")
 
 
-def max_com_height(model: mujoco.MjModel, min_knee: float) -> float:
+def max_com_height(model: mujoco.MjModel, min_knee: float, tol: float = 1e-9, max_iter: int = 100) -> float:
     """Highest CoM height (m above the soles) of a centred flat-footed stance with both knees >= ``min_knee`` (rad).
 
-    The knee angle of the symmetric stance (:func:`stance_for_com_height`) decreases monotonically as the CoM
-    rises, until the straight leg's reach ends it, so the bound is found by bisection on the CoM height (to 1e-9 m).
+    In the symmetric stance of :func:`leg_pose` the hip-to-ankle distance is ``D = sqrt(L1^2 + L2^2 + 2 L1 L2 cos
+    q_knee)`` (law of cosines), so raising the pelvis straightens the knee: the bound is the stance with the knee
+    at ``min_knee``.  The hip sits ``dh = hip_x + dx - x_ankle`` ahead of the ankle, hence the waist height
+    ``h = ankle_height + sqrt(D^2 - dh^2) + waist_to_hip``; the forward offset ``dx`` is iterated (as in
+    :func:`stance_for_com_height`) until the CoM is above the sole centres.
     """
-    knee_min = check_real("min_knee", min_knee, low=0.0, high=math.radians(120.0))
-
-    def feasible(z: float) -> bool:
-        try:
-            h, dx = stance_for_com_height(model, z)
-        except ValueError:
-            return False
-        return leg_pose(h, dx)["right_knee"] >= knee_min
-
-    lo, hi = 0.5 * _PUBLISHED["com_height"], _PUBLISHED["pelvis_height"]
-    if not feasible(lo):
-        raise ValueError(f"min_knee={min_knee!r} rad: no centred stance with a CoM above {lo:.3f} m bends that far")
-    while hi - lo > 1e-9:
-        mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    knee = check_real("min_knee", min_knee, low=0.0, high=math.radians(120.0))
+    pub = _PUBLISHED
+    l1, l2 = pub["thigh"], pub["shank"]
+    reach = math.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * math.cos(knee))
+    data = mujoco.MjData(model)
+    x_ankle = pub["hip_x"]  # the soles stay where they are at the zero pose: ankle straight below the hip
+    dx = 0.0
+    for _ in range(max_iter):
+        dh = pub["hip_x"] + dx - x_ankle
+        h = pub["ankle_height"] + math.sqrt(reach * reach - dh * dh) + pub["waist_to_hip"]
+        com = _com_of_stance(model, data, leg_pose(h, dx))
+        ex = _sole_mid_x(model, data) - com[0]
+        if abs(ex) < tol:
+            return float(com[2])
+        dx += ex
+    raise ValueError(f"min_knee={min_knee!r}: stance did not converge in {max_iter} iterations")
 
 
 # --- FSR read-outs -------------------------------------------------------------------------------------------
