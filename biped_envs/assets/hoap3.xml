@@ -37,10 +37,13 @@
 <mujoco model="hoap3">
   <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast"/>
+  <statistic extent="1" center="0 0 0.3"/>
 
   <visual>
     <global offwidth="1280" offheight="960"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
+    <quality shadowsize="8192"/>
+    <map znear="0.01"/>
   </visual>
 
   <asset>
@@ -118,9 +121,9 @@
             <joint name="head_roll" axis="-1 0 0" range="-15 15"/>
             <inertial mass="0.412" pos="-0.001 0 0.0052" diaginertia="0.000552 0.000682 0.000732"/>
             <!-- the head top is 0.070 m above the tilt axis: 0.603 m above the soles at the zero pose -->
-            <geom name="head_shell" class="visual" type="box" pos="-0.005 0 0.012" size="0.052 0.056 0.058"/>
-            <geom class="visual" type="cylinder" fromto="-0.005 0 0.06 -0.005 0 0.07" size="0.045"/>
-            <geom class="visual" material="visor" type="box" pos="0.046 0 0.0" size="0.01 0.047 0.026"/>
+            <geom name="head_shell" class="visual" type="ellipsoid" pos="-0.005 0 0.012" size="0.055 0.056 0.058"/>
+            <geom class="visual" material="trim" type="cylinder" fromto="-0.005 -0.057 0.012 -0.005 0.057 0.012" size="0.022"/>
+            <geom class="visual" material="visor" type="ellipsoid" pos="0.03 0 0.0" size="0.024 0.045 0.025"/>
             <geom class="visual" material="trim" type="sphere" pos="0.05 -0.03 -0.004" size="0.009"/>
             <geom class="visual" material="trim" type="sphere" pos="0.05 0.03 -0.004" size="0.009"/>
             <geom name="head_collision" class="body_collision" type="box" pos="-0.005 0 0.01" size="0.052 0.056 0.06"/>
