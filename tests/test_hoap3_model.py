@@ -16,7 +16,6 @@ import pytest
 from biped_envs.physics import (
     combine_cops,
     signed_distance_to_polygon,
-    sole_corners,
     support_polygon,
     zmp_from_wrench,
 )
@@ -152,7 +151,8 @@ def test_elements_are_named(model):
 def test_options_and_bad_inputs(model):
     assert TORSO_OPTIONS == ("full",)
     assert build_hoap3_model() is model  # cached
-    torque = build_hoap3_model("full", "torque")
+    for actuation in ACTUATION_OPTIONS:
+        assert build_hoap3_model("full", actuation).nu == 28
     with pytest.raises(ValueError, match=r"torso='rigid' is not implemented yet; choose one of 'full'"):
         build_hoap3_model("rigid")
     with pytest.raises(ValueError, match=r"torso='emulator' is not implemented yet"):
@@ -168,13 +168,14 @@ def test_options_and_bad_inputs(model):
         build_hoap3_model("full", "torque", "2")
     with pytest.raises(ValueError, match="tail"):
         standing_qpos(model, {"tail": 0.1})
+    with pytest.raises(ValueError, match="right_knee.*com_height"):
+        standing_qpos(model, {"right_knee": 0.1}, com_height=0.29)
     with pytest.raises(ValueError, match="joint='tail'"):
         actuator_force_range("tail")
     with pytest.raises(ValueError, match="com_height=0.35.*reach"):
         stance_for_com_height(model, 0.35)
     with pytest.raises(ValueError, match="side='middle'"):
         fsr_positions("middle")
-    assert torque.nu == 28
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -394,12 +395,21 @@ def test_home_is_the_nominal_stance(model):
     assert com[2] == pytest.approx(NOMINAL_COM_HEIGHT, abs=1e-6)
     assert com[0] == pytest.approx(soles[0], abs=1e-6)  # centred over the soles
     # the stored stance is the solver's
+    np.testing.assert_allclose(standing_qpos(model, com_height=NOMINAL_COM_HEIGHT), d.qpos, atol=1e-6)
     h, dx = stance_for_com_height(model, NOMINAL_COM_HEIGHT)
     assert d.qpos[2] == pytest.approx(h, abs=1e-6)
     nominal = leg_pose(h, dx)
     for j, angle in nominal.items():
         assert HOAP3_SPEC.nominal_pose[j] == pytest.approx(angle, abs=1e-6)
     assert math.degrees(nominal["right_knee"]) > 30.0  # knees bent for walking
+    # with the waist bent forward the legs move the pelvis back over the soles to keep the CoM centred
+    upright_offset = soles[0] - d.qpos[0]
+    d.qpos[:] = standing_qpos(model, {"waist_pitch": 0.3}, com_height=NOMINAL_COM_HEIGHT)
+    mujoco.mj_forward(model, d)
+    com = d.subtree_com[model.body("pelvis").id]
+    soles = np.mean([d.site(f.sole_site).xpos for f in HOAP3_SPEC.feet], axis=0)
+    assert com[2] == pytest.approx(NOMINAL_COM_HEIGHT, abs=1e-6) and com[0] == pytest.approx(soles[0], abs=1e-6)
+    assert soles[0] - d.qpos[0] > upright_offset + 0.005
 
 
 def test_com_heights_reachable_with_bent_knees(model):

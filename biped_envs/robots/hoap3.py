@@ -336,16 +336,28 @@ def build_hoap3_model(torso: str = "full", actuation: str = "position", torque_s
 # --- stances -------------------------------------------------------------------------------------------------
 
 
-def standing_qpos(model: mujoco.MjModel, pose: Mapping[str, float] | None = None) -> np.ndarray:
+def standing_qpos(
+    model: mujoco.MjModel, pose: Mapping[str, float] | None = None, com_height: float | None = None
+) -> np.ndarray:
     """qpos of the robot standing with its lowest sole corner on the floor (z = 0).
 
     The pelvis sits at x = y = 0, upright; the joints in ``pose`` (name -> rad; default
     ``HOAP3_SPEC.nominal_pose``) are set, the others stay at ``model.qpos0``; the pelvis height puts the lowest
     corner of the two sole outlines on z = 0 (for a flat-footed pose, the FSR pads of both soles touch the floor).
+    With ``com_height`` (m) the legs take the flat-footed stance of :func:`stance_for_com_height` (the CoM at that
+    height, above the sole centres, for the upper body in ``pose``; ``pose`` may then only set upper-body joints).
 
     Raises:
-        ValueError: if ``pose`` names a joint the model does not have.
+        ValueError: if ``pose`` names a joint the model does not have, or a leg joint together with
+            ``com_height``; if ``com_height`` is out of the legs' reach.
     """
+    if com_height is not None:
+        upper = dict(pose or {})
+        legs = sorted(set(upper) & set(HOAP3_LEG_JOINTS))
+        if legs:
+            raise ValueError(f"pose sets the leg joints {legs} together with com_height={com_height!r}; "
+                             "com_height decides the legs")
+        pose = {**upper, **leg_pose(*stance_for_com_height(model, com_height, upper))}
     if pose is None:
         pose = HOAP3_SPEC.nominal_pose
     qpos = model.qpos0.copy()
@@ -372,7 +384,7 @@ def standing_qpos(model: mujoco.MjModel, pose: Mapping[str, float] | None = None
 
 
 def _com_of_stance(model: mujoco.MjModel, data: mujoco.MjData, pose: Mapping[str, float]) -> np.ndarray:
-    """Whole-body CoM (floor frame) of the flat-footed stance ``pose`` (upper body at qpos0)."""
+    """Whole-body CoM (floor frame) of the flat-footed stance ``pose`` (joints not in it at qpos0)."""
     data.qpos[:] = standing_qpos(model, pose)
     mujoco.mj_kinematics(model, data)
     mujoco.mj_comPos(model, data)
@@ -384,10 +396,15 @@ def _sole_mid_x(model: mujoco.MjModel, data: mujoco.MjData) -> float:
 
 
 def stance_for_com_height(
-    model: mujoco.MjModel, com_height: float, tol: float = 1e-9, max_iter: int = 100
+    model: mujoco.MjModel,
+    com_height: float,
+    upper_pose: Mapping[str, float] | None = None,
+    tol: float = 1e-9,
+    max_iter: int = 100,
 ) -> tuple[float, float]:
     """``(pelvis_height, pelvis_x)`` of the :func:`leg_pose` stance whose CoM is ``com_height`` above the floor and
-    straight above the midpoint of the sole centres (upper body at ``model.qpos0``).
+    straight above the midpoint of the sole centres, with the upper-body joints at ``upper_pose`` (name -> rad;
+    the others at ``model.qpos0``).
 
     Fixed-point iteration: move the pelvis by the CoM error (the pelvis carries most of the mass, so the CoM
     follows it with a gain near 1 and the error shrinks geometrically).
@@ -401,7 +418,7 @@ def stance_for_com_height(
     dx = 0.0
     for _ in range(max_iter):
         try:
-            com = _com_of_stance(model, data, leg_pose(h, dx))
+            com = _com_of_stance(model, data, {**(upper_pose or {}), **leg_pose(h, dx)})
         except ValueError as err:
             raise ValueError(f"com_height={com_height!r} m is out of the legs' reach: {err}") from err
         ex, ez = _sole_mid_x(model, data) - com[0], z_target - com[2]

@@ -154,7 +154,10 @@ def mirrored_leg_geometry(
 
 
 def teo_leg_geometry(side: str) -> LegGeometry:
-    """TEO's leg (``side`` = ``"right"`` or ``"left"``) from ``TEO_SPEC.published`` (robots.md 1.2, 1.3, 1.6).
+    """TEO's leg (``side`` = ``"right"`` or ``"left"``) from ``TEO_SPEC.published``.
+
+    Figures: TEO developer manual, ``docs/csv/lengths.csv`` (l9-l13, l16) and the foot of the gait-experiments
+    defaults and the OpenRAVE foot mesh, as collected in :mod:`biped_envs.robots.teo`.
 
     Hip yaw at (0, -/+hip_spacing/2, 0); roll/pitch centre 0.092 m lower; thigh 0.330; shank 0.300 with the ankle
     0.0175 m closer to the mid-line; the sole frame 0.123 m below the ankle and centred on the sole rectangle.
