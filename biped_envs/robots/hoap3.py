@@ -65,6 +65,7 @@ __all__ = [
     "HOAP3_SERVO_GAINS",
     "HOAP3_SPEC",
     "HOAP3_TRUNK_JOINTS",
+    "NOMINAL_COM_HEIGHT",
     "TORSO_OPTIONS",
     "actuator_force_range",
     "build_hoap3_model",
@@ -174,10 +175,11 @@ _PUBLISHED: dict[str, float] = {
     "walk_com_height": 0.32,  # the thesis walking experiment's CoG height (not reachable, see max_com_height)
 }
 
-#: nominal stance: the whole-body CoM at this height above the soles, centred over the soles (see leg_pose).
+#: nominal (walking) stance: the whole-body CoM 0.29 m above the soles, centred over them; knees at 41.3 deg,
+#: which leaves bend for 8 cm steps (the straight-leg CoM is 0.302 m; see :func:`max_com_height`).
 NOMINAL_COM_HEIGHT: float = 0.29
-#: waist-joint height and forward offset (from the sole centres' midpoint) of that stance, solved by
-#: :func:`stance_for_com_height` on the compiled model (a test checks them).
+#: waist-joint height above the floor and forward shift (from its zero-pose position over the feet) of that
+#: stance, solved by :func:`stance_for_com_height` on the compiled model (a test checks them).
 _NOMINAL_PELVIS_HEIGHT: float = 0.290865764
 _NOMINAL_PELVIS_X: float = 0.015931215
 _FSR_PLACES: tuple[tuple[str, str], ...] = (("front", "outer"), ("front", "inner"), ("back", "outer"), ("back", "inner"))
