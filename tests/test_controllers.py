@@ -31,10 +31,97 @@ def test_corrected_model_matching_beats_thesis_law_and_pid_on_thesis_steps():
     assert corrected["tracking_rms_deg"] < 0.1 * pid["tracking_rms_deg"]
 
 
+def _ankle_closed_loop(variant: str):
+    """The ankle prototype (fixed base) in MuJoCo under the model-matching policy, reference held constant.
+
+    Returns ``(model, policy, dofs, qfrc)`` where ``qfrc(model, data, r)`` is the policy's joint torque
+    (normalized action x torque limit) for the state in ``data`` and the constant reference ``r``.
+    """
+    env = gym.make(ANKLE)
+    task = env.unwrapped.task
+    model = task.model
+    policy = make_policy("model-matching", env, variant=variant, a=0.8)
+    dofs = np.array([model.joint(j).dofadr[0] for j in task.spec.joints])
+    limits = np.asarray(task.params.torque_limits, float)
+
+    def qfrc(data, r):
+        zero = np.zeros_like(r)
+        obs = np.concatenate([data.qpos[dofs], data.qvel[dofs], r, zero, zero])[None]
+        action, _ = policy.predict(obs, None, np.ones(1, bool))
+        return np.asarray(action[0], float) * limits
+
+    return model, task.frame_skip, dofs, qfrc
+
+
+def _closed_loop_poles(variant: str) -> np.ndarray:
+    """Eigenvalues of the closed loop x' = f(x), x = [q, qd], linearised at upright by central differences of
+    MuJoCo's forward dynamics with the policy's torque applied (an independent plant, not the controller's model)."""
+    model, _, dofs, qfrc = _ankle_closed_loop(variant)
+    d = mujoco.MjData(model)
+    n = len(dofs)
+    r = np.zeros(n)
+
+    def f(x):
+        d.qpos[dofs], d.qvel[dofs] = x[:n], x[n:]
+        d.ctrl[:] = 0.0
+        d.qfrc_applied[dofs] = qfrc(d, r)
+        mujoco.mj_forward(model, d)
+        return np.concatenate([d.qvel[dofs], d.qacc[dofs]])
+
+    eps = 1e-5
+    jac = np.column_stack([(f(eps * e) - f(-eps * e)) / (2 * eps) for e in np.eye(2 * n)])
+    return np.linalg.eigvals(jac)
+
+
+def _step_error(variant: str, seconds: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
+    """Tracking error r - q (per control step, both joints) after a 10 deg reference step of the pitch joint
+    from rest at upright (roll held at 0, so the motion stays planar), the policy applied every control step of
+    the env (zero-order hold)."""
+    model, skip, dofs, qfrc = _ankle_closed_loop(variant)
+    d = mujoco.MjData(model)
+    r = np.radians([10.0, 0.0])
+    steps = int(round(seconds / (model.opt.timestep * skip)))
+    err = np.empty((steps, len(dofs)))
+    for k in range(steps):
+        d.qfrc_applied[dofs] = qfrc(d, r)
+        mujoco.mj_step(model, d, nstep=skip)
+        err[k] = r - d.qpos[dofs]
+    return err, np.arange(1, steps + 1) * model.opt.timestep * skip
+
+
+def _peaks(x: np.ndarray) -> np.ndarray:
+    """Values of the strict interior local maxima of ``x``."""
+    inner = x[1:-1]
+    return inner[(inner > x[:-2]) & (inner >= x[2:])]
+
+
 def test_thesis_law_is_undamped():
-    """SPEC §2: with v = r' + a (r - y) the loop y'' + a y = a r + r' never settles."""
-    m = _score(ANKLE, "model-matching", variant="thesis", a=0.8)
-    assert m["tracking_max_deg"] > 10.0
+    """Thesis eq. 2.11 (§2.3): v = r' + a (r - y) with the model-matching linearisation gives the closed loop
+    y'' + a y = a r + r', poles +-j sqrt(a) on the imaginary axis: an error never decays. The computed-torque law
+    v = r'' + kd e' + kp e (kd = 12, kp = 36, configs/controllers/model_matching.yaml) has poles at -kd/2 = -6.
+
+    Checked twice against MuJoCo: the poles of the linearised closed loop, and the tracking error after a step."""
+    a = 0.8
+    thesis = _closed_loop_poles("thesis")
+    assert np.all(np.abs(thesis.real) < 1e-3 * np.sqrt(a)), thesis
+    np.testing.assert_allclose(np.sort(np.abs(thesis.imag)), np.sqrt(a), rtol=0.02)
+    corrected = _closed_loop_poles("corrected")
+    assert np.all(corrected.real < -5.0), corrected
+
+    err, t = _step_error("thesis")
+    peaks = _peaks(np.abs(err[:, 0]))
+    assert len(peaks) >= 4, peaks  # half period pi / sqrt(a) = 3.5 s: five peaks of |e| in 20 s
+    # undamped: e = r cos(sqrt(a) t), every peak of |e| at least the step's size, successive peaks within 12 % of
+    # each other and none smaller than its predecessor by more than 3 %. (They grow by ~8 % per half period: the
+    # torque is held over the 10 ms control step, and the lag of the held gravity cancellation is a slight
+    # negative damping, (g/l) dt / 2 = 0.025 1/s.)
+    assert peaks[0] > 0.95 * np.radians(10.0), peaks
+    ratios = peaks[1:] / peaks[:-1]
+    assert np.all((ratios > 0.97) & (ratios < 1.12)), ratios
+    assert np.abs(err[:, 1]).max() < 1e-9  # roll untouched
+    err_c, _ = _step_error("corrected", seconds=4.0)
+    # corrected: e(t) = e0 (1 + 6 t) exp(-6 t), below 1e-6 e0 after 4 s; allow 1e-4 for the model mismatch
+    assert abs(err_c[-1, 0]) < 1e-4 * np.radians(10.0), err_c[-1]
 
 
 def test_lqr_keeps_double_pendulum_upright_from_5_degrees():
@@ -103,10 +190,25 @@ def test_controller_model_matches_mujoco(env_id):
         np.testing.assert_allclose(h[0], h_ref, rtol=2e-3, atol=2e-2)
 
 
+def _unclipped_model_matching(env):
+    """The corrected law without its ZMP clip (the counterfactual of the clip)."""
+    policy = make_policy("model-matching", env)
+    assert policy.zmp_bounds is not None  # the clip exists for base="foot" (else this counterfactual is void)
+    policy.zmp_bounds = None
+    return policy
+
+
 def test_zmp_aware_model_matching_keeps_free_foot_flat():
-    """base="foot": the corrected law clips ankle torques to the sole's reaction range, so the ZMP
-    stays inside the sole and the foot never tips; without the clip (huge margin off) it would."""
-    m = _score(ANKLE, "model-matching", {"base": "foot", "reference": "min_jerk"}, episodes=4)
-    assert m["fall_rate"] == 0.0
-    assert m["zmp_margin_min_mm"] > 0.0
-    assert m["tracking_rms_deg"] < 0.5
+    """base="foot": the corrected law clips the ankle torques to those whose quasi-static ground reaction keeps
+    the ZMP inside the sole (-toe W <= tau_pitch <= heel W, |tau_roll| <= (width/2) W), so the foot never tips.
+    The same episodes without the clip: the ZMP leaves the sole and the foot tips over (a fall) in every one."""
+    kwargs = {"base": "foot", "reference": "min_jerk"}
+    clipped = _score(ANKLE, "model-matching", kwargs, episodes=2)
+    assert clipped["fall_rate"] == 0.0
+    assert clipped["zmp_margin_min_mm"] > 0.0
+    assert clipped["tracking_rms_deg"] < 0.5
+    free = evaluate(ANKLE, _unclipped_model_matching, episodes=2, seed=0, env_kwargs=kwargs,
+                    progress=False)["result"]["metrics"]
+    assert free["fall_rate"] == 1.0
+    assert free["zmp_margin_min_mm"] < 0.0
+    assert free["episode_length_mean"] < 0.5 * clipped["episode_length_mean"]

@@ -12,6 +12,8 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import biped_envs  # noqa: F401
+from biped_envs.robots.leg_ik import leg_fk, teo_leg_geometry
+from biped_envs.robots.teo import TEO_SPEC
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 
 ENV_ID = "biped_envs/TEOBalance-v0"
@@ -58,8 +60,20 @@ def test_checkers():
     env.close()
 
 
-def test_sole_kinematics_match_mujoco():
-    """The sole frames derived from the pelvis-pose and joint sensors equal MuJoCo's site poses."""
+def _quat_to_rotation(w: float, x: float, y: float, z: float) -> np.ndarray:
+    """Rotation matrix of a unit quaternion (Hamilton convention, scalar first, as MuJoCo's free-joint qpos)."""
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def test_sole_kinematics_match_leg_forward_kinematics():
+    """The sole frames the task reads from its sensors against forward kinematics by hand: the pelvis pose
+    (free-joint position and quaternion) composed with the analytic leg FK of biped_envs.robots.leg_ik from the
+    joint angles and TEO's published link offsets (DM lengths.csv: l9 = 0.092, l10 = 0.330, l11 = 0.300,
+    l12 = 0.123, l13 = 0.146, l16 = 0.0175 m), not from MuJoCo's kinematics."""
     task = gym.make(ENV_ID).unwrapped.task
     m = task.model
     d = mujoco.MjData(m)
@@ -72,11 +86,15 @@ def test_sole_kinematics_match_mujoco():
         d.qpos[:3] += rng.normal(size=3)
         mujoco.mj_forward(m, d)
         centres, yaw = task.sole_frames(d.sensordata[None])
-        for i, foot in enumerate(task.spec.feet):
-            site = d.site(foot.sole_site)
-            np.testing.assert_allclose(centres[0, i], site.xpos, atol=1e-12)
-            x = site.xmat.reshape(3, 3)[:, 0]
-            assert abs(np.angle(np.exp(1j * (yaw[0, i] - np.arctan2(x[1], x[0]))))) < 1e-12
+        pelvis_pos, pelvis_rot = d.qpos[:3].copy(), _quat_to_rotation(*d.qpos[3:7])
+        for i, side in enumerate(("right", "left")):
+            joints = [j for j in TEO_SPEC.joints if j.startswith(side + "_")]
+            q = np.array([d.qpos[m.joint(j).qposadr[0]] for j in joints])
+            pos, rot = leg_fk(teo_leg_geometry(side), q)
+            sole_pos, sole_rot = pelvis_pos + pelvis_rot @ pos, pelvis_rot @ rot
+            np.testing.assert_allclose(centres[0, i], sole_pos, atol=1e-9)
+            heading = np.arctan2(sole_rot[1, 0], sole_rot[0, 0])
+            assert abs(np.angle(np.exp(1j * (yaw[0, i] - heading)))) < 1e-9
 
 
 def test_standing_nominal_action_10s_static_zmp():
