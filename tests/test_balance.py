@@ -180,21 +180,23 @@ def test_balance_survives_default_pushes():
     assert m["fall_rate"] == 0.0 and m["episode_length_mean"] == 500
 
 
-def test_nominal_hold_falls_more_than_balance():
+@pytest.mark.parametrize("episodes", [6, pytest.param(20, marks=pytest.mark.slow)])
+def test_nominal_hold_falls_more_than_balance(episodes):
     """Under the former default pushes (10-30 N s, any direction; beyond the ankle bound backwards)
     the capture-point feedback falls less often than holding the nominal pose (zero feedback)."""
     kw = {"pushes": True, "push_impulse": [10.0, 30.0]}
     rates = {}
     for name, gains in (("balance", {}), ("nominal", {"ankle_gain": 0.0})):
-        out = evaluate(ENV_ID, lambda e: make_policy("balance", e, **gains), episodes=20, seed=0, num_envs=10,
-                       env_kwargs=kw, progress=False)
+        out = evaluate(ENV_ID, lambda e: make_policy("balance", e, **gains), episodes=episodes, seed=0,
+                       num_envs=min(episodes, 10), env_kwargs=kw, progress=False)
         rates[name] = out["result"]["metrics"]["fall_rate"]
     assert rates["nominal"] > rates["balance"], rates
 
 
 # ----------------------------------------------------------------------------------------------- push sweep
-def test_push_sweep_coarse():
-    r = push_sweep(ENV_ID, lambda e: make_policy("balance", e), trials=2, seed=0, directions=("+x", "-x"),
+@pytest.mark.parametrize("trials", [1, pytest.param(2, marks=pytest.mark.slow)])
+def test_push_sweep_coarse(trials):
+    r = push_sweep(ENV_ID, lambda e: make_policy("balance", e), trials=trials, seed=0, directions=("+x", "-x"),
                    start=48.0, tol=4.0, progress=False)
     rows = {d["direction"]: d for d in r["directions"]}
     for d in ("+x", "-x"):

@@ -78,6 +78,9 @@ def test_reproduce_thesis_sip(tmp_path):
     assert len(list(tmp_path.glob("*.png"))) == 4
 
 
+@pytest.mark.slow  # ~1 min: LQR and PID runs of the whole experiment. Default tier: the same eigenvalues and A, B in
+# test_pendulum_models.py (test_dip_open_loop_eigenvalues, test_dip_linearization_matches_linear_model) and the
+# reproduce command end to end in test_reproduce_thesis_sip.
 def test_reproduce_thesis_dip_eigenvalues(tmp_path):
     assert main(["reproduce", "thesis-dip", "--out", str(tmp_path), "--quiet"]) == 0
     eig = json.loads((tmp_path / "results.json").read_text())["metrics"]["eigenvalues"]

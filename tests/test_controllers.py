@@ -124,10 +124,14 @@ def test_thesis_law_is_undamped():
     assert abs(err_c[-1, 0]) < 1e-4 * np.radians(10.0), err_c[-1]
 
 
-def test_lqr_keeps_double_pendulum_upright_from_5_degrees():
-    m = _score(DIP, "lqr", {"task": "balance", "pushes": False}, episodes=4)
+@pytest.mark.parametrize("episodes, seconds", [
+    (2, 2.0),
+    pytest.param(4, 8.0, marks=pytest.mark.slow),  # the thesis's 8 s (thesis §5.3)
+])
+def test_lqr_keeps_double_pendulum_upright_from_5_degrees(episodes, seconds):
+    m = _score(DIP, "lqr", {"task": "balance", "pushes": False, "episode_seconds": seconds}, episodes=episodes)
     assert m["fall_rate"] == 0.0
-    assert m["episode_length_mean"] == 4000  # 8 s at 500 Hz, truncated not terminated
+    assert m["episode_length_mean"] == round(seconds * 500)  # 500 Hz control, truncated not terminated
 
 
 def test_zero_torque_double_pendulum_falls():

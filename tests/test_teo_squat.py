@@ -279,6 +279,7 @@ def test_squat_policy_batch_rows_match_single():
     env.close()
 
 
+@pytest.mark.slow  # the full 8 s experiment with figures; default tier: test_squat_controller_tracks_with_zmp_inside
 def test_reproduce_thesis_teo_squat(tmp_path):
     from agents.reproduce import EXPERIMENTS
 
