@@ -1,10 +1,10 @@
-"""Physics of the pendulum platforms against closed forms (SPEC §2, §3, §5).
+"""Physics of the pendulum platforms against closed forms (docs/sources.md#single-pendulum, #double-pendulum, #zmp).
 
-* Ankle prototype: masses, geometry and damping against ``ANKLE_SPEC.published`` / SPEC §2;
+* Ankle prototype: masses, geometry and damping against ``ANKLE_SPEC.published`` / docs/sources.md#ankle-prototype;
   the MuJoCo model linearized at upright equals x2' = (g/l) x1 - (k/m) x2 + T/(m l^2) per plane;
   static ZMP = ground projection of the CoM (clamped foot on its force plate, free foot on the floor).
 * Double pendulum: the MuJoCo linearization (relative hip joint) mapped to absolute angles and
-  generalized forces equals SPEC §3's A, B (``linear_model``) for default and other parameters;
+  generalized forces equals the A, B of thesis eq. 2.18 (``linear_model``) for default and other parameters;
   open-loop eigenvalues +-8.55, +-3.03 1/s.
 * Both: diverging physics terminates with ``info["physics_error"]`` and finite observations.
 
@@ -127,7 +127,7 @@ def test_ankle_geometry_and_damping(params):
 @pytest.mark.parametrize("params", [AnkleParams(), AnkleParams(mass=7.5, length=0.8, friction=0.3, gravity=9.81)],
                          ids=["default", "custom"])
 def test_ankle_linearization_matches_spec(params):
-    """SPEC §2 per plane: x2' = (g/l) x1 - (k/m) x2 + T/(m l^2), planes decoupled at upright."""
+    """docs/sources.md#single-pendulum per plane: x2' = (g/l) x1 - (k/m) x2 + T/(m l^2), planes decoupled at upright."""
     m = build_ankle_model(params)
     dq, dv, df = linearize(m)
     g, l, k, mass = params.gravity, params.length, params.friction, params.mass
@@ -231,7 +231,7 @@ def test_ankle_static_zmp_free_foot_after_settling(seed):
 
 # ================================================================ double pendulum
 def dip_absolute_linearization(params: DIPParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """MuJoCo linearization in SPEC §3's coordinates: (A without damping, B, damping block)."""
+    """MuJoCo linearization in the absolute angles of thesis eq. 2.18: (A without damping, B, damping block)."""
     m = build_dip_model(params)
     order = [dof(m, j) for j in DIP_SPEC.joints]
     dq, dv, df = (x[np.ix_(order, order)] for x in linearize(m))
@@ -258,8 +258,8 @@ DIP_CASES = [DIPParams(), DIPParams(m1=40.0, l1=0.9, m2=25.0, l2=0.3),
 def test_dip_linearization_matches_linear_model(params):
     a, b, dvel = dip_absolute_linearization(params)
     a_ref, b_ref = linear_model(params)
-    assert_rel(a, a_ref, "A (SPEC §3)")
-    assert_rel(b, b_ref, "B (SPEC §3)")
+    assert_rel(a, a_ref, "A (thesis eq. 2.18)")
+    assert_rel(b, b_ref, "B (thesis eq. 2.18)")
     # damping k at each relative joint: theta'' gets -B_theta T^-T diag(k) T^-1 theta'
     t_inv = np.linalg.inv(JOINT_TO_ABSOLUTE)
     expect = -b_ref[[1, 3]] @ t_inv.T @ (params.friction * np.eye(2)) @ t_inv

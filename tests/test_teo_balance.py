@@ -111,7 +111,7 @@ def test_standing_nominal_action_10s_static_zmp():
         _, _, terminated, truncated, info = env.step(a)
         assert not terminated and not info["fallen"]
     assert truncated
-    # static: the ZMP equals the CoM ground projection (SPEC §5 closed form with zero CoM acceleration)
+    # static: the ZMP equals the CoM ground projection (docs/sources.md#zmp closed form with zero CoM acceleration)
     assert info["zmp_valid"]
     assert np.linalg.norm(info["zmp"] - info["com"][:2]) < 2e-3
     assert info["zmp_margin"] > 0.05 and info["capture_point_margin"] > 0.05

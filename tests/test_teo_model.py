@@ -1,4 +1,4 @@
-"""TEO model (assets/teo.xml + biped_envs.robots.teo) against its data sheet, shared/robots.md section 1."""
+"""TEO model (assets/teo.xml + biped_envs.robots.teo) against its data sheet, docs/sources.md#teo-repositories."""
 
 from __future__ import annotations
 

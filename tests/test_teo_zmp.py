@@ -1,6 +1,6 @@
 """TEO's three ZMPs agree: floor-contact wrenches (the env's ``zmp``), ankle JR3 F/T sensors
 (``zmp_ft``) and the model-based ZMP from CoM acceleration and centroidal angular momentum
-(SPEC §5), in quiet stance, through the knee bends and after a push."""
+(docs/sources.md#zmp), in quiet stance, through the knee bends and after a push."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ G = 9.81
 def _zmps_at(task, state: np.ndarray, ctrl: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(contact ZMP, model-based ZMP) at one instant: the state with the servo command ``ctrl``.
 
-    Model-based (SPEC §5): CoM acceleration and dL/dt of the centroidal angular momentum from a
+    Model-based (docs/sources.md#zmp): CoM acceleration and dL/dt of the centroidal angular momentum from a
     one-physics-step forward difference of MuJoCo's subtree linear velocity and angular momentum.
     """
     model = task.model
