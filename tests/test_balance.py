@@ -172,11 +172,12 @@ def test_balance_gains_and_batches():
         env.close()
 
 
-def test_balance_survives_default_pushes():
-    out = evaluate(ENV_ID, lambda e: make_policy("balance", e), episodes=20, seed=0, num_envs=10,
+@pytest.mark.parametrize("episodes", [10, pytest.param(20, marks=pytest.mark.slow)])
+def test_balance_survives_default_pushes(episodes):
+    out = evaluate(ENV_ID, lambda e: make_policy("balance", e), episodes=episodes, seed=0, num_envs=10,
                    env_kwargs={"pushes": True}, progress=False)
     m = out["result"]["metrics"]
-    assert out["result"]["episodes"] == 20
+    assert out["result"]["episodes"] == episodes
     assert m["fall_rate"] == 0.0 and m["episode_length_mean"] == 500
 
 
