@@ -5,6 +5,8 @@
     biped bench --env biped_envs/AnklePrototype-v0 --num-envs 1,16,64 --json bench.json
     biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 --json sweep.json
     biped reproduce thesis-sip --out out/thesis-sip
+    biped eval --env biped_envs/TEOBalance-v0 --policy balance --episodes 1 --video teo.mp4
+    biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png
 """
 
 from __future__ import annotations
@@ -90,13 +92,16 @@ def cmd_eval(args: argparse.Namespace) -> int:
     factory, env_kwargs, policy_kwargs = _policy_setup(args)
     try:
         out = evaluate(args.env, factory, args.episodes,
-                       seed=args.seed, num_envs=args.num_envs, env_kwargs=env_kwargs, progress=not args.quiet)
-    except (TypeError, ValueError) as exc:
+                       seed=args.seed, num_envs=args.num_envs, env_kwargs=env_kwargs, progress=not args.quiet,
+                       video=args.video, video_camera=args.video_camera, video_overlay=args.video_overlay)
+    except (TypeError, ValueError, RuntimeError) as exc:
         raise SystemExit(f"error: {exc}")
     result = out["result"]
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
     print(format_metrics(result))
+    if args.video:
+        print(f"wrote {result['video']} ({result['video_frames']} frames)")
     _write_json(args.json, result)
     if args.plot and out["traces"]:
         import gymnasium as gym
@@ -132,6 +137,36 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_snapshot(args: argparse.Namespace) -> int:
+    """Render an env's reset state, after ``--steps`` steps holding the task's ``nominal_action`` (TEO's
+    nominal stance) or the zero action, to a PNG."""
+    import gymnasium as gym
+    import imageio.v3 as iio
+    import numpy as np
+
+    _check_env(args.env)
+    env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
+    try:
+        width, height = (int(v) for v in args.size.lower().split("x"))
+    except ValueError:
+        raise SystemExit(f"error: --size expects WIDTHxHEIGHT, got {args.size!r}")
+    try:
+        env = gym.make(args.env, render_mode="rgb_array", width=width, height=height,
+                       render_camera=args.camera, render_overlay=args.overlay, **env_kwargs)
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"error: {exc}")
+    env.reset(seed=args.seed)
+    hold = getattr(env.unwrapped.task, "nominal_action", np.zeros(env.action_space.shape))
+    for _ in range(args.steps):
+        env.step(hold)
+    frame = env.render()
+    env.close()
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    iio.imwrite(args.out, frame)
+    print(f"wrote {args.out}")
+    return 0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import EXPERIMENTS
     if args.name not in EXPERIMENTS:
@@ -159,22 +194,37 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _camera_arg(value: str) -> str | int:
+    """A camera name, or an integer id (-1 = MuJoCo's free camera)."""
+    try:
+        return int(value)
+    except ValueError:
+        return value
+
+
 def build_parser() -> argparse.ArgumentParser:
+    defaults = argparse.ArgumentDefaultsHelpFormatter
     parser = argparse.ArgumentParser(prog="biped", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="registered environments, policies and experiments")
     p.set_defaults(func=cmd_list)
 
-    p = sub.add_parser("eval", help="score a policy on an environment")
-    p.add_argument("--env", default=DEFAULT_ENV)
-    p.add_argument("--policy", default=DEFAULT_POLICY)
-    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
-    p.add_argument("--episodes", type=int, default=5)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--num-envs", type=int, default=1)
-    p.add_argument("--json", help="write the result JSON here")
-    p.add_argument("--plot", help="write the first episode's figure here (PNG)")
+    p = sub.add_parser("eval", help="score a policy on an environment", formatter_class=defaults)
+    p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
+    p.add_argument("--policy", default=DEFAULT_POLICY, help="policy name (see biped list)")
+    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="policy options")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
+    p.add_argument("--episodes", type=int, default=5, help="episodes; episode i is seeded seed + i")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    p.add_argument("--num-envs", type=int, default=1, help="episodes run at once on the native vector env")
+    p.add_argument("--json", default=None, help="write the result JSON here")
+    p.add_argument("--plot", default=None, help="write the first episode's figure here (PNG)")
+    p.add_argument("--video", default=None, metavar="PATH.mp4",
+                   help="record the first episode headless to this MP4 (needs imageio-ffmpeg)")
+    p.add_argument("--video-camera", type=_camera_arg, default=None,
+                   help="camera name or id for --video (None: the model's default, 'track')")
+    p.add_argument("--video-overlay", action=argparse.BooleanOptionalAction, default=True,
+                   help="draw the ZMP, support polygon and CoM in the video")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_eval)
 
@@ -188,25 +238,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_bench)
 
-    p = sub.add_parser("push-sweep", help="largest recoverable pelvis push per direction vs the ankle-only bound")
-    p.add_argument("--env", default="biped_envs/TEOBalance-v0")
-    p.add_argument("--policy", default="balance")
-    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p = sub.add_parser("push-sweep", help="largest recoverable pelvis push per direction vs the ankle-only bound",
+                       formatter_class=defaults)
+    p.add_argument("--env", default="biped_envs/TEOBalance-v0", help="environment id (see biped list)")
+    p.add_argument("--policy", default="balance", help="policy name (see biped list)")
+    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="policy options")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
     p.add_argument("--trials", type=int, default=3, help="seeded trials that must all recover (K)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the first trial")
     p.add_argument("--push-time", type=float, default=1.0, help="s after reset")
     p.add_argument("--episode-seconds", type=float, default=4.0, help="trial length (s)")
     p.add_argument("--tol", type=float, default=0.25, help="bisection stops at this bracket width (N s)")
-    p.add_argument("--start", type=float, default=None, help="first upper bracket (N s; default 2 x the largest bound)")
-    p.add_argument("--json", help="write the result JSON here")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--start", type=float, default=None,
+                   help="first upper bracket (N s; None: 2 x the largest bound)")
+    p.add_argument("--json", default=None, help="write the result JSON here")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_push_sweep)
 
-    p = sub.add_parser("reproduce", help="rerun an experiment of the source documents and write a report")
-    p.add_argument("name")
-    p.add_argument("--out", default="out")
-    p.add_argument("--quiet", action="store_true")
+    p = sub.add_parser("snapshot", help="render an environment's state to a PNG", formatter_class=defaults)
+    p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
+    p.add_argument("--out", default="snapshot.png", help="PNG path")
+    p.add_argument("--camera", type=_camera_arg, default=None,
+                   help="camera name or id (None: the model's default, 'track'; also 'side', 'front')")
+    p.add_argument("--size", default="960x720", help="WIDTHxHEIGHT in pixels (at most the model's offscreen buffer)")
+    p.add_argument("--overlay", action=argparse.BooleanOptionalAction, default=False,
+                   help="draw the ZMP, support polygon and CoM")
+    p.add_argument("--seed", type=int, default=0, help="reset seed")
+    p.add_argument("--steps", type=int, default=0, help="steps holding the nominal (else zero) action before the snapshot")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
+    p.set_defaults(func=cmd_snapshot)
+
+    p = sub.add_parser("reproduce", help="rerun an experiment of the source documents and write a report",
+                       formatter_class=defaults)
+    p.add_argument("name", help="experiment name (see biped list)")
+    p.add_argument("--out", default="out", help="output folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_reproduce)
     return parser
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import Any, Callable
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
 from .core import BatchCore
+from .rendering import RENDER_MODES, FrameRenderer, HumanViewer, available_render_modes, check_render_args
 from .tasks.base import Task
 
 
@@ -24,21 +24,27 @@ def unbatch_info(info: dict[str, np.ndarray], row: int) -> dict[str, Any]:
 class BipedEnv(gym.Env):
     """A single environment. Construction validates every kwarg (see the task's docstring)."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 50}
 
     def __init__(self, task_factory: Callable[..., Task], render_mode: str | None = None,
-                 width: int = 640, height: int = 480, **kwargs: Any):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode={render_mode!r} is not allowed; choose None or 'rgb_array'")
+                 width: int = 640, height: int = 480, render_camera: str | int | None = None,
+                 render_overlay: bool | None = None, **kwargs: Any):
+        """Render kwargs (see :mod:`biped_envs.rendering`): ``render_mode`` None, ``"rgb_array"`` (frames of
+        ``width`` x ``height``) or ``"human"`` (MuJoCo's viewer, drawn on every reset and step; needs a
+        display); ``render_camera`` a camera name or id (default ``"track"``); ``render_overlay`` draws the
+        ZMP, the support polygon and the CoM (default: on in human mode, off in rgb_array mode)."""
         self.task = task_factory(**kwargs)
+        self._camera = check_render_args(self.task.model, render_mode, width, height, render_camera)
         self.core = BatchCore(self.task, 1)
         self.observation_space = self.task.observation_space
         self.action_space = self.task.action_space
         self.render_mode = render_mode
-        self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self.task.dt)))
+        self.render_overlay = (render_mode == "human") if render_overlay is None else bool(render_overlay)
+        self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self.task.dt)),
+                             render_modes=available_render_modes())  # "human" only where a display exists
         self._size = (width, height)
-        self._renderer: mujoco.Renderer | None = None
-        self._render_data: mujoco.MjData | None = None
+        self._renderer: FrameRenderer | None = None
+        self._viewer: HumanViewer | None = None
         self._seeded = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
@@ -49,6 +55,8 @@ class BipedEnv(gym.Env):
             self.core.seed([0], [int(self.np_random.integers(2**63))])
         self._seeded = True
         obs = self.core.reset_rows(np.array([0]))[0].copy()
+        if self.render_mode == "human":
+            self.render()
         return obs, unbatch_info(self.core.reset_info(np.array([0])), 0)
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
@@ -56,26 +64,33 @@ class BipedEnv(gym.Env):
         if action.shape != self.action_space.shape:
             raise ValueError(f"action has shape {action.shape}; expected {self.action_space.shape} in [-1, 1]")
         obs, reward, terminated, truncated, info = self.core.step(action[None])
+        if self.render_mode == "human":
+            self.render()
         return (obs[0].copy(), float(reward[0]), bool(terminated[0]), bool(truncated[0]),
                 unbatch_info(info, 0))
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array":
-            return None
-        model = self.task.model
-        if self._renderer is None:
-            self._renderer = mujoco.Renderer(model, width=self._size[0], height=self._size[1])
-            self._render_data = mujoco.MjData(model)
-        d = self._render_data
-        mujoco.mj_setState(model, d, self.core.sim.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        mujoco.mj_forward(model, d)
-        camera = "side" if model.ncam else -1
-        self._renderer.update_scene(d, camera=camera)
-        return self._renderer.render()
+        """The current state: an RGB frame (height, width, 3) in ``rgb_array`` mode; in ``human`` mode the
+        viewer window is updated (and None returned); None without a render mode."""
+        state, sensordata = self.core.sim.state[0], self.core.sim.sensordata[0]
+        if self.render_mode == "rgb_array":
+            if self._renderer is None:
+                self._renderer = FrameRenderer(self.task, *self._size, self._camera, self.render_overlay)
+            self._renderer.overlay = self.render_overlay
+            return self._renderer.frame(state, sensordata)
+        if self.render_mode == "human":
+            if self._viewer is None:
+                self._viewer = HumanViewer(self.task, self._camera, self.render_overlay, self.metadata["render_fps"])
+            self._viewer.overlay = self.render_overlay
+            self._viewer.show(state, sensordata)
+        return None
 
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
         self.core.close()
         super().close()

@@ -26,6 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .core import BatchCore
+from .rendering import FrameRenderer, check_render_args
 from .tasks.base import Task
 from .validation import check_int
 
@@ -38,12 +39,24 @@ def _masked(info: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
     return out
 
 
+def _check_row(row: Any, num_envs: int) -> int:
+    """A row index of the batch, 0 .. num_envs - 1 (the ``render_row`` kwarg)."""
+    check_int("render_row", row, low=0)
+    if row >= num_envs:
+        raise ValueError(f"render_row={row} is out of range; choose 0 to {num_envs - 1} (num_envs={num_envs})")
+    return row
+
+
 class BipedVectorEnv(VectorEnv):
     """N environments of one task stepped as one batch."""
 
     def __init__(self, task_factory: Callable[..., Task], num_envs: int = 1,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 num_threads: int | None = None, **kwargs: Any):
+                 num_threads: int | None = None, render_mode: str | None = None, width: int = 640,
+                 height: int = 480, render_camera: str | int | None = None, render_overlay: bool = False,
+                 render_row: int = 0, **kwargs: Any):
+        """Render kwargs as :class:`~biped_envs.env.BipedEnv` (``render_mode`` None or ``"rgb_array"``);
+        ``render()`` draws one row, ``render_row`` (default 0; set the attribute to switch rows)."""
         check_int("num_envs", num_envs, low=1)
         try:
             autoreset_mode = AutoresetMode(autoreset_mode)
@@ -52,17 +65,22 @@ class BipedVectorEnv(VectorEnv):
                              f"{[m.value for m in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP)]}") from exc
         if autoreset_mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode={autoreset_mode.value!r} is not supported; use next_step or same_step")
-        kwargs.pop("render_mode", None)
         self.task = task_factory(**kwargs)
+        self._camera = check_render_args(self.task.model, render_mode, width, height, render_camera,
+                                         allowed_modes=("rgb_array",))
+        self.render_row = _check_row(render_row, num_envs)
         self.core = BatchCore(self.task, num_envs, num_threads)
         self.num_envs = num_envs
         self.single_observation_space = self.task.observation_space
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self.metadata = {"autoreset_mode": autoreset_mode, "render_modes": [],
+        self.metadata = {"autoreset_mode": autoreset_mode, "render_modes": ["rgb_array"],
                          "render_fps": int(round(1.0 / self.task.dt))}
-        self.render_mode = None
+        self.render_mode = render_mode
+        self.render_overlay = bool(render_overlay)
+        self._size = (width, height)
+        self._renderer: FrameRenderer | None = None
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._seeded = False
 
@@ -129,5 +147,18 @@ class BipedVectorEnv(VectorEnv):
             info[key] = info[key].copy()
             info[key][rows] = value
 
+    def render(self) -> np.ndarray | None:
+        """RGB frame (height, width, 3) of row ``render_row`` in ``rgb_array`` mode, else None."""
+        if self.render_mode != "rgb_array":
+            return None
+        row = _check_row(self.render_row, self.num_envs)
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.task, *self._size, self._camera, self.render_overlay)
+        self._renderer.overlay = self.render_overlay
+        return self._renderer.frame(self.core.sim.state[row], self.core.sim.sensordata[row])
+
     def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
         self.core.close()

@@ -10,29 +10,61 @@
 <mujoco model="double_inverted_pendulum">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" gravity="0 0 -9.8"/>
-  <visual><global offwidth="960" offheight="720"/></visual>
+  <!-- Rendering only (no effect on the physics): materials, lights, cameras and the visual geoms of class
+       "visual". Cameras (on the foot, mode="track"): "track" (default of render(): a 3/4 front view),
+       "side" (from the right, looking along +y) and "front" (looking along -x). -->
+  <visual>
+    <global offwidth="960" offheight="720" azimuth="150" elevation="-15"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
+    <quality shadowsize="4096"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.3 0.4 0.5" width="512" height="512"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.1 0.12 0.18" width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="8 8" texuniform="true" reflectance="0.1"/>
+    <material name="leg" rgba="0.86 0.87 0.9 1" specular="0.4" shininess="0.4"/>
+    <material name="joint" rgba="0.18 0.19 0.22 1" specular="0.3"/>
+    <material name="foot" rgba="0.95 0.55 0.12 1" specular="0.3"/>
+    <material name="ft_sensor" rgba="0.7 0.15 0.15 1" specular="0.5"/>
+  </asset>
   <default>
     <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
     <joint damping="0.1" armature="0"/>
+    <!-- visual-only geoms: group 2, no contacts, no mass (the foot's inertia comes from its other geoms);
+         rgba back to MuJoCo's internal default so that the material's colour applies -->
+    <default class="visual">
+      <geom contype="0" conaffinity="0" group="2" mass="0" rgba="0.5 0.5 0.5 1"/>
+    </default>
   </default>
   <worldbody>
-    <light name="key" pos="0.5 -1.5 2.5" dir="-0.3 1 -1.6"/>
-    <geom name="floor" type="plane" size="3 3 0.05" contype="1" conaffinity="1" rgba="0.35 0.4 0.45 1"/>
-    <camera name="side" pos="0.3 -3.2 0.8" xyaxes="1 0 0 0 0.26 0.97"/>
+    <light name="key" pos="0.5 -1.5 2.5" dir="-0.3 1 -1.6" castshadow="true"/>
+    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" diffuse="0.35 0.35 0.35" castshadow="false"/>
+    <geom name="floor" type="plane" size="3 3 0.05" contype="1" conaffinity="1" material="grid"/>
+    <!-- force plate under the foot (visual, red: the sole force/torque sensor of the clamped foot) -->
+    <geom name="force_plate_visual" class="visual" type="box" pos="0.0525 0 -0.004" size="0.2 0.15 0.0045" material="ft_sensor"/>
     <body name="foot" pos="0 0 0">
+      <camera name="track" mode="track" pos="2.534 -1.739 1.325" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
+      <camera name="side" mode="track" pos="0.05 -3.395 0.8579" xyaxes="1 0 0 0 0.05234 0.9986" fovy="45"/>
+      <camera name="front" mode="track" pos="3.445 0 0.8579" xyaxes="0 1 0 -0.05234 0 0.9986" fovy="45"/>
       <geom name="sole" type="box" pos="0.0525 0 0.015" size="0.1225 0.07 0.015" mass="2.5" rgba="0.25 0.25 0.3 1"/>
       <geom name="ankle_block" type="box" pos="0 0 0.075" size="0.04 0.05 0.045" mass="0.63" rgba="0.5 0.5 0.55 1"/>
       <site name="sole" pos="0.0525 0 0" size="0.01"/>
+      <!-- foot plate on the sole -->
+      <geom name="foot_visual" class="visual" type="box" pos="0.0525 0 0.0315" size="0.12 0.068 0.0015" material="foot"/>
       <body name="link1" pos="0 0 0.123">
         <joint name="ankle" type="hinge" axis="0 1 0" range="-1.2 1.2"/>
         <inertial pos="0 0 1.0" mass="50" diaginertia="1e-4 1e-4 1e-4"/>
-        <geom name="shank" type="capsule" fromto="0 0 0 0 0 1.0" size="0.02" mass="0"/>
-        <geom name="hip_mass" type="sphere" pos="0 0 1.0" size="0.08" mass="0" rgba="0.3 0.4 0.8 1"/>
+        <!-- ankle-axis housing (visual, EST size) -->
+        <geom name="ankle_housing_visual" class="visual" type="cylinder" fromto="0 -0.065 0 0 0.065 0" size="0.035" material="joint"/>
+        <geom name="shank" type="capsule" fromto="0 0 0 0 0 1.0" size="0.02" mass="0" rgba="0.86 0.87 0.9 1"/>
+        <geom name="hip_mass" type="sphere" pos="0 0 1.0" size="0.08" mass="0" rgba="0.12 0.25 0.5 1"/>
         <body name="link2" pos="0 0 1.0">
           <joint name="hip" type="hinge" axis="0 1 0" range="-1.5 1.5"/>
           <inertial pos="0 0 0.2" mass="20" diaginertia="1e-4 1e-4 1e-4"/>
-          <geom name="trunk" type="capsule" fromto="0 0 0 0 0 0.2" size="0.02" mass="0"/>
-          <geom name="trunk_mass" type="sphere" pos="0 0 0.2" size="0.07" mass="0" rgba="0.8 0.3 0.2 1"/>
+          <!-- hip-axis housing (visual, EST size) -->
+          <geom name="hip_housing_visual" class="visual" type="cylinder" fromto="0 -0.1 0 0 0.1 0" size="0.03" material="joint"/>
+          <geom name="trunk" type="capsule" fromto="0 0 0 0 0 0.2" size="0.02" mass="0" rgba="0.2 0.4 0.72 1"/>
+          <geom name="trunk_mass" type="sphere" pos="0 0 0.2" size="0.07" mass="0" rgba="0.2 0.4 0.72 1"/>
         </body>
       </body>
     </body>

@@ -28,14 +28,31 @@
   <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast"/>
 
+  <!-- Rendering only (no effect on the physics): materials, lights, cameras and the visual geoms of class
+       "visual" (group 2, contype = conaffinity = 0; inertiafromgeom="false", so they carry no mass).
+       Cameras: "track" (default of render(): a 3/4 front view that follows the CoM), "side" (from the
+       robot's right, looking along +y) and "front" (looking along -x); all three keep a fixed distance
+       to the CoM (mode="trackcom"). -->
   <visual>
-    <global offwidth="1280" offheight="720"/>
+    <global offwidth="1280" offheight="720" azimuth="150" elevation="-15"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
+    <quality shadowsize="4096"/>
   </visual>
 
   <asset>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.3 0.4 0.5" width="512" height="512"/>
-    <material name="grid" texture="grid" texrepeat="8 8" reflectance="0.1"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.65 0.8" rgb2="0.1 0.12 0.18" width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="8 8" texuniform="true" reflectance="0.1"/>
     <material name="link" rgba="0.75 0.75 0.78 1"/>
+    <material name="leg_right" rgba="0.86 0.87 0.9 1" specular="0.4" shininess="0.4"/>
+    <material name="leg_left" rgba="0.7 0.74 0.82 1" specular="0.4" shininess="0.4"/>
+    <material name="joint" rgba="0.18 0.19 0.22 1" specular="0.3"/>
+    <material name="trunk" rgba="0.2 0.4 0.72 1" specular="0.3" shininess="0.3"/>
+    <material name="pelvis" rgba="0.12 0.25 0.5 1" specular="0.3" shininess="0.3"/>
+    <material name="head" rgba="0.9 0.9 0.92 1" specular="0.5"/>
+    <material name="arm" rgba="0.55 0.62 0.75 1" specular="0.3"/>
+    <material name="foot" rgba="0.95 0.55 0.12 1" specular="0.3"/>
+    <material name="ft_sensor" rgba="0.85 0.1 0.1 1" specular="0.5"/>
     <material name="sole" rgba="0.15 0.15 0.15 1"/>
     <material name="shell" rgba="0.55 0.6 0.7 0.5"/>
   </asset>
@@ -61,7 +78,7 @@
   </default>
 
   <worldbody>
-    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>
+    <light name="sun" pos="1 -1 4" dir="-0.25 0.25 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="true"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1" conaffinity="1"/>
 
     <!-- RootWaist -->
@@ -70,6 +87,11 @@
       <inertial mass="2.5" pos="-0.0110 -0.0003 0.0331" fullinertia="0.03853 0.01735 0.05323 1.35e-07 -0.0002381 0"/>
       <site name="pelvis" pos="0 0 0"/>
       <geom name="pelvis_collision" class="body_collision" type="box" pos="-0.018 0 0.0675" size="0.160 0.25 0.0675"/>
+      <!-- pelvis: RootWaist bounding box x -0.178..0.142, y +-0.25, z 0..0.135 (OR mesh) -->
+      <geom name="pelvis_visual" class="visual" type="box" pos="-0.018 0 0.0675" size="0.160 0.25 0.0675" material="pelvis"/>
+      <camera name="track" mode="trackcom" pos="2.244 -1.571 0.4822" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
+      <camera name="side" mode="trackcom" pos="0 -3 -0.1" xyaxes="1 0 0 0 0 1" fovy="45"/>
+      <camera name="front" mode="trackcom" pos="3 0 -0.1" xyaxes="0 1 0 0 0 1" fovy="45"/>
 
       <!-- AxialWaist (trunk yaw link) -->
       <body name="trunk_yaw_link" pos="0 0 0.1932">
@@ -82,6 +104,8 @@
           <inertial mass="14.23545" pos="0.0330 -0.0079 0.2207" fullinertia="0.3357 0.1265 0.2634 -0.0001621 -0.01186 -0.0009141"/>
           <site name="imu" pos="0 0 0.05"/>
           <geom name="torso_collision" class="body_collision" type="box" pos="0.036 0 0.154" size="0.084 0.263 0.199"/>
+          <!-- torso: RootWaist.wrl bounding box in this frame, x -0.048..0.120, y +-0.263, z -0.045..0.353 (OR) -->
+          <geom name="torso_visual" class="visual" type="box" pos="0.036 0 0.154" size="0.084 0.263 0.199" material="trunk"/>
 
           <!-- Head: AxialNeck, FrontalNeck (rigid) -->
           <body name="neck_yaw_link" pos="0 0 0.435">
@@ -89,6 +113,9 @@
             <body name="head" pos="0 0 0.0325">
               <inertial mass="2.0" pos="-0.0027 -0.0001 0.0670" fullinertia="0.007599 0.008325 0.0114 0 -6.58e-05 0"/>
               <geom name="head_collision" class="body_collision" type="box" pos="-0.006 0 0.0475" size="0.108 0.10 0.0805"/>
+              <!-- head: FrontalNeck bounding box x -0.114..0.102, y +-0.10, z -0.033..0.128 (OR); neck EST -->
+              <geom name="head_visual" class="visual" type="box" pos="-0.006 0 0.0475" size="0.108 0.10 0.0805" material="head"/>
+              <geom name="neck_visual" class="visual" type="cylinder" pos="0 0 -0.04" size="0.035 0.035" material="joint"/>
             </body>
           </body>
 
@@ -101,9 +128,15 @@
               <body name="right_upper_arm" pos="0 0 -0.32901">
                 <inertial mass="1.0" pos="0.0003 0.0002 0.1074" fullinertia="0.006925 0.006742 0.000612 0 0 3.97e-05"/>
                 <geom name="right_upper_arm_collision" class="body_collision" type="capsule" fromto="0 0 0.006 0 0 0.208" size="0.034"/>
+                <!-- upper arm: r 0.034, z -0.028..0.242 from the elbow (OR); shoulder housing up to the roll axis EST -->
+                <geom name="right_upper_arm_visual" class="visual" type="capsule" fromto="0 0 0.006 0 0 0.208" size="0.034" material="arm"/>
+                <geom name="right_shoulder_visual" class="visual" type="capsule" fromto="0 0 0.25 0 0 0.329" size="0.045" material="joint"/>
                 <body name="right_forearm" pos="0 0 0">
                   <inertial mass="1.0" pos="0.0002 0 -0.0500" fullinertia="0.00259 0.002623 0.000446 0 0 0"/>
                   <geom name="right_forearm_collision" class="body_collision" type="capsule" fromto="0 0 0 0 0 -0.100" size="0.035"/>
+                  <!-- forearm: r 0.035, z -0.135..0.035 (OR); wrist and hand down to the hand CoM EST -->
+                  <geom name="right_forearm_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.100" size="0.035" material="arm"/>
+                  <geom name="right_hand_visual" class="visual" type="capsule" fromto="0 0 -0.15 0 0 -0.30" size="0.03" material="joint"/>
                   <!-- AxialRightWrist 0.215 below the elbow (DM l7; OR and GZ use 0.202) -->
                   <body name="right_wrist_yaw_link" pos="0 0 -0.215">
                     <inertial mass="0.63149" pos="-0.0012 0.0006 0.0246" fullinertia="0.0007015 0.0006128 0.0003269 1.05e-05 1.09e-05 -1.15e-05"/>
@@ -124,9 +157,15 @@
               <body name="left_upper_arm" pos="0 0 -0.32901">
                 <inertial mass="1.0" pos="0.0003 -0.0002 0.1006" fullinertia="0.006925 0.006742 0.000612 0 0 -3.97e-05"/>
                 <geom name="left_upper_arm_collision" class="body_collision" type="capsule" fromto="0 0 0.006 0 0 0.208" size="0.034"/>
+                <!-- upper arm: r 0.034, z -0.028..0.242 from the elbow (OR); shoulder housing up to the roll axis EST -->
+                <geom name="left_upper_arm_visual" class="visual" type="capsule" fromto="0 0 0.006 0 0 0.208" size="0.034" material="arm"/>
+                <geom name="left_shoulder_visual" class="visual" type="capsule" fromto="0 0 0.25 0 0 0.329" size="0.045" material="joint"/>
                 <body name="left_forearm" pos="0 0 0">
                   <inertial mass="1.0" pos="0.0002 0 -0.0532" fullinertia="0.00259 0.002623 0.000446 0 0 0"/>
                   <geom name="left_forearm_collision" class="body_collision" type="capsule" fromto="0 0 0 0 0 -0.100" size="0.035"/>
+                  <!-- forearm: r 0.035, z -0.135..0.035 (OR); wrist and hand down to the hand CoM EST -->
+                  <geom name="left_forearm_visual" class="visual" type="capsule" fromto="0 0 0 0 0 -0.100" size="0.035" material="arm"/>
+                  <geom name="left_hand_visual" class="visual" type="capsule" fromto="0 0 -0.15 0 0 -0.30" size="0.03" material="joint"/>
                   <body name="left_wrist_yaw_link" pos="0 0 -0.215">
                     <inertial mass="0.63149" pos="-0.0012 -0.0006 0.0246" fullinertia="0.0007015 0.0006128 0.0003269 -1.05e-05 1.09e-05 1.15e-05"/>
                     <body name="left_hand" pos="0 0 0">
@@ -145,7 +184,8 @@
       <body name="right_hip_yaw_link" pos="0 -0.146 0">
         <joint name="right_hip_yaw" axis="0 0 1" range="-32.8 27.9"/>
         <inertial mass="0.84945" pos="0.0001 -0.0004 -0.0660" fullinertia="0.001564 0.002645 0.001706 0 -2.5e-06 0"/>
-        <geom class="visual" type="box" pos="0.0005 0 -0.0635" size="0.0565 0.043 0.0715"/>
+        <!-- AxialHip bounding box x -0.056..0.057, y +-0.043, z -0.135..0.008 (OR) -->
+        <geom name="right_hip_yaw_visual" class="visual" type="box" pos="0.0005 0 -0.0635" size="0.0565 0.043 0.0715" material="joint"/>
         <body name="right_hip_roll_link" pos="0 0 -0.092">
           <joint name="right_hip_roll" axis="1 0 0" range="-14.2 12.5"/>
           <inertial mass="1.45459" pos="-0.0006 0.0011 0.0003" fullinertia="0.001546 0.001192 0.00227 2.97e-06 0 0"/>
@@ -153,22 +193,36 @@
             <joint name="right_hip_pitch" axis="0 1 0" range="-31.6 42.3"/>
             <inertial mass="1.89152" pos="-0.0109 0 -0.1612" fullinertia="0.01508 0.01511 0.007473 0 0.0004421 0"/>
             <geom name="right_thigh_collision" class="leg_collision" type="capsule" fromto="-0.0215 0 -0.030 -0.0215 0 -0.302" size="0.073"/>
+            <!-- SagittalHip bounding box x +-0.056, y +-0.073, z +-0.028; thigh (FrontalHip) x -0.105..0.062,
+                 y +-0.073, z -0.375..0.043 (OR) -->
+            <geom name="right_hip_roll_visual" class="visual" type="box" size="0.056 0.073 0.028" material="joint"/>
+            <geom name="right_thigh_visual" class="visual" type="capsule" fromto="-0.0215 0 -0.030 -0.0215 0 -0.302" size="0.07" material="leg_right"/>
             <body name="right_shank" pos="0 0 -0.330">
               <joint name="right_knee" axis="0 1 0" range="-61.3 82.4"/>
               <inertial mass="1.94824" pos="-0.0066 -0.0004 -0.1464" fullinertia="0.02186 0.02141 0.003844 0 -3.16e-06 0"/>
               <geom name="right_shank_collision" class="leg_collision" type="capsule" fromto="-0.012 0 -0.015 -0.012 0 -0.284" size="0.058"/>
+              <!-- shank (FrontalKnee): x -0.072..0.048, y +-0.058, z -0.342..0.043 (OR); knee axis housing EST -->
+              <geom name="right_shank_visual" class="visual" type="capsule" fromto="-0.012 0 -0.015 -0.012 0 -0.284" size="0.056" material="leg_right"/>
+              <geom name="right_knee_visual" class="visual" type="cylinder" fromto="0 -0.075 0 0 0.075 0" size="0.045" material="joint"/>
               <body name="right_ankle_pitch_link" pos="0 0.0175 -0.300">
+                <!-- FrontalAnkle bounding box x -0.061..0.066, y -0.075..0.040, z +-0.028 (OR) -->
+                <geom name="right_ankle_pitch_visual" class="visual" type="box" pos="0.0025 -0.0175 0" size="0.0635 0.0575 0.028" material="joint"/>
                 <joint name="right_ankle_pitch" axis="0 1 0" range="-23.1 25.4"/>
                 <inertial mass="1.50359" pos="0.0026 -0.0135 0.0002" fullinertia="0.001395 0.001589 0.002419 -6.85e-06 0 0"/>
                 <body name="right_ankle_roll_link" pos="0 0 0">
                   <joint name="right_ankle_roll" axis="1 0 0" range="-19.9 42.5"/>
                   <inertial mass="3.1334" pos="0.0100 0.0009 -0.0669" fullinertia="0.007742 0.01478 0.01336 -0.0004559 0.001852 0.0001475"/>
-                  <geom class="visual" type="box" pos="0.0525 0 -0.04" size="0.1225 0.07 0.083"/>
+                  <!-- ankle bracket from the ankle axes down to the JR3 (EST, inside the foot bounding box
+                       x -0.070..0.175, y +-0.070, z -0.123..0.043 of the OR mesh) -->
+                  <geom name="right_ankle_bracket_visual" class="visual" type="box" pos="0 0 -0.055" size="0.04 0.05 0.03" material="leg_right"/>
                   <!-- sole plate below the JR3 (massless, EST) -->
                   <body name="right_foot" pos="0 0 -0.113">
                     <site name="right_ft" pos="0 0 0"/>
                     <site name="right_sole" pos="0.0525 0 -0.010"/>
                     <geom name="right_sole_geom" class="sole" pos="0.0525 0 -0.005" size="0.1225 0.07 0.005"/>
+                    <!-- foot plate on the sole (0.245 x 0.14 m) and the JR3 F/T sensor on it, at the right_ft site -->
+                    <geom name="right_foot_visual" class="visual" type="box" pos="0.0525 0 0.006" size="0.122 0.069 0.006" material="foot"/>
+                    <geom name="right_ft_visual" class="visual" type="cylinder" pos="0 0 0.0185" size="0.047 0.0065" material="ft_sensor"/>
                   </body>
                 </body>
               </body>
@@ -181,7 +235,8 @@
       <body name="left_hip_yaw_link" pos="0 0.146 0">
         <joint name="left_hip_yaw" axis="0 0 1" range="-27.9 32.8"/>
         <inertial mass="0.84945" pos="0.0001 -0.0004 -0.0660" fullinertia="0.001564 0.002645 0.001706 -2.5e-06 0 0"/>
-        <geom class="visual" type="box" pos="0.0005 0 -0.0635" size="0.0565 0.043 0.0715"/>
+        <!-- AxialHip bounding box x -0.056..0.057, y +-0.043, z -0.135..0.008 (OR) -->
+        <geom name="left_hip_yaw_visual" class="visual" type="box" pos="0.0005 0 -0.0635" size="0.0565 0.043 0.0715" material="joint"/>
         <body name="left_hip_roll_link" pos="0 0 -0.092">
           <joint name="left_hip_roll" axis="1 0 0" range="-12.5 14.2"/>
           <inertial mass="1.45459" pos="-0.0001 -0.0010 0.0002" fullinertia="0.001546 0.001192 0.00227 2.97e-06 0 0"/>
@@ -189,21 +244,35 @@
             <joint name="left_hip_pitch" axis="0 1 0" range="-31.6 42.3"/>
             <inertial mass="1.89152" pos="-0.0109 0 -0.1612" fullinertia="0.01508 0.01511 0.007473 0 0.0004421 0"/>
             <geom name="left_thigh_collision" class="leg_collision" type="capsule" fromto="-0.0215 0 -0.030 -0.0215 0 -0.302" size="0.073"/>
+            <!-- SagittalHip bounding box x +-0.056, y +-0.073, z +-0.028; thigh (FrontalHip) x -0.105..0.062,
+                 y +-0.073, z -0.375..0.043 (OR) -->
+            <geom name="left_hip_roll_visual" class="visual" type="box" size="0.056 0.073 0.028" material="joint"/>
+            <geom name="left_thigh_visual" class="visual" type="capsule" fromto="-0.0215 0 -0.030 -0.0215 0 -0.302" size="0.07" material="leg_left"/>
             <body name="left_shank" pos="0 0 -0.330">
               <joint name="left_knee" axis="0 1 0" range="-61.3 82.4"/>
               <inertial mass="1.94824" pos="-0.0066 -0.0004 -0.1464" fullinertia="0.02186 0.02141 0.003844 0 -3.16e-06 0"/>
               <geom name="left_shank_collision" class="leg_collision" type="capsule" fromto="-0.012 0 -0.015 -0.012 0 -0.284" size="0.058"/>
+              <!-- shank (FrontalKnee): x -0.072..0.048, y +-0.058, z -0.342..0.043 (OR); knee axis housing EST -->
+              <geom name="left_shank_visual" class="visual" type="capsule" fromto="-0.012 0 -0.015 -0.012 0 -0.284" size="0.056" material="leg_left"/>
+              <geom name="left_knee_visual" class="visual" type="cylinder" fromto="0 -0.075 0 0 0.075 0" size="0.045" material="joint"/>
               <body name="left_ankle_pitch_link" pos="0 -0.0175 -0.300">
+                <!-- FrontalAnkle bounding box x -0.061..0.066, y -0.040..0.075, z +-0.028 (OR) -->
+                <geom name="left_ankle_pitch_visual" class="visual" type="box" pos="0.0025 0.0175 0" size="0.0635 0.0575 0.028" material="joint"/>
                 <joint name="left_ankle_pitch" axis="0 1 0" range="-23.1 25.4"/>
                 <inertial mass="1.50359" pos="0.0020 0.0138 0.0000" fullinertia="0.001392 0.00159 0.002416 1.21e-05 0 0"/>
                 <body name="left_ankle_roll_link" pos="0 0 0">
                   <joint name="left_ankle_roll" axis="1 0 0" range="-42.5 19.9"/>
                   <inertial mass="3.1334" pos="0.0101 -0.0008 -0.0669" fullinertia="0.007764 0.01459 0.01316 0.0005243 0.001425 -0.0001739"/>
-                  <geom class="visual" type="box" pos="0.0525 0 -0.04" size="0.1225 0.07 0.083"/>
+                  <!-- ankle bracket from the ankle axes down to the JR3 (EST, inside the foot bounding box
+                       x -0.070..0.175, y +-0.070, z -0.123..0.043 of the OR mesh) -->
+                  <geom name="left_ankle_bracket_visual" class="visual" type="box" pos="0 0 -0.055" size="0.04 0.05 0.03" material="leg_left"/>
                   <body name="left_foot" pos="0 0 -0.113">
                     <site name="left_ft" pos="0 0 0"/>
                     <site name="left_sole" pos="0.0525 0 -0.010"/>
                     <geom name="left_sole_geom" class="sole" pos="0.0525 0 -0.005" size="0.1225 0.07 0.005"/>
+                    <!-- foot plate on the sole (0.245 x 0.14 m) and the JR3 F/T sensor on it, at the left_ft site -->
+                    <geom name="left_foot_visual" class="visual" type="box" pos="0.0525 0 0.006" size="0.122 0.069 0.006" material="foot"/>
+                    <geom name="left_ft_visual" class="visual" type="cylinder" pos="0 0 0.0185" size="0.047 0.0065" material="ft_sensor"/>
                   </body>
                 </body>
               </body>

@@ -1,0 +1,262 @@
+"""Drawing an env's state: offscreen frames (``rgb_array``), the interactive viewer (``human``) and the
+ZMP / support-polygon overlay.
+
+Cameras. Every model asset defines three cameras: ``track`` (the default, :data:`DEFAULT_CAMERA`:
+a 3/4 front view; on TEO it follows the CoM, ``mode="trackcom"``), ``side`` (from the robot's right,
+looking along +y, x forward to the right of the image) and ``front`` (looking along -x at the robot's
+front). ``render_camera`` takes one of these names, any other camera name or id of the model, or -1
+for MuJoCo's free camera.
+
+Overlay (``render_overlay=True``), drawn as decor geoms added to the scene after
+:func:`mujoco.mjv_updateScene` (``Renderer.scene`` offscreen, ``Handle.user_scn`` in the viewer):
+
+* the support polygon: the convex hull of the loaded soles (Vukobratovic and Borovac 2004, "Zero-moment
+  point — thirty five years of its life", sec. 3) as yellow edges on the floor; the task's
+  ``readouts()["support_polygon"]`` where the task has it (TEO), else the sole rectangle of each foot of
+  the task's :class:`~biped_envs.robots.spec.RobotSpec` (the pendulums' one foot);
+* the ZMP of the task's ``zmp()`` (the centre of pressure of the ground reaction, same paper, eq. 1): a
+  green disc inside the support polygon, red outside (signed margin < 0), absent while not valid (no
+  load);
+* the CoM (whole model, ``MjData.subtree_com[0]``) with a blue vertical line to its ground projection.
+
+The ZMP and the polygon come from the env's sensordata (the values the task scores), the geometry from
+the env's full physics state copied into a private ``MjData``; rendering never touches the simulation.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from .physics import sole_corners
+from .tasks.base import Task
+
+DEFAULT_CAMERA = "track"
+FREE_CAMERA = -1
+RENDER_MODES = ("human", "rgb_array")
+
+SUPPORT_RGBA = np.array([1.0, 0.85, 0.1, 1.0], dtype=np.float32)
+ZMP_INSIDE_RGBA = np.array([0.1, 0.85, 0.2, 1.0], dtype=np.float32)
+ZMP_OUTSIDE_RGBA = np.array([0.95, 0.1, 0.1, 1.0], dtype=np.float32)
+COM_RGBA = np.array([0.15, 0.35, 1.0, 1.0], dtype=np.float32)
+FLOOR_LIFT = 0.003      # m above the sole plane, so that overlay geoms are not hidden by the floor
+EDGE_WIDTH = 0.006      # m, support-polygon edge capsule radius
+ZMP_RADIUS = 0.025      # m
+COM_RADIUS = 0.02       # m
+
+
+def resolve_camera(model: mujoco.MjModel, camera: str | int | None) -> int:
+    """Camera id for ``camera`` (name, id or -1 = free camera); ``None`` is :data:`DEFAULT_CAMERA`
+    (or the free camera for a model without cameras).
+
+    Raises:
+        ValueError: for a name the model lacks or an id outside [-1, ncam), listing the cameras.
+    """
+    names = [model.camera(i).name for i in range(model.ncam)]
+    if camera is None:
+        return names.index(DEFAULT_CAMERA) if DEFAULT_CAMERA in names else (0 if names else FREE_CAMERA)
+    if isinstance(camera, (bool, np.bool_)):
+        raise TypeError(f"render_camera={camera!r} must be a camera name or an integer id")
+    if isinstance(camera, (int, np.integer)):
+        if not FREE_CAMERA <= int(camera) < model.ncam:
+            raise ValueError(f"render_camera={camera} is out of range; allowed: -1 (free camera) to "
+                             f"{model.ncam - 1}, or a name in {names}")
+        return int(camera)
+    if isinstance(camera, str):
+        if camera not in names:
+            raise ValueError(f"render_camera={camera!r} is not a camera of this model; "
+                             f"choose one of {names} or an integer id (-1 = free camera)")
+        return names.index(camera)
+    raise TypeError(f"render_camera={camera!r} must be a camera name or an integer id, "
+                    f"not {type(camera).__name__}")
+
+
+def check_render_args(model: mujoco.MjModel, render_mode: str | None, width: int, height: int,
+                      camera: str | int | None, allowed_modes: tuple[str, ...] = RENDER_MODES) -> int:
+    """Validate the render kwargs at construction; return the camera id.
+
+    Raises:
+        ValueError: an unknown ``render_mode``, a frame size outside 1..the model's offscreen buffer
+            (``<visual><global offwidth offheight>``), an unknown camera, or ``"human"`` without a display.
+    """
+    if render_mode not in (None,) + tuple(allowed_modes):
+        raise ValueError(f"render_mode={render_mode!r} is not allowed; choose None or one of {list(allowed_modes)}")
+    limits = {"width": model.vis.global_.offwidth, "height": model.vis.global_.offheight}
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name}={value!r} must be an integer number of pixels")
+        if not 1 <= value <= limits[name]:
+            raise ValueError(f"{name}={value} is not allowed; choose 1 to {limits[name]} pixels "
+                             f"(the model's offscreen buffer)")
+    if render_mode == "human":
+        check_display()
+    return resolve_camera(model, camera)
+
+
+def display_available() -> bool:
+    """Whether a window can be opened (on Linux: DISPLAY or WAYLAND_DISPLAY is set)."""
+    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def available_render_modes() -> list[str]:
+    """The render modes this process can use: ``rgb_array`` always, ``human`` where a display exists."""
+    return ["rgb_array", "human"] if display_available() else ["rgb_array"]
+
+
+def check_display() -> None:
+    """Raise a clear error where MuJoCo's interactive viewer cannot open a window."""
+    if not display_available():
+        raise RuntimeError("render_mode='human' needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+                           "use render_mode='rgb_array' (with MUJOCO_GL=egl) for headless frames, "
+                           "or run under a virtual display such as Xvfb")
+
+
+def overlay_values(task: Task, data: mujoco.MjData, sensordata: np.ndarray) -> dict[str, Any]:
+    """ZMP (2,), its validity and margin, the support polygon (K, 2), its height, and the CoM (3,).
+
+    ``sensordata`` is one row (nsensordata,) of the env's sensors; ``data`` holds the same state after
+    ``mj_forward`` (for the sole poses of tasks without ``readouts``).
+    """
+    rows = np.asarray(sensordata, dtype=float)[None]
+    feet = task.spec.feet
+    sole_z = float(min(data.site(f.sole_site).xpos[2] for f in feet))
+    if hasattr(task, "readouts"):
+        r = task.readouts(rows)
+        zmp, valid, margin = r["zmp"][0], bool(r["zmp_valid"][0]), float(r["zmp_margin"][0])
+        polygon = r["support_polygon"][0][: int(r["support_count"][0])]
+    else:
+        zmp_b, valid_b, margin_b, _ = task.zmp(rows)
+        zmp, valid, margin = zmp_b[0], bool(valid_b[0]), float(margin_b[0])
+        corners = []
+        for foot in feet:
+            site = data.site(foot.sole_site)
+            xaxis = site.xmat.reshape(3, 3)[:, 0]
+            corners.append(sole_corners(site.xpos[:2], np.arctan2(xaxis[1], xaxis[0]), foot.length, foot.width))
+        polygon = corners[0] if len(corners) == 1 else np.concatenate(corners)
+    return {"zmp": np.asarray(zmp, dtype=float), "zmp_valid": valid, "zmp_margin": margin,
+            "support_polygon": np.asarray(polygon, dtype=float), "floor_z": sole_z,
+            "com": data.subtree_com[0].copy()}
+
+
+def _add_geom(scene: mujoco.MjvScene) -> mujoco.MjvGeom | None:
+    if scene.ngeom >= scene.maxgeom:
+        return None
+    geom = scene.geoms[scene.ngeom]
+    scene.ngeom += 1
+    return geom
+
+
+def _connector(scene: mujoco.MjvScene, kind: int, width: float, a: np.ndarray, b: np.ndarray,
+               rgba: np.ndarray) -> None:
+    geom = _add_geom(scene)
+    if geom is None:
+        return
+    mujoco.mjv_initGeom(geom, kind, np.zeros(3), np.zeros(3), np.eye(3).ravel(), rgba)
+    mujoco.mjv_connector(geom, kind, width, np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    geom.category = mujoco.mjtCatBit.mjCAT_DECOR
+
+
+def _marker(scene: mujoco.MjvScene, kind: int, size: tuple[float, float, float], pos: np.ndarray,
+            rgba: np.ndarray) -> None:
+    geom = _add_geom(scene)
+    if geom is None:
+        return
+    mujoco.mjv_initGeom(geom, kind, np.asarray(size, dtype=float), np.asarray(pos, dtype=float),
+                        np.eye(3).ravel(), rgba)
+    geom.category = mujoco.mjtCatBit.mjCAT_DECOR
+
+
+def draw_overlay(scene: mujoco.MjvScene, values: dict[str, Any]) -> None:
+    """Append the support polygon, ZMP and CoM geoms of :func:`overlay_values` to ``scene``."""
+    z = values["floor_z"] + FLOOR_LIFT
+    poly = values["support_polygon"]
+    k = len(poly)
+    for i in range(k if k > 2 else k - 1):
+        a, b = poly[i], poly[(i + 1) % k]
+        _connector(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, EDGE_WIDTH, np.r_[a, z], np.r_[b, z], SUPPORT_RGBA)
+    if values["zmp_valid"]:
+        rgba = ZMP_INSIDE_RGBA if values["zmp_margin"] >= 0.0 else ZMP_OUTSIDE_RGBA
+        _marker(scene, mujoco.mjtGeom.mjGEOM_CYLINDER, (ZMP_RADIUS, ZMP_RADIUS, 0.004),
+                np.r_[values["zmp"], z + 0.002], rgba)
+    com = values["com"]
+    _marker(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (COM_RADIUS,) * 3, com, COM_RGBA)
+    _connector(scene, mujoco.mjtGeom.mjGEOM_LINE, 2.0, com, np.r_[com[:2], z], COM_RGBA)
+    _marker(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (0.5 * COM_RADIUS,) * 3, np.r_[com[:2], z], COM_RGBA)
+
+
+def _load_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> None:
+    mujoco.mj_setState(model, data, np.asarray(state, dtype=float), mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    mujoco.mj_forward(model, data)
+
+
+class FrameRenderer:
+    """Offscreen RGB frames of a task's state (``render_mode="rgb_array"``)."""
+
+    def __init__(self, task: Task, width: int, height: int, camera: int, overlay: bool):
+        self.task, self.camera, self.overlay = task, camera, overlay
+        self._renderer = mujoco.Renderer(task.model, width=width, height=height)
+        self._data = mujoco.MjData(task.model)
+
+    def frame(self, state: np.ndarray, sensordata: np.ndarray) -> np.ndarray:
+        """(height, width, 3) uint8 image of ``state`` (full physics state) from the chosen camera."""
+        model, data = self.task.model, self._data
+        _load_state(model, data, state)
+        self._renderer.update_scene(data, camera=self.camera)
+        if self.overlay:
+            draw_overlay(self._renderer.scene, overlay_values(self.task, data, sensordata))
+        return self._renderer.render()
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+class HumanViewer:
+    """MuJoCo's interactive viewer (:func:`mujoco.viewer.launch_passive`), shown at the env's real-time rate."""
+
+    def __init__(self, task: Task, camera: int, overlay: bool, fps: float):
+        import mujoco.viewer
+
+        check_display()
+        self.task, self.overlay, self.period = task, overlay, 1.0 / fps
+        self._data = mujoco.MjData(task.model)
+        self._viewer = mujoco.viewer.launch_passive(task.model, self._data, show_left_ui=False,
+                                                    show_right_ui=False)
+        if camera >= 0:
+            self._viewer.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+            self._viewer.cam.fixedcamid = camera
+        self._last = 0.0
+
+    @property
+    def is_running(self) -> bool:
+        return self._viewer is not None and self._viewer.is_running()
+
+    def show(self, state: np.ndarray, sensordata: np.ndarray) -> None:
+        """Draw ``state``; waits so that successive calls are at least one control period apart."""
+        if not self.is_running:
+            return
+        with self._viewer.lock():
+            _load_state(self.task.model, self._data, state)
+            scene = self._viewer.user_scn
+            scene.ngeom = 0
+            if self.overlay:
+                draw_overlay(scene, overlay_values(self.task, self._data, sensordata))
+        wait = self._last + self.period - time.perf_counter()
+        if wait > 0:
+            time.sleep(wait)
+        self._viewer.sync()
+        self._last = time.perf_counter()
+
+    def close(self, timeout: float = 5.0) -> None:
+        """Close the window and wait for the viewer thread to stop (exiting before it does can crash)."""
+        if self._viewer is None:
+            return
+        self._viewer.close()
+        end = time.perf_counter() + timeout
+        while self._viewer.is_running() and time.perf_counter() < end:
+            time.sleep(0.02)
+        self._viewer = None
