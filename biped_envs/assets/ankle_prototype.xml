@@ -43,9 +43,9 @@
     <!-- force plate under the foot (visual, red: the sole force/torque sensor of the clamped foot) -->
     <geom name="force_plate_visual" class="visual" type="box" pos="0.0525 0 -0.004" size="0.2 0.15 0.0045" material="ft_sensor"/>
     <body name="foot" pos="0 0 0">
-      <camera name="track" mode="track" pos="2.133 -1.459 1.091" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
-      <camera name="side" mode="track" pos="0.05 -2.896 0.7018" xyaxes="1 0 0 0 0.05234 0.9986" fovy="45"/>
-      <camera name="front" mode="track" pos="2.946 0 0.7018" xyaxes="0 1 0 -0.05234 0 0.9986" fovy="45"/>
+      <camera name="track" mode="track" pos="1.612 -1.094 0.9754" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
+      <camera name="side" mode="track" pos="0.05 -2.097 0.6799" xyaxes="1 0 0 0 0.05234 0.9986" fovy="45"/>
+      <camera name="front" mode="track" pos="2.147 0 0.6799" xyaxes="0 1 0 -0.05234 0 0.9986" fovy="45"/>
       <!-- sole box: 0.245 x 0.14, 0.03 thick; its centre 0.0525 m ahead of the ankle axis -->
       <geom name="sole" type="box" pos="0.0525 0 0.015" size="0.1225 0.07 0.015" mass="2.5"
             contype="1" conaffinity="1" friction="1 0.005 0.0001" rgba="0.25 0.25 0.3 1"/>

@@ -43,9 +43,9 @@
     <!-- force plate under the foot (visual, red: the sole force/torque sensor of the clamped foot) -->
     <geom name="force_plate_visual" class="visual" type="box" pos="0.0525 0 -0.004" size="0.2 0.15 0.0045" material="ft_sensor"/>
     <body name="foot" pos="0 0 0">
-      <camera name="track" mode="track" pos="2.534 -1.739 1.325" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
-      <camera name="side" mode="track" pos="0.05 -3.395 0.8579" xyaxes="1 0 0 0 0.05234 0.9986" fovy="45"/>
-      <camera name="front" mode="track" pos="3.445 0 0.8579" xyaxes="0 1 0 -0.05234 0 0.9986" fovy="45"/>
+      <camera name="track" mode="track" pos="1.933 -1.318 1.169" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
+      <camera name="side" mode="track" pos="0.05 -2.497 0.8108" xyaxes="1 0 0 0 0.05234 0.9986" fovy="45"/>
+      <camera name="front" mode="track" pos="2.547 0 0.8108" xyaxes="0 1 0 -0.05234 0 0.9986" fovy="45"/>
       <geom name="sole" type="box" pos="0.0525 0 0.015" size="0.1225 0.07 0.015" mass="2.5" rgba="0.25 0.25 0.3 1"/>
       <geom name="ankle_block" type="box" pos="0 0 0.075" size="0.04 0.05 0.045" mass="0.63" rgba="0.5 0.5 0.55 1"/>
       <site name="sole" pos="0.0525 0 0" size="0.01"/>
