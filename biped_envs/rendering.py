@@ -15,8 +15,8 @@ Overlay (``render_overlay=True``), drawn as decor geoms added to the scene after
   ``readouts()["support_polygon"]`` where the task has it (TEO), else the sole rectangle of each foot of
   the task's :class:`~biped_envs.robots.spec.RobotSpec` (the pendulums' one foot);
 * the ZMP of the task's ``zmp()`` (the centre of pressure of the ground reaction, same paper, eq. 1): a
-  green disc inside the support polygon, red outside (signed margin < 0), absent while not valid (no
-  load);
+  green disc with a vertical pin (visible where a foot covers it) inside the support polygon, red outside
+  (signed margin < 0), absent while not valid (no load);
 * the CoM (whole model, ``MjData.subtree_com[0]``) with a blue vertical line to its ground projection.
 
 The ZMP and the polygon come from the env's sensordata (the values the task scores), the geometry from
@@ -48,6 +48,7 @@ FLOOR_LIFT = 0.003      # m above the sole plane, so that overlay geoms are not 
 EDGE_WIDTH = 0.006      # m, support-polygon edge capsule radius
 ZMP_RADIUS = 0.025      # m
 COM_RADIUS = 0.02       # m
+ZMP_PIN = 0.15          # m, height of the vertical pin on the ZMP disc
 
 
 def resolve_camera(model: mujoco.MjModel, camera: str | int | None) -> int:
@@ -181,8 +182,10 @@ def draw_overlay(scene: mujoco.MjvScene, values: dict[str, Any]) -> None:
         _connector(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, EDGE_WIDTH, np.r_[a, z], np.r_[b, z], SUPPORT_RGBA)
     if values["zmp_valid"]:
         rgba = ZMP_INSIDE_RGBA if values["zmp_margin"] >= 0.0 else ZMP_OUTSIDE_RGBA
-        _marker(scene, mujoco.mjtGeom.mjGEOM_CYLINDER, (ZMP_RADIUS, ZMP_RADIUS, 0.004),
-                np.r_[values["zmp"], z + 0.002], rgba)
+        base = np.r_[values["zmp"], z + 0.002]
+        _marker(scene, mujoco.mjtGeom.mjGEOM_CYLINDER, (ZMP_RADIUS, ZMP_RADIUS, 0.004), base, rgba)
+        # a pin above the disc, visible where a foot covers the ZMP
+        _connector(scene, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.25 * ZMP_RADIUS, base, base + [0, 0, ZMP_PIN], rgba)
     com = values["com"]
     _marker(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (COM_RADIUS,) * 3, com, COM_RGBA)
     _connector(scene, mujoco.mjtGeom.mjGEOM_LINE, 2.0, com, np.r_[com[:2], z], COM_RGBA)

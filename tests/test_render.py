@@ -186,7 +186,7 @@ def test_scene_overlay_geoms_are_added():
     rendering.draw_overlay(scene, values)
     k = len(values["support_polygon"])
     assert k >= 4  # both feet loaded in the nominal stance: a hull of the 8 sole corners
-    assert scene.ngeom == k + 1 + 3  # edges, ZMP disc, CoM sphere + line + ground dot
+    assert scene.ngeom == k + 2 + 3  # edges, ZMP disc + pin, CoM sphere + line + ground dot
     zmp_geom = scene.geoms[k]
     np.testing.assert_allclose(zmp_geom.pos[:2], values["zmp"], atol=1e-6)
     env.close()
