@@ -93,7 +93,7 @@ def test_out_of_range_values(env_id, kwargs, match):
     (ANKLE, {"base": "wall"}, r"base='wall' is not allowed; choose one of 'fixed', 'foot'"),
     (ANKLE, {"actuation": "velocity"}, r"actuation='velocity' is not allowed; choose one of 'torque', 'position'"),
     (DIP, {"actuation": "pwm"}, r"actuation='pwm' is not allowed; choose one of 'torque', 'position'"),
-    (ANKLE, {"render_mode": "human"}, r"render_mode='human' is not allowed; choose None or 'rgb_array'"),
+    (ANKLE, {"render_mode": "video"}, r"render_mode='video' is not allowed; choose None or one of"),
 ])
 def test_unknown_choices(env_id, kwargs, match):
     with pytest.raises(ValueError, match=match):

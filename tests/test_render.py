@@ -24,6 +24,9 @@ from biped_envs import rendering
 from biped_envs.robots import ankle, dip, teo
 
 MODEL_IDS = ["biped_envs/AnklePrototype-v0", "biped_envs/DoublePendulum-v0", "biped_envs/TEOBalance-v0"]
+# each model's render test costs several seconds (a GL context, a model): TEO in the default tier, the rest slow
+TEO_FIRST = [pytest.param(e, marks=() if "TEO" in e else pytest.mark.slow) for e in MODEL_IDS]
+ANKLE_FIRST = [pytest.param(e, marks=() if "Ankle" in e else pytest.mark.slow) for e in MODEL_IDS]
 CAMERAS = ("track", "side", "front")
 W, H = 160, 120
 
@@ -60,7 +63,7 @@ def robot_mask(env: gym.Env, camera: str | int) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------- frames
 @needs_gl
-@pytest.mark.parametrize("env_id", MODEL_IDS)
+@pytest.mark.parametrize("env_id", TEO_FIRST)
 def test_every_camera_renders_the_robot_filling_the_frame(env_id):
     env = gym.make(env_id, render_mode="rgb_array", width=W, height=H)
     env.reset(seed=0)
@@ -82,7 +85,7 @@ def test_every_camera_renders_the_robot_filling_the_frame(env_id):
 
 
 @needs_gl
-@pytest.mark.parametrize("env_id", MODEL_IDS)
+@pytest.mark.parametrize("env_id", ANKLE_FIRST)
 def test_frames_follow_the_pose(env_id):
     """Two different states give frames that differ, mostly where the robot is."""
     camera = -1 if "TEO" in env_id else "side"  # a world-fixed view (TEO's cameras follow its CoM)
@@ -107,6 +110,7 @@ def test_frames_follow_the_pose(env_id):
     env.close()
 
 
+@pytest.mark.slow
 @needs_gl
 def test_frame_centre_is_not_background():
     env = gym.make("biped_envs/TEOBalance-v0", render_mode="rgb_array", width=W, height=H)
@@ -117,7 +121,7 @@ def test_frame_centre_is_not_background():
 
 
 @needs_gl
-@pytest.mark.parametrize("camera", [-1, 1, "front"])
+@pytest.mark.parametrize("camera", [-1, pytest.param(1, marks=pytest.mark.slow), pytest.param("front", marks=pytest.mark.slow)])
 def test_camera_by_name_or_id(camera):
     env = gym.make("biped_envs/AnklePrototype-v0", render_mode="rgb_array", width=W, height=H,
                    render_camera=camera)
@@ -150,7 +154,7 @@ def test_human_mode_without_display_is_a_clear_error(monkeypatch):
 
 # ------------------------------------------------------------------------------------------ overlay
 @needs_gl
-@pytest.mark.parametrize("env_id", MODEL_IDS)
+@pytest.mark.parametrize("env_id", TEO_FIRST)
 def test_overlay_draws_zmp_and_support_polygon(env_id):
     frames = {}
     for overlay in (False, True):
