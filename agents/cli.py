@@ -1,4 +1,4 @@
-"""The ``biped`` command line: list, eval, bench, push-sweep, reproduce.
+"""The ``biped`` command line: list, eval, bench, push-sweep, snapshot, reproduce.
 
     biped list
     biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0

@@ -7,14 +7,19 @@ looking along +y, x forward to the right of the image) and ``front`` (looking al
 front). ``render_camera`` takes one of these names, any other camera name or id of the model, or -1
 for MuJoCo's free camera.
 
+Colours of the visual geoms (group 2, contact-free, massless; collision shells are group 3, hidden):
+legs light grey (TEO's right leg lighter, its left leg bluish), joint housings dark grey, feet orange on
+black soles, force/torque sensors red (TEO's ankle JR3s; the pendulums' force plate), pelvis dark blue,
+torso and the double pendulum's trunk blue, TEO's head white.
+
 Overlay (``render_overlay=True``), drawn as decor geoms added to the scene after
 :func:`mujoco.mjv_updateScene` (``Renderer.scene`` offscreen, ``Handle.user_scn`` in the viewer):
 
 * the support polygon: the convex hull of the loaded soles (Vukobratovic and Borovac 2004, "Zero-moment
-  point — thirty five years of its life", sec. 3) as yellow edges on the floor; the task's
+  point — thirty five years of its life", Int. J. Humanoid Robotics 1(1)) as yellow edges on the floor; the task's
   ``readouts()["support_polygon"]`` where the task has it (TEO), else the sole rectangle of each foot of
   the task's :class:`~biped_envs.robots.spec.RobotSpec` (the pendulums' one foot);
-* the ZMP of the task's ``zmp()`` (the centre of pressure of the ground reaction, same paper, eq. 1): a
+* the ZMP of the task's ``zmp()`` (the centre of pressure of the ground reaction, same paper): a
   green disc with a vertical pin (visible where a foot covers it) inside the support polygon, red outside
   (signed margin < 0), absent while not valid (no load);
 * the CoM (whole model, ``MjData.subtree_com[0]``) with a blue vertical line to its ground projection.
@@ -53,7 +58,7 @@ ZMP_PIN = 0.15          # m, height of the vertical pin on the ZMP disc
 
 def resolve_camera(model: mujoco.MjModel, camera: str | int | None) -> int:
     """Camera id for ``camera`` (name, id or -1 = free camera); ``None`` is :data:`DEFAULT_CAMERA`
-    (or the free camera for a model without cameras).
+    (else the model's first camera, or the free camera for a model without cameras).
 
     Raises:
         ValueError: for a name the model lacks or an id outside [-1, ncam), listing the cameras.

@@ -43,8 +43,9 @@ def _gl_available() -> bool:
 needs_gl = pytest.mark.skipif(not _gl_available(), reason="no OpenGL context (set MUJOCO_GL=egl or osmesa)")
 
 
-def robot_mask(env: gym.Env, camera: str | int) -> np.ndarray:
-    """(H, W) bool: pixels showing a geom of a robot body (body id > 0), by MuJoCo's segmentation render."""
+def robot_masks(env: gym.Env, cameras) -> list[np.ndarray]:
+    """Per camera, (H, W) bool: pixels showing a geom of a robot body (body id > 0), by MuJoCo's
+    segmentation render of the env's current state."""
     base = env.unwrapped
     model = base.task.model
     data = mujoco.MjData(model)
@@ -52,13 +53,20 @@ def robot_mask(env: gym.Env, camera: str | int) -> np.ndarray:
     mujoco.mj_forward(model, data)
     r = mujoco.Renderer(model, H, W)
     r.enable_segmentation_rendering()
-    r.update_scene(data, camera=camera)
-    seg = r.render()
+    masks = []
+    for camera in cameras:
+        r.update_scene(data, camera=camera)
+        seg = r.render()
+        objid, objtype = seg[..., 0], seg[..., 1]
+        geom = (objtype == int(mujoco.mjtObj.mjOBJ_GEOM)) & (objid >= 0)
+        body = np.where(geom, model.geom_bodyid[np.clip(objid, 0, model.ngeom - 1)], 0)
+        masks.append(body > 0)
     r.close()
-    objid, objtype = seg[..., 0], seg[..., 1]
-    geom = (objtype == int(mujoco.mjtObj.mjOBJ_GEOM)) & (objid >= 0)
-    body = np.where(geom, model.geom_bodyid[np.clip(objid, 0, model.ngeom - 1)], 0)
-    return body > 0
+    return masks
+
+
+def robot_mask(env: gym.Env, camera: str | int) -> np.ndarray:
+    return robot_masks(env, [camera])[0]
 
 
 # ------------------------------------------------------------------------------------------- frames
@@ -69,9 +77,8 @@ def test_every_camera_renders_the_robot_filling_the_frame(env_id):
     env.reset(seed=0)
     model = env.unwrapped.task.model
     assert env.unwrapped._camera == model.camera(rendering.DEFAULT_CAMERA).id
-    for camera in CAMERAS:
+    for camera, mask in zip(CAMERAS, robot_masks(env, CAMERAS)):
         assert model.camera(camera).id >= 0
-        mask = robot_mask(env, camera)
         rows = np.flatnonzero(mask.any(axis=1))
         assert mask.mean() > 0.01, f"{camera}: robot covers {mask.mean():.3%} of the frame"
         # the robot spans a good part of the frame height and is not cut off at the top or bottom
