@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import textwrap
@@ -19,7 +18,6 @@ import mujoco
 import numpy as np
 import pytest
 
-import biped_envs
 from biped_envs import rendering
 from biped_envs.robots import ankle, dip, teo
 
