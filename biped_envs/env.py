@@ -73,6 +73,14 @@ class BipedEnv(gym.Env):
         self._renderer.update_scene(d, camera=camera)
         return self._renderer.render()
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without the renderer (recreated on the next ``render()``); the physics pool is
+        rebuilt by :class:`~biped_envs.sim.BatchSim` on unpickling."""
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        state["_render_data"] = None
+        return state
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()

@@ -1,68 +1,90 @@
 """BatchSim: N physics states of one MuJoCo model stepped together.
 
 One control step is "set ctrl (and the applied body wrenches), step ``frame_skip`` times".
-All N rows are stepped by :func:`mujoco.rollout` on a persistent native thread pool with
-preallocated outputs; a batch of one runs the very same call on the calling thread, so the
-single-env and vector-env paths produce bit-identical trajectories. Every control step
-starts the constraint solver from a zero warm start, which makes a row's trajectory
-independent of which worker thread (and which ``MjData``) happened to step it.
+Each row of the batch is a complete ``mjSTATE_INTEGRATION`` state (MuJoCo manual,
+"Simulation > State"): time, qpos, qvel, act, actuator history, the constraint solver's
+warm start ``qacc_warmstart``, ctrl and ``xfrc_applied``. A control step loads a row into an
+``MjData``, calls ``mj_step`` ``frame_skip`` times and saves the row back, so the warm start
+carries across control steps exactly as in a plain ``mj_step`` loop on one ``MjData``.
+
+* N > 1: :class:`mujoco.batch.Batch` steps the rows on its thread pool. Its results are
+  bit-identical to a loop over one ``MjData`` per row at any thread count (the row holds all
+  the state ``mj_step`` reads), so trajectories do not depend on the thread count.
+* N = 1: the calling thread does the same load / ``mj_step`` / save on one ``MjData``
+  directly (no batching overhead); bit-identical to the batched path (tested).
 
 Read-outs are MuJoCo sensors only (``sensordata``). After a step they are the values of
 the last substep's forward pass — MuJoCo's usual convention for ``mj_step``.
+
+The batch steps its own copy of the model (taken at construction): change a model before
+building the sim, not after.
 """
 
 from __future__ import annotations
 
 import os
-import time
+from typing import Any
 
 import mujoco
 import numpy as np
-from mujoco import rollout
+from mujoco import batch as mj_batch
 
+#: the exposed ``state`` rows (time, qpos, qvel, act, history), for ``mj_setState`` by callers
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+#: what a batch row holds: everything ``mj_step`` reads, the warm start included
+ROW_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
 
+#: Cost model of one ``mj_step`` (seconds) for :func:`default_threads`:
+#: ``STEP_SECONDS_BASE + STEP_SECONDS_PER_DOF * nv``. Fitted to ``mj_step`` timings from the
+#: reference pose on a shared 2-core x86-64 VM with mujoco 4.0.1 (2026-12-15): AnklePrototype
+#: and DoublePendulum (nv = 2, no contacts) 5.5-6.8 us, TEOBalance/TEOSquat (nv = 18, 4 foot
+#: contacts) 35-44 us.
+STEP_SECONDS_BASE = 1.5e-6
+STEP_SECONDS_PER_DOF = 2.2e-6
 
-#: A control step's physics must cost at least this (single-threaded) before worker threads pay:
-#: waking MuJoCo's idle pool costs ~0.4 ms per call on a small 2-core VM (measured with
-#: ``agents.bench``: 2 threads were 0.35-0.65x of the calling thread at N <= 64 for the pendulums).
-THREAD_MIN_CALL_SECONDS = 1.5e-3
-
-
-def physics_step_seconds(model: mujoco.MjModel, steps: int = 20) -> float:
-    """Wall time of one ``mj_step`` of ``model`` from its reference pose (median of a few tries)."""
-    d = mujoco.MjData(model)
-    times = []
-    for _ in range(3):
-        mujoco.mj_resetData(model, d)
-        start = time.perf_counter()
-        for _ in range(steps):
-            mujoco.mj_step(model, d)
-        times.append((time.perf_counter() - start) / steps)
-    return sorted(times)[1]
+#: A control step's physics (all rows, single-threaded, by the cost model) must cost at least
+#: this before worker threads pay: waking a thread pool costs ~0.4 ms per call on that VM, and
+#: 2 threads were 0.35-0.65x of the calling thread for the pendulums at N <= 64 (``biped bench``,
+#: whose pendulum N = 64 calls cost ~1.9 ms by this model).
+THREAD_MIN_CALL_SECONDS = 2.5e-3
 
 
-def default_threads(model: mujoco.MjModel, nbatch: int, frame_skip: int) -> int:
-    """Worker threads for ``nbatch`` rows: none (the calling thread) unless one control step's
-    physics, single-threaded, exceeds :data:`THREAD_MIN_CALL_SECONDS`; then the CPU count (at most
-    nbatch). Trajectories do not depend on the thread count (each row is stepped from its own state
-    with a zero warm start), so this choice only affects speed."""
-    cpus = os.cpu_count() or 1
+def step_seconds_estimate(model: mujoco.MjModel) -> float:
+    """Estimated wall time of one ``mj_step`` of ``model``: :data:`STEP_SECONDS_BASE` +
+    :data:`STEP_SECONDS_PER_DOF` * nv. A deterministic function of the model."""
+    return STEP_SECONDS_BASE + STEP_SECONDS_PER_DOF * model.nv
+
+
+def default_threads(model: mujoco.MjModel, nbatch: int, frame_skip: int, cpus: int | None = None) -> int:
+    """Threads for ``nbatch`` rows: 0 (the calling thread only) unless one control step's physics,
+    ``nbatch * frame_skip * step_seconds_estimate(model)``, reaches :data:`THREAD_MIN_CALL_SECONDS`;
+    then ``min(nbatch, cpus)`` (``cpus`` defaults to ``os.cpu_count()``). Deterministic: no timing
+    at run time. Trajectories do not depend on the choice, only speed does."""
+    cpus = (os.cpu_count() or 1) if cpus is None else int(cpus)
     if nbatch <= 1 or cpus <= 1:
         return 0
-    call = nbatch * frame_skip * physics_step_seconds(model)
+    call = nbatch * frame_skip * step_seconds_estimate(model)
     return min(nbatch, cpus) if call >= THREAD_MIN_CALL_SECONDS else 0
+
+
+def _component(model: mujoco.MjModel, bit: mujoco.mjtState) -> slice:
+    """Where state component ``bit`` lies in a ``ROW_SPEC`` row (components are stored in bit order)."""
+    bit = int(bit)
+    start = mujoco.mj_stateSize(model, int(ROW_SPEC) & (bit - 1))
+    return slice(start, start + mujoco.mj_stateSize(model, bit))
 
 
 class BatchSim:
     """N copies of one model's physics state.
 
     Attributes:
-        state: (N, nstate) full physics state (time, qpos, qvel, act, ...), ``mjSTATE_FULLPHYSICS``.
+        rows: (N, nrow) ``mjSTATE_INTEGRATION`` rows, the authoritative state (warm start included).
+        state: (N, nstate) view of ``rows``: the ``mjSTATE_FULLPHYSICS`` state (time, qpos, qvel, act,
+            history), usable with ``mj_setState(..., STATE_SPEC)``.
         sensordata: (N, nsensordata) sensor values of the current state.
-        xfrc: (N, nbody, 6) external wrenches (force, torque in world frame at the body CoM) applied
-            during the next step, e.g. pushes.
+        xfrc: (N, nbody, 6) view of ``rows``: external wrenches (force, torque in world frame at the
+            body CoM) applied during the next step, e.g. pushes.
     """
 
     def __init__(self, model: mujoco.MjModel, nbatch: int, frame_skip: int, nthread: int | None = None):
@@ -71,28 +93,35 @@ class BatchSim:
         self.frame_skip = int(frame_skip)
         self.nthread = default_threads(model, self.nbatch, self.frame_skip) if nthread is None else int(nthread)
         self.nstate = mujoco.mj_stateSize(model, STATE_SPEC)
-        self.ncontrol = mujoco.mj_stateSize(model, CONTROL_SPEC)
-        self._datas = [mujoco.MjData(model) for _ in range(max(1, self.nthread))]
-        self._pool = rollout.Rollout(nthread=self.nthread)
-        self._models = [model] * self.nbatch
-        # small chunks balance the threads (rows with more contacts take longer); MuJoCo's own default
-        self._chunk = max(1, self.nbatch // (10 * max(1, self.nthread)))
-        n, fs = self.nbatch, self.frame_skip
-        self.state = np.zeros((n, self.nstate))
-        self.sensordata = np.zeros((n, model.nsensordata))
-        self.xfrc = np.zeros((n, model.nbody, 6))
-        self._control = np.zeros((n, fs, self.ncontrol))
-        self._warmstart = np.zeros((n, model.nv))
-        self._out_state = np.zeros((n, fs, self.nstate))
-        self._out_sensor = np.zeros((n, fs, model.nsensordata))
+        self.nrow = mujoco.mj_stateSize(model, ROW_SPEC)
+        if _component(model, mujoco.mjtState.mjSTATE_HISTORY).stop != self.nstate:
+            raise ValueError("BatchSim needs a model without plugin state (its mjSTATE_FULLPHYSICS state "
+                             "must be the leading time/qpos/qvel/act/history part of mjSTATE_INTEGRATION)")
+        self.control_dt = self.frame_skip * model.opt.timestep
+        self.qpos_slice = _component(model, mujoco.mjtState.mjSTATE_QPOS)
+        self.qvel_slice = _component(model, mujoco.mjtState.mjSTATE_QVEL)
+        self._ctrl_slice = _component(model, mujoco.mjtState.mjSTATE_CTRL)
+        self._warm_slice = _component(model, mujoco.mjtState.mjSTATE_WARMSTART)
+        xfrc_slice = _component(model, mujoco.mjtState.mjSTATE_XFRC_APPLIED)
         self._scratch = mujoco.MjData(model)
-        self.qpos_slice = slice(1, 1 + model.nq)
-        self.qvel_slice = slice(1 + model.nq, 1 + model.nq + model.nv)
-        self.control_dt = fs * model.opt.timestep
+        self._batch: mj_batch.Batch | None = None
+        self._data: mujoco.MjData | None = None
+        if self.nbatch == 1:
+            self._data = mujoco.MjData(model)
+            self.rows = np.zeros((1, self.nrow))
+            self._batch_sensordata = None
+        else:
+            self._batch = mj_batch.Batch(model, self.nbatch, nthread=max(1, self.nthread))
+            self.rows = self._batch.state
+            self._batch_sensordata = self._batch.bind("sensordata")
+        self.state = self.rows[:, :self.nstate]
+        self.xfrc = self.rows[:, xfrc_slice].reshape(self.nbatch, model.nbody, 6)
+        self._ctrl = self.rows[:, self._ctrl_slice]
+        self.sensordata = np.zeros((self.nbatch, model.nsensordata))
 
     # ------------------------------------------------------------------ state
     def initial_state(self, qpos: np.ndarray, qvel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Full physics state and forward-pass sensordata of a configuration (time 0)."""
+        """Full physics state (``STATE_SPEC``) and forward-pass sensordata of a configuration (time 0)."""
         d = self._scratch
         mujoco.mj_resetData(self.model, d)
         d.qpos[:] = qpos
@@ -104,7 +133,9 @@ class BatchSim:
         return state, d.sensordata.copy()
 
     def set_rows(self, rows: np.ndarray, states: np.ndarray, sensordata: np.ndarray) -> None:
-        """Overwrite rows (indices) of the batch with given states and their sensordata."""
+        """Overwrite rows (indices) of the batch with given ``STATE_SPEC`` states and their sensordata;
+        their warm start, controls and applied wrenches start from zero (as after ``mj_resetData``)."""
+        self.rows[rows] = 0.0
         self.state[rows] = states
         self.sensordata[rows] = sensordata
 
@@ -117,29 +148,40 @@ class BatchSim:
     def time(self) -> np.ndarray:
         return self.state[:, 0]
 
+    def warmstart(self) -> np.ndarray:
+        """(N, nv) view of each row's constraint-solver warm start (``qacc_warmstart``)."""
+        return self.rows[:, self._warm_slice]
+
     # ------------------------------------------------------------------- step
     def step(self, ctrl: np.ndarray) -> None:
         """Apply ``ctrl`` (N, nu) and ``self.xfrc`` for ``frame_skip`` physics steps, all rows at once."""
-        nu = self.model.nu
-        self._control[:, :, :nu] = ctrl[:, None, :]
-        self._control[:, :, nu:] = self.xfrc.reshape(self.nbatch, 1, -1)
-        self._warmstart[:] = 0.0
-        self._pool.rollout(
-            self._models, self._datas, self.state, self._control,
-            control_spec=CONTROL_SPEC, skip_checks=True, nstep=self.frame_skip,
-            initial_warmstart=self._warmstart, state=self._out_state, sensordata=self._out_sensor,
-            chunk_size=self._chunk,
-        )
-        self.state[:] = self._out_state[:, -1]
-        self.sensordata[:] = self._out_sensor[:, -1]
+        self._ctrl[:] = ctrl
+        if self._data is not None:
+            self._step_one()
+        else:
+            self._batch.step(nstep=self.frame_skip)
+            np.copyto(self.sensordata, self._batch_sensordata)
+
+    def _step_one(self) -> None:
+        """N = 1: load the row into one MjData, ``mj_step`` ``frame_skip`` times, save it back."""
+        m, d, row = self.model, self._data, self.rows[0]
+        mujoco.mj_setState(m, d, row, ROW_SPEC)
+        for _ in range(self.frame_skip):
+            mujoco.mj_step(m, d)
+        mujoco.mj_getState(m, d, row, ROW_SPEC)
+        self.sensordata[0] = d.sensordata
+
+    # ---------------------------------------------------------------- pickling
+    def __getstate__(self) -> dict[str, Any]:
+        return {"model": self.model, "nbatch": self.nbatch, "frame_skip": self.frame_skip,
+                "nthread": self.nthread, "rows": np.array(self.rows), "sensordata": self.sensordata.copy()}
+
+    def __setstate__(self, saved: dict[str, Any]) -> None:
+        """Rebuild the thread pool and MjData of a pickled sim, then restore its rows."""
+        self.__init__(saved["model"], saved["nbatch"], saved["frame_skip"], saved["nthread"])
+        self.rows[:] = saved["rows"]
+        self.sensordata[:] = saved["sensordata"]
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.close()
-            self._pool = None
-
-    def __del__(self) -> None:  # pragma: no cover - interpreter shutdown order varies
-        try:
-            self.close()
-        except Exception:
-            pass
+        self._batch = None
+        self._batch_sensordata = None

@@ -129,5 +129,14 @@ class BipedVectorEnv(VectorEnv):
             info[key] = info[key].copy()
             info[key][rows] = value
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without any renderer (recreated on the next ``render()``); the physics pool is
+        rebuilt by :class:`~biped_envs.sim.BatchSim` on unpickling."""
+        state = self.__dict__.copy()
+        for key in ("_renderer", "_render_data"):
+            if key in state:
+                state[key] = None
+        return state
+
     def close_extras(self, **kwargs: Any) -> None:
         self.core.close()
