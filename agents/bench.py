@@ -7,10 +7,15 @@ Modes (``steps_per_s`` always counts env steps: one control step of one env = 1)
 * ``async``   — ``gym.make_vec(id, N, vectorization_mode="async")`` (one process per env).
 * ``native``  — ``gym.make_vec(id, N)``: the package's own VectorEnv (all N states in one
   ``mujoco.rollout`` call per step).
-* ``physics`` — the raw physics limit of the same compiled model, frame skip and thread count:
-  ``mujoco.rollout.Rollout`` over long horizons (chunks of ``physics_chunk`` physics steps, each
-  from the reset state) with zero controls, the same control spec (ctrl + applied wrenches) and
-  preallocated outputs; converted to env steps (physics steps / frame_skip).
+* ``physics`` — the raw physics limit of exactly the native env's configuration: a fresh
+  :class:`~biped_envs.sim.BatchSim` with the native env's model, frame skip, thread count and
+  reset rows, advanced over long horizons (chunks of ``physics_chunk`` physics steps per call,
+  each chunk from the reset rows) with zero controls; converted to env steps (physics steps /
+  frame_skip). native/physics is then the cost of the task code alone.
+* ``physics_step`` — the same BatchSim, one control step per call (``BatchSim.step`` with a
+  preallocated zero ctrl): the bound for any step API at this N.
+* ``physics1`` — a plain ``mj_step`` loop on one ``MjData`` on the calling thread, from the
+  single env's reset state (N = 1 only): the bound for a single env.
 
 With ``single`` measured, Gymnasium's ``InvertedDoublePendulum-v5`` single env is stepped the
 same way as a reference (mode ``"reference:InvertedDoublePendulum-v5"``; skipped with a note if
@@ -42,24 +47,20 @@ from typing import Any, Callable, Sequence
 import gymnasium as gym
 import mujoco
 import numpy as np
-from mujoco import rollout
 
 import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs.config import load_yaml
+from biped_envs.sim import STATE_SPEC, BatchSim
 
 from .provenance import package_versions
 
-MODES: tuple[str, ...] = ("single", "sync", "async", "native", "physics")
+MODES: tuple[str, ...] = ("single", "physics1", "sync", "async", "native", "physics", "physics_step")
 REFERENCE_ID = "InvertedDoublePendulum-v5"
 REFERENCE_MODE = f"reference:{REFERENCE_ID}"
 DEFAULT_CONFIG = "benchmarks/default.yaml"
 SETTING_KEYS = ("steps", "warmup", "repeats", "physics_chunk", "seed")
-CONTROL_SPEC = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
-# mode "physics": a rollout call's outputs (state + sensordata of N rows x chunk steps) are kept
-# under this size, so big models or batches do not turn the limit into a memory-bandwidth test
-PHYSICS_MAX_OUTPUT_BYTES = 4 * 2**20
 # measurement order within one N: fast ones first, Gymnasium's process-per-env last
-_ORDER = ("native", "physics", "sync", "async")
+_ORDER = ("native", "physics", "physics_step", "sync", "async")
 
 
 class _Interrupted(Exception):
@@ -267,11 +268,11 @@ def _bench_vector(make: Callable[[], gym.vector.VectorEnv], mode: str, n: int, s
         _close(env)
 
 
-def _bench_physics(env_id: str, env_kwargs: dict, n: int, steps: int, warmup: int, repeats: int,
-                   chunk: int, seed: int) -> dict[str, Any]:
-    venv = pool = None
+def _native_sim(env_id: str, env_kwargs: dict, n: int, seed: int) -> tuple[BatchSim, np.ndarray]:
+    """A fresh :class:`BatchSim` with the native vector env's model, frame skip and thread count,
+    and the env's reset rows (seeded ``seed``): the exact physics configuration ``native`` steps."""
+    venv = gym.make_vec(env_id, num_envs=n, **env_kwargs)
     try:
-        venv = gym.make_vec(env_id, num_envs=n, **env_kwargs)
         base = venv.unwrapped
         try:
             model, frame_skip, nthread = base.task.model, int(base.task.frame_skip), int(base.core.sim.nthread)
@@ -279,47 +280,90 @@ def _bench_physics(env_id: str, env_kwargs: dict, n: int, steps: int, warmup: in
             raise TypeError(f"{env_id}: native vector env {type(base).__name__} has no task.model / "
                             f"task.frame_skip / core.sim.nthread") from exc
         venv.reset(seed=seed)
-        initial = np.array(base.core.sim.state, dtype=np.float64, copy=True)
+        rows = np.array(base.core.sim.rows, dtype=np.float64, copy=True)
+    finally:
         _close(venv)
-        venv = None
+    return BatchSim(model, n, frame_skip, nthread), rows
 
-        nstate = initial.shape[1]
-        row_bytes = 8 * (nstate + model.nsensordata) * n
-        chunk = min(chunk, steps * frame_skip, max(1, PHYSICS_MAX_OUTPUT_BYTES // row_bytes))
-        chunk = max(frame_skip, (chunk // frame_skip) * frame_skip)
-        nchunks = -(-steps * frame_skip // chunk)
-        ncontrol = mujoco.mj_stateSize(model, CONTROL_SPEC)
-        models = [model] * n
-        datas = [mujoco.MjData(model) for _ in range(max(1, nthread))]
-        pool = rollout.Rollout(nthread=nthread)
-        control = np.zeros((n, chunk, ncontrol))
-        warmstart = np.zeros((n, model.nv))
-        out_state = np.zeros((n, chunk, nstate))
-        out_sensor = np.zeros((n, chunk, model.nsensordata))
-        chunk_size = max(1, n // max(1, nthread))
 
-        def loop(count: int) -> float:
-            call = pool.rollout
-            t0 = time.perf_counter()
-            for _ in range(count):
-                call(models, datas, initial, control, control_spec=CONTROL_SPEC, skip_checks=True,
-                     nstep=chunk, initial_warmstart=warmstart, state=out_state, sensordata=out_sensor,
-                     chunk_size=chunk_size)
-            return time.perf_counter() - t0
+def _bench_physics(env_id: str, env_kwargs: dict, mode: str, n: int, steps: int, warmup: int, repeats: int,
+                   chunk: int, seed: int) -> dict[str, Any]:
+    """Modes ``physics`` (long horizons: ``chunk`` physics steps per call, each chunk from the reset
+    rows) and ``physics_step`` (one control step per call): the native env's own BatchSim, zero controls."""
+    sim = None
+    try:
+        sim, initial = _native_sim(env_id, env_kwargs, n, seed)
+        fs = sim.frame_skip
+        ctrl = np.zeros((n, sim.model.nu))
+        if mode == "physics":
+            chunk = max(fs, (min(chunk, steps * fs) // fs) * fs)
+            nchunks = -(-steps * fs // chunk)
 
-        loop(max(1, -(-warmup * frame_skip // chunk)) if warmup > 0 else 0)
-        seconds = _timed_runs(lambda: loop(nchunks), repeats)
-        physics_steps = nchunks * chunk
-        finite = bool(np.isfinite(out_state).all())
-        return _summary("physics", n, n * physics_steps // frame_skip, seconds, nthread=nthread,
-                        frame_skip=frame_skip, physics_steps_per_row=physics_steps, chunk=chunk,
-                        state_finite=finite)
+            def loop(count: int) -> float:
+                advance, rows, elapsed = sim.advance, sim.rows, 0.0
+                for _ in range(count):
+                    rows[:] = initial
+                    t0 = time.perf_counter()
+                    advance(chunk)
+                    elapsed += time.perf_counter() - t0
+                return elapsed
+
+            loop(max(1, -(-warmup * fs // chunk)) if warmup > 0 else 0)
+            seconds = _timed_runs(lambda: loop(nchunks), repeats)
+            physics_steps = nchunks * chunk
+            extra = {"chunk": chunk}
+        else:
+            def loop(count: int) -> float:
+                step = sim.step
+                sim.rows[:] = initial
+                t0 = time.perf_counter()
+                for _ in range(count):
+                    step(ctrl)
+                return time.perf_counter() - t0
+
+            loop(warmup)
+            seconds = _timed_runs(lambda: loop(steps), repeats)
+            physics_steps = steps * fs
+        finite = bool(np.isfinite(sim.rows).all())
+        return _summary(mode, n, n * physics_steps // fs, seconds, nthread=sim.nthread, frame_skip=fs,
+                        physics_steps_per_row=physics_steps, state_finite=finite, **extra if mode == "physics" else {})
     except KeyboardInterrupt:
         raise _Interrupted from None
     finally:
-        _close(venv)
-        if pool is not None:
-            pool.close()
+        if sim is not None:
+            sim.close()
+
+
+def _bench_physics1(env_id: str, env_kwargs: dict, steps: int, warmup: int, repeats: int,
+                    seed: int) -> dict[str, Any]:
+    """Mode ``physics1``: a plain ``mj_step`` loop on one MjData, calling thread, zero controls, from
+    the single env's reset state; ``steps`` control steps (``steps * frame_skip`` physics steps)."""
+    env = None
+    try:
+        env = gym.make(env_id, **env_kwargs)
+        env.reset(seed=seed)
+        base = env.unwrapped
+        model, fs = base.task.model, int(base.task.frame_skip)
+        initial = np.array(base.core.sim.state[0], copy=True)
+        data = mujoco.MjData(model)
+
+        def loop(count: int) -> float:
+            mujoco.mj_resetData(model, data)
+            mujoco.mj_setState(model, data, initial, STATE_SPEC)
+            step, total = mujoco.mj_step, count * fs
+            t0 = time.perf_counter()
+            for _ in range(total):
+                step(model, data)
+            return time.perf_counter() - t0
+
+        loop(warmup)
+        seconds = _timed_runs(lambda: loop(steps), repeats)
+        return _summary("physics1", 1, steps, seconds, nthread=0, frame_skip=fs,
+                        physics_steps_per_row=steps * fs, state_finite=bool(np.isfinite(data.qpos).all()))
+    except KeyboardInterrupt:
+        raise _Interrupted from None
+    finally:
+        _close(env)
 
 
 # ------------------------------------------------------------------------- run
@@ -331,13 +375,15 @@ def _ratios(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
         entry: dict[str, Any] = {"num_envs": n}
         native = best.get(("native", n))
         for key, other in (("native_over_sync", "sync"), ("native_over_async", "async"),
-                           ("native_over_physics", "physics")):
+                           ("native_over_physics", "physics"), ("native_over_physics_step", "physics_step")):
             if native is not None and best.get((other, n)):
                 entry[key] = native / best[(other, n)]
         if n == 1:
             single = best.get(("single", 1))
             if single is not None and best.get((REFERENCE_MODE, 1)):
                 entry["single_over_reference"] = single / best[(REFERENCE_MODE, 1)]
+            if single is not None and best.get(("physics1", 1)):
+                entry["single_over_physics1"] = single / best[("physics1", 1)]
             if single is not None and native is not None:
                 entry["single_over_native"] = single / native
         if len(entry) > 1:
@@ -357,7 +403,9 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
     Returns ``{"env", "env_kwargs", "machine", "versions", "settings", "results", "ratios",
     "notes", "interrupted"}``; each result has ``mode``, ``num_envs``, ``steps_per_s`` (best of
     the repeats) and ``median_steps_per_s``; ``ratios`` has, per N, ``native_over_sync``,
-    ``native_over_async``, ``native_over_physics`` and at N = 1 ``single_over_reference``.
+    ``native_over_async``, ``native_over_physics``, ``native_over_physics_step`` and at N = 1
+    ``single_over_reference``, ``single_over_physics1`` and ``single_over_native`` (each where
+    both of its modes were measured).
 
     Raises ValueError for an unregistered id (listing the ``biped_envs/`` ids), a non-positive
     or non-integer N, unknown modes or bad settings.
@@ -380,6 +428,8 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
     plan: list[tuple[str, int]] = []
     if "single" in modes:
         plan += [(REFERENCE_MODE, 1), ("single", 1)]
+    if "physics1" in modes:
+        plan += [("physics1", 1)]
     for n in ns:
         plan += [(m, n) for m in _ORDER if m in modes]
 
@@ -435,7 +485,9 @@ def _measure(env_id: str, env_kwargs: dict, mode: str, n: int, steps: int, warmu
     if mode == "native":
         return _bench_vector(lambda: gym.make_vec(env_id, num_envs=n, **env_kwargs),
                              mode, n, steps, warmup, repeats, seed)
-    return _bench_physics(env_id, env_kwargs, n, steps, warmup, repeats, chunk, seed)
+    if mode == "physics1":
+        return _bench_physics1(env_id, env_kwargs, steps, warmup, repeats, seed)
+    return _bench_physics(env_id, env_kwargs, mode, n, steps, warmup, repeats, chunk, seed)
 
 
 # ----------------------------------------------------------------------- table
@@ -469,7 +521,8 @@ def format_table(result: dict[str, Any]) -> str:
     if ratios:
         lines += ["", "ratios (best steps/s):"]
         names = {"native_over_sync": "native/sync", "native_over_async": "native/async",
-                 "native_over_physics": "native/physics", "single_over_reference": f"single/{REFERENCE_ID}",
+                 "native_over_physics": "native/physics", "native_over_physics_step": "native/physics_step",
+                 "single_over_reference": f"single/{REFERENCE_ID}", "single_over_physics1": "single/physics1",
                  "single_over_native": "single/native"}
         for entry in ratios:
             parts = [f"{label} = {entry[key]:.2f}x" for key, label in names.items() if key in entry]

@@ -178,14 +178,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_eval)
 
-    p = sub.add_parser("bench", help="steps/s: single, Sync/Async vector, native vector, raw physics")
-    p.add_argument("--env", default=DEFAULT_ENV)
-    p.add_argument("--num-envs", default="1,16,64")
-    p.add_argument("--steps", type=int, default=None, help="env steps per measurement")
-    p.add_argument("--modes", default=None, help="comma-separated subset of single,sync,async,native,physics")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
-    p.add_argument("--json")
-    p.add_argument("--quiet", action="store_true")
+    p = sub.add_parser("bench", help="steps/s: single, Sync/Async vector, native vector, raw physics",
+                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--env", default=DEFAULT_ENV, help="registered env id")
+    p.add_argument("--num-envs", default="1,16,64", help="comma-separated N values")
+    p.add_argument("--steps", type=int, default=None,
+                   help="step() calls per timed run (None: from configs/benchmarks/default.yaml)")
+    p.add_argument("--modes", default=None, help="comma-separated subset of single,physics1,sync,async,"
+                   "native,physics,physics_step (None: all)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
+    p.add_argument("--json", default=None, help="write the result JSON here (None: no file)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_bench)
 
     p = sub.add_parser("push-sweep", help="largest recoverable pelvis push per direction vs the ankle-only bound")

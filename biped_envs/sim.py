@@ -162,11 +162,21 @@ class BatchSim:
             self._batch.step(nstep=self.frame_skip)
             np.copyto(self.sensordata, self._batch_sensordata)
 
-    def _step_one(self) -> None:
-        """N = 1: load the row into one MjData, ``mj_step`` ``frame_skip`` times, save it back."""
+    def advance(self, nstep: int) -> None:
+        """``nstep`` physics steps of every row with the controls and wrenches already in ``rows``,
+        in one call on the same path as :meth:`step` (a long-horizon physics reference)."""
+        if self._data is not None:
+            self._step_one(nstep)
+        else:
+            self._batch.step(nstep=int(nstep))
+            np.copyto(self.sensordata, self._batch_sensordata)
+
+    def _step_one(self, nstep: int | None = None) -> None:
+        """N = 1: load the row into one MjData, ``mj_step`` ``nstep`` (default ``frame_skip``)
+        times, save it back."""
         m, d, row = self.model, self._data, self.rows[0]
         mujoco.mj_setState(m, d, row, ROW_SPEC)
-        for _ in range(self.frame_skip):
+        for _ in range(self.frame_skip if nstep is None else nstep):
             mujoco.mj_step(m, d)
         mujoco.mj_getState(m, d, row, ROW_SPEC)
         self.sensordata[0] = d.sensordata

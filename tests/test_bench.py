@@ -15,8 +15,8 @@ ENV = "biped_envs/AnklePrototype-v0"
 
 @pytest.fixture(scope="module")
 def tiny() -> dict:
-    return run_bench(ENV, [1, 4], steps=50, warmup=5, repeats=1,
-                     modes=("single", "sync", "native", "physics"), progress=False)
+    return run_bench(ENV, [1, 4], steps=30, warmup=3, repeats=2,
+                     modes=("single", "physics1", "sync", "native", "physics", "physics_step"), progress=False)
 
 
 def _by_key(result: dict) -> dict:
@@ -27,42 +27,80 @@ def test_structure(tiny):
     assert tiny["env"] == ENV
     assert tiny["env_kwargs"] == {}
     assert tiny["interrupted"] is False
-    for key in ("platform", "processor", "cpu_count", "python"):
+    for key in ("platform", "processor", "cpu_count", "cpu_usable", "python", "loadavg_start", "loadavg_end"):
         assert key in tiny["machine"]
+    assert tiny["machine"]["cpu_count"] >= 1
     assert set(tiny["versions"]) == {"biped_envs", "mujoco", "gymnasium", "numpy"}
-    assert tiny["versions"]["mujoco"]
-    assert tiny["settings"]["steps"] == 50 and tiny["settings"]["repeats"] == 1
-    assert tiny["settings"]["warmup"] == 5
+    import mujoco
+    assert tiny["versions"]["mujoco"] == mujoco.__version__
+    assert tiny["settings"]["steps"] == 30 and tiny["settings"]["repeats"] == 2
+    assert tiny["settings"]["warmup"] == 3
+    assert tiny["settings"]["modes"] == ["single", "physics1", "sync", "native", "physics", "physics_step"]
 
     got = _by_key(tiny)
-    expected = {("single", 1)} | {(m, n) for m in ("sync", "native", "physics") for n in (1, 4)}
+    expected = ({("single", 1), ("physics1", 1)}
+                | {(m, n) for m in ("sync", "native", "physics", "physics_step") for n in (1, 4)})
     assert expected <= set(got)
-    assert not any(r["mode"] == "single" and r["num_envs"] != 1 for r in tiny["results"])
+    assert not any(r["mode"] in ("single", "physics1") and r["num_envs"] != 1 for r in tiny["results"])
     for r in tiny["results"]:
-        assert r["steps_per_s"] > 0 and math.isfinite(r["steps_per_s"])
-        assert r["median_steps_per_s"] <= r["steps_per_s"]
-        assert len(r["seconds"]) == 1
-    assert got[("native", 4)]["env_steps_per_run"] == 4 * 50
-    phys = got[("physics", 4)]
-    assert phys["state_finite"] and phys["physics_steps_per_row"] % phys["frame_skip"] == 0
-    assert phys["nthread"] == got[("native", 4)]["nthread"]
+        rates = r["runs_steps_per_s"]
+        assert len(r["seconds"]) == 2 == len(rates)
+        assert all(s > 0 for s in r["seconds"])
+        # best and median are computed from the two timed runs
+        assert r["steps_per_s"] == max(rates)
+        assert r["median_steps_per_s"] == pytest.approx((rates[0] + rates[1]) / 2)
+        assert r["steps_per_s"] == pytest.approx(r["env_steps_per_run"] / min(r["seconds"]))
+        assert math.isfinite(r["steps_per_s"])
+    assert got[("native", 4)]["env_steps_per_run"] == 4 * 30
+    for mode in ("physics", "physics_step"):
+        phys = got[(mode, 4)]
+        assert phys["state_finite"] and phys["physics_steps_per_row"] % phys["frame_skip"] == 0
+        assert phys["nthread"] == got[("native", 4)]["nthread"]      # the native env's own configuration
+        assert phys["env_steps_per_run"] == 4 * phys["physics_steps_per_row"] // phys["frame_skip"]
+    assert got[("physics_step", 4)]["physics_steps_per_row"] == 30 * got[("physics_step", 4)]["frame_skip"]
+    assert got[("physics", 4)]["chunk"] % got[("physics", 4)]["frame_skip"] == 0
+    assert got[("physics1", 1)]["nthread"] == 0
 
     # the reference is either measured or skipped with a note
     if (REFERENCE_MODE, 1) not in got:
         assert any("InvertedDoublePendulum" in note for note in tiny["notes"])
 
 
-def test_ratios(tiny):
-    got = _by_key(tiny)
-    ratios = {r["num_envs"]: r for r in tiny["ratios"]}
-    assert set(ratios) == {1, 4}
-    for n in (1, 4):
-        native = got[("native", n)]["steps_per_s"]
-        assert ratios[n]["native_over_sync"] == pytest.approx(native / got[("sync", n)]["steps_per_s"])
-        assert ratios[n]["native_over_physics"] == pytest.approx(native / got[("physics", n)]["steps_per_s"])
-    if (REFERENCE_MODE, 1) in got:
-        assert ratios[1]["single_over_reference"] == pytest.approx(
-            got[("single", 1)]["steps_per_s"] / got[(REFERENCE_MODE, 1)]["steps_per_s"])
+def test_ratios_pair_the_right_entries(monkeypatch):
+    """Ratios come from independently measured entries: give each (mode, N) a distinct prime
+    rate and check every ratio is the quotient of the intended pair (and nothing else)."""
+    primes = iter([2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47])
+    rates: dict = {}
+
+    def fake(env_id, env_kwargs, mode, n, steps, warmup, repeats, chunk, seed, notes):
+        rates[(mode, n)] = float(next(primes))
+        return bench._summary(mode, n, int(rates[(mode, n)] * 1000), [1000.0] * repeats)
+
+    monkeypatch.setattr(bench, "_measure", fake)
+    result = run_bench(ENV, [1, 8], steps=1, warmup=0, repeats=1, modes=MODES, progress=False)
+    ratios = {r["num_envs"]: r for r in result["ratios"]}
+    assert set(ratios) == {1, 8}
+    pairs = {"native_over_sync": "sync", "native_over_async": "async", "native_over_physics": "physics",
+             "native_over_physics_step": "physics_step"}
+    for n in (1, 8):
+        for key, other in pairs.items():
+            assert ratios[n][key] == rates[("native", n)] / rates[(other, n)]
+    assert ratios[1]["single_over_reference"] == rates[("single", 1)] / rates[(REFERENCE_MODE, 1)]
+    assert ratios[1]["single_over_physics1"] == rates[("single", 1)] / rates[("physics1", 1)]
+    assert ratios[1]["single_over_native"] == rates[("single", 1)] / rates[("native", 1)]
+    assert set(ratios[8]) == {"num_envs"} | set(pairs)
+    # every measured (mode, N) is in the results exactly once, in the planned order
+    assert [(r["mode"], r["num_envs"]) for r in result["results"]] == list(rates)
+
+
+def test_cli_bench_help_shows_every_default():
+    from agents.cli import build_parser
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command").choices["bench"]
+    for action in sub._actions:
+        if action.dest == "help":
+            continue
+        assert action.help and "default" in sub._get_formatter()._expand_help(action), action.dest
 
 
 def test_json_round_trip_and_table(tiny):
@@ -70,8 +108,9 @@ def test_json_round_trip_and_table(tiny):
     assert json.loads(text) == tiny
     table = format_table(tiny)
     assert ENV in table and "mujoco" in table and "native/sync" in table and "native/physics" in table
-    for mode in ("single", "sync", "native", "physics"):
+    for mode in ("single", "physics1", "sync", "native", "physics", "physics_step"):
         assert mode in table
+    assert "native/physics_step" in table and "single/physics1" in table
 
 
 def test_async_tiny():
