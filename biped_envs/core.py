@@ -12,6 +12,7 @@ acceleration, seen as a jump of the simulation clock) terminates the row with
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
@@ -65,19 +66,21 @@ class BatchCore:
                 "physics_error": np.zeros(len(rows), dtype=bool)}
 
     def check_action(self, action: np.ndarray) -> np.ndarray:
-        """Validate a (N, nu) action batch; clip to [-1, 1]. Raise on wrong shape or non-finite values."""
+        """Validate a (N, nu) action batch; return it as float64 clipped to [-1, 1]. Raise on
+        wrong shape or non-finite values. One reduction decides finiteness: a sum of finite values
+        is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs."""
         action = np.asarray(action)
         if action.shape != (self.num_envs, self.nu):
             raise ValueError(f"action has shape {action.shape}; expected {(self.num_envs, self.nu)} "
                              f"(num_envs, action dim) in [-1, 1]")
         if action.dtype.kind not in "fiu":
             raise TypeError(f"action dtype {action.dtype} is not a real number type")
-        action = action.astype(np.float64, copy=False)
-        if not np.isfinite(action).all():
+        if action.dtype.kind == "f" and not math.isfinite(action.sum()) and not np.isfinite(action).all():
             bad = np.argwhere(~np.isfinite(action))[0]
             raise ValueError(f"action contains NaN or inf (env {bad[0]}, component {bad[1]}: "
                              f"{action[tuple(bad)]}); actions must be finite, in [-1, 1]")
-        return np.clip(action, -1.0, 1.0)
+        clipped = np.minimum(action, 1.0, dtype=np.float64)   # a fresh array: callers may keep it
+        return np.maximum(clipped, -1.0, out=clipped)
 
     def step(self, action: np.ndarray, active: np.ndarray | None = None) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
@@ -92,11 +95,12 @@ class BatchCore:
         t = self.time()
         sensordata = sim.sensordata
         error = self._diverged(t)
-        if error.any():
+        any_error = bool(error.any())
+        if any_error:
             sensordata = np.where(error[:, None], 0.0, np.nan_to_num(sensordata))
         reward, terminated, info = task.evaluate(sensordata, action, t)
         obs = task.observe(sensordata, t)
-        if error.any():
+        if any_error:
             obs[error] = self.obs[error]
             reward = np.where(error, 0.0, reward)
             for key in info:
@@ -109,11 +113,17 @@ class BatchCore:
         return obs, reward, terminated, truncated, info
 
     def _diverged(self, t: np.ndarray) -> np.ndarray:
-        state = self.sim.state
-        finite = np.isfinite(state).all(axis=1) & np.isfinite(self.sim.sensordata).all(axis=1)
-        clock_ok = np.abs(state[:, 0] - t) < 0.5 * self._timestep
-        speed_ok = (np.abs(self.sim.qvel()) < MAX_JOINT_SPEED).all(axis=1)  # False for NaN too
-        return ~(finite & clock_ok & speed_ok)
+        """Rows whose state or sensors are non-finite, whose clock jumped (MuJoCo's reset after a
+        bad acceleration) or whose speed exceeds :data:`MAX_JOINT_SPEED`. Finiteness is read from
+        row sums (NaN and inf propagate), with the exact test only for rows whose sum is not finite."""
+        sim = self.sim
+        state, sensordata = sim.state, sim.sensordata
+        finite = np.isfinite(state.sum(axis=1) + sensordata.sum(axis=1))
+        if not finite.all():   # a non-finite entry, or an overflowing sum of finite ones
+            finite = np.isfinite(state).all(axis=1) & np.isfinite(sensordata).all(axis=1)
+        ok = finite & (np.abs(state[:, 0] - t) < 0.5 * self._timestep)
+        ok &= np.abs(sim.qvel()).max(axis=1) < MAX_JOINT_SPEED    # False for NaN too
+        return ~ok
 
     def close(self) -> None:
         self.sim.close()

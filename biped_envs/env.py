@@ -16,8 +16,7 @@ def unbatch_info(info: dict[str, np.ndarray], row: int) -> dict[str, Any]:
     """Row ``row`` of a batched info dict: scalars as Python/NumPy scalars, vectors as arrays."""
     out: dict[str, Any] = {}
     for key, value in info.items():
-        v = value[row]
-        out[key] = v.copy() if isinstance(v, np.ndarray) else v.item()
+        out[key] = value.item(row) if value.ndim == 1 else value[row].copy()
     return out
 
 

@@ -118,6 +118,7 @@ class BatchSim:
         self.xfrc = self.rows[:, xfrc_slice].reshape(self.nbatch, model.nbody, 6)
         self._ctrl = self.rows[:, self._ctrl_slice]
         self.sensordata = np.zeros((self.nbatch, model.nsensordata))
+        self._row0, self._sensordata0 = self.rows[0], self.sensordata[0]
 
     # ------------------------------------------------------------------ state
     def initial_state(self, qpos: np.ndarray, qvel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -174,12 +175,12 @@ class BatchSim:
     def _step_one(self, nstep: int | None = None) -> None:
         """N = 1: load the row into one MjData, ``mj_step`` ``nstep`` (default ``frame_skip``)
         times, save it back."""
-        m, d, row = self.model, self._data, self.rows[0]
+        m, d, row, step = self.model, self._data, self._row0, mujoco.mj_step
         mujoco.mj_setState(m, d, row, ROW_SPEC)
         for _ in range(self.frame_skip if nstep is None else nstep):
-            mujoco.mj_step(m, d)
+            step(m, d)
         mujoco.mj_getState(m, d, row, ROW_SPEC)
-        self.sensordata[0] = d.sensordata
+        np.copyto(self._sensordata0, d.sensordata)
 
     # ---------------------------------------------------------------- pickling
     def __getstate__(self) -> dict[str, Any]:
