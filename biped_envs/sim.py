@@ -44,9 +44,10 @@ STEP_SECONDS_BASE = 1.5e-6
 STEP_SECONDS_PER_DOF = 2.2e-6
 
 #: A control step's physics (all rows, single-threaded, by the cost model) must cost at least
-#: this before worker threads pay: waking a thread pool costs ~0.4 ms per call on that VM, and
-#: 2 threads were 0.35-0.65x of the calling thread for the pendulums at N <= 64 (``biped bench``,
-#: whose pendulum N = 64 calls cost ~1.9 ms by this model).
+#: this before worker threads pay. On that VM waking a thread pool cost ~0.4 ms per call, and
+#: ``biped bench`` found 2 threads 0.35-0.65x of the calling thread for the pendulums at N <= 64;
+#: the bar sits above the costliest of those calls (AnklePrototype, N = 64, frame skip 5:
+#: ~1.9 ms by the cost model) and below TEOBalance at N = 16 (~6.6 ms).
 THREAD_MIN_CALL_SECONDS = 2.5e-3
 
 
