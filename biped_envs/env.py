@@ -16,8 +16,7 @@ def unbatch_info(info: dict[str, np.ndarray], row: int) -> dict[str, Any]:
     """Row ``row`` of a batched info dict: scalars as Python/NumPy scalars, vectors as arrays."""
     out: dict[str, Any] = {}
     for key, value in info.items():
-        v = value[row]
-        out[key] = v.copy() if isinstance(v, np.ndarray) else v.item()
+        out[key] = value.item(row) if value.ndim == 1 else value[row].copy()
     return out
 
 
@@ -84,6 +83,15 @@ class BipedEnv(gym.Env):
             self._viewer.overlay = self.render_overlay
             self._viewer.show(state, sensordata)
         return None
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without the renderer (recreated on the next ``render()``); the physics pool is
+        rebuilt by :class:`~biped_envs.sim.BatchSim` on unpickling."""
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        state["_viewer"] = None
+        state.pop("_render_data", None)
+        return state
 
     def close(self) -> None:
         if self._renderer is not None:

@@ -157,6 +157,13 @@ class BipedVectorEnv(VectorEnv):
         self._renderer.overlay = self.render_overlay
         return self._renderer.frame(self.core.sim.state[row], self.core.sim.sensordata[row])
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without any renderer (recreated on the next ``render()``); the physics pool is
+        rebuilt by :class:`~biped_envs.sim.BatchSim` on unpickling."""
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
+
     def close_extras(self, **kwargs: Any) -> None:
         if self._renderer is not None:
             self._renderer.close()
