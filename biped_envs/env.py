@@ -41,6 +41,11 @@ class BipedEnv(gym.Env):
         self._render_data: mujoco.MjData | None = None
         self._seeded = False
 
+    @property
+    def obs_layout(self) -> dict[str, slice]:
+        """Observation block name -> slice of the observation (the task's ``obs_layout``)."""
+        return self.task.obs_layout
+
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         if seed is not None:

@@ -56,6 +56,7 @@ class BipedVectorEnv(VectorEnv):
         self.task = task_factory(**kwargs)
         self.core = BatchCore(self.task, num_envs, num_threads)
         self.num_envs = num_envs
+        self.obs_layout = self.task.obs_layout  # block name -> slice of one row's observation
         self.single_observation_space = self.task.observation_space
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, num_envs)

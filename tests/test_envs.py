@@ -212,9 +212,10 @@ def test_rollout_info_reward_and_observations(env_id, task):
     obs = np.array([r[1] for r in records])
     constant = np.flatnonzero(np.ptp(obs, axis=0) == 0.0)
     if task == "balance":
-        nj = env.unwrapped.task.njoints
-        assert set(constant) <= set(range(2 * nj, 5 * nj)), f"constant components {constant}"
-        np.testing.assert_array_equal(obs[:, 2 * nj:], 0.0)
+        layout = env.unwrapped.obs_layout
+        ref_cols = np.r_[layout["r"], layout["rd"], layout["rdd"]]
+        assert set(constant) <= set(ref_cols), f"constant components {constant}"
+        np.testing.assert_array_equal(obs[:, ref_cols], 0.0)
         assert len(records) > steps + 1, "random torques never ended a balance episode"
     else:
         assert constant.size == 0, f"observation components {constant} never change"
@@ -268,6 +269,26 @@ def test_different_seeds_differ(env_id):
 
 
 # -------------------------------------------------------------------- pickling / async
+@pytest.mark.parametrize("env_id", ALL_IDS)
+def test_obs_layout_names_the_whole_observation(env_id):
+    """obs_layout: ordered, contiguous, disjoint blocks covering the observation; the same on both faces."""
+    env = gym.make(env_id)
+    layout = env.unwrapped.obs_layout
+    stops = [0] + [sl.stop for sl in layout.values()]
+    assert [sl.start for sl in layout.values()] == stops[:-1]
+    assert stops[-1] == env.observation_space.shape[0]
+    assert all(sl.stop > sl.start for sl in layout.values())
+    venv = gym.make_vec(env_id, num_envs=2)
+    assert venv.unwrapped.obs_layout == layout
+    obs, _ = env.reset(seed=3)
+    nj = env.unwrapped.task.njoints
+    assert layout["q"] == slice(0, nj) and layout["qd"] == slice(nj, 2 * nj)
+    joint_pos = [env.unwrapped.task.model.sensor(f"{j}_pos").adr[0] for j in env.unwrapped.task.spec.joints]
+    np.testing.assert_array_equal(obs[layout["q"]][:len(joint_pos)], env.unwrapped.core.sim.sensordata[0, joint_pos])
+    venv.close()
+    env.close()
+
+
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_env_creators_pickle(env_id):
     kw = short(env_id, 10)
@@ -507,9 +528,10 @@ def test_balance_with_pushes(env_id, pendulum_config):
     nj = task.njoints
     p = task.settings.push
     obs, info = env.reset(seed=0)
-    absolute = obs[:nj] @ task.platform.to_absolute.T
+    layout = task.obs_layout
+    absolute = obs[layout["q"]] @ task.platform.to_absolute.T
     assert np.all(np.abs(absolute) <= math.radians(task.settings.balance_tilt_deg) + 1e-12)
-    np.testing.assert_array_equal(obs[2 * nj:], 0.0)
+    np.testing.assert_array_equal(obs[np.r_[layout["r"], layout["rd"], layout["rdd"]]], 0.0)
     forces = []
     zero = np.zeros(env.action_space.shape, dtype=np.float32)
     for _ in range(int(round(0.6 / task.dt))):

@@ -222,7 +222,7 @@ def test_ankle_static_zmp_free_foot_after_settling(seed):
         obs, reward, terminated, truncated, info = env.step(action)
         assert not (terminated or truncated)
     com = sensor(m, core.sim.sensordata[0], "com")
-    assert np.abs(obs[2:4]).max() < 1e-3, "not settled"
+    assert np.abs(obs[env.unwrapped.obs_layout["qd"]]).max() < 1e-3, "not settled"
     assert info["zmp_valid"] and info["zmp_margin"] > 0
     assert np.linalg.norm(info["zmp"] - com[:2]) < 2e-3, (info["zmp"], com[:2])
     assert info["normal_force"] == pytest.approx(m.body_subtreemass[0] * 9.8, rel=1e-3)

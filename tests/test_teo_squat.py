@@ -69,19 +69,20 @@ def test_observation_and_info(env):
     assert env.observation_space.shape == (2 * nj + 18,)
     obs, info = env.reset(seed=0)
     h, hd, hdd = task.reference(np.array([0.0]))
-    np.testing.assert_array_equal(obs[-3:], [h[0], hd[0], hdd[0]])
+    ref = task.obs_layout["reference"]
+    np.testing.assert_array_equal(obs[ref], [h[0], hd[0], hdd[0]])
     for _ in range(20):
         obs, reward, term, trunc, info = env.step(task.nominal_action.astype(np.float32))
     t = 20 * task.dt
     h, hd, hdd = task.reference(np.array([t]))
-    np.testing.assert_array_equal(obs[-3:], [h[0], hd[0], hdd[0]])
+    np.testing.assert_array_equal(obs[ref], [h[0], hd[0], hdd[0]])
     for key in ("zmp", "zmp_valid", "zmp_margin", "physics_error", "com", "capture_point",
                 "capture_point_margin", "support_polygon", "fallen", "com_reference", "com_error"):
         assert key in info, key
     np.testing.assert_allclose(info["com_error"], info["com"] - info["com_reference"], atol=1e-15)
     assert info["com_reference"][2] == pytest.approx(h[0], abs=1e-3)  # soles on z = 0 (contact: ~0.5 mm in)
     # the CoM block of the observation minus the constant target offset is the CoM error
-    com_rel = obs[2 * nj + 7:2 * nj + 10]
+    com_rel = obs[task.obs_layout["com"]]
     np.testing.assert_allclose(com_rel - np.r_[task.com_target_offset, h[0]], info["com_error"], atol=1e-9)
     terms = [k for k in info if k.startswith("reward/")]
     assert terms[-1] == "reward/com_tracking" and sum(info[k] for k in terms) == reward
@@ -216,7 +217,7 @@ def run_squat(num_envs: int, seed: int, **env_kwargs):
         rec["margin"].append(info["zmp_margin"])
         rec["valid"].append(info["zmp_valid"])
         rec["com"].append(info["com"][:, 2])
-        rec["knee"].append(obs[:, task.joints.index("right_knee")])
+        rec["knee"].append(obs[:, task.obs_layout["q"]][:, task.joints.index("right_knee")])
     assert trunc.all() and not term.any()
     venv.close()
     return task, fell, {k: np.array(v) for k, v in rec.items()}

@@ -135,10 +135,8 @@ class BalancePolicy(BatchPolicy):
 
     # ------------------------------------------------------------------ readouts
     def split(self, obs: np.ndarray) -> dict[str, np.ndarray]:
-        j = self.nj
-        return {"q": obs[:, :j], "qd": obs[:, j:2 * j], "height": obs[:, 2 * j],
-                "gravity": obs[:, 2 * j + 1:2 * j + 4], "gyro": obs[:, 2 * j + 4:2 * j + 7],
-                "com": obs[:, 2 * j + 7:2 * j + 10], "com_vel": obs[:, 2 * j + 10:2 * j + 13]}
+        """The observation's named blocks (the task's ``obs_layout``), each (N, size)."""
+        return {name: obs[:, sl] for name, sl in self.task.obs_layout.items()}
 
     def capture_point(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(xi (N, 2), c (N, 2), omega (N,)) relative to the mid-feet point."""

@@ -19,7 +19,8 @@ PLATFORMS = ("AnklePrototype-v0", "DoublePendulum-v0")
 class PendulumView:
     """What a controller knows about a pendulum env: its platform, parameters and torque limits.
 
-    The observation is ``[q, qd, r, rd, rdd]`` (see biped_envs.tasks.pendulum).
+    The observation is read through the task's ``obs_layout`` (blocks ``q, qd, r, rd, rdd``; see
+    biped_envs.tasks.pendulum).
     """
 
     platform: str
@@ -29,6 +30,7 @@ class PendulumView:
     torque_limits: np.ndarray
     foot: Any = None
     foot_mass: float = 0.0
+    layout: dict[str, slice] | None = None
 
     @classmethod
     def of(cls, env: Any, requires_torque: bool = True, policy: str = "") -> "PendulumView":
@@ -43,11 +45,11 @@ class PendulumView:
         foot = task.spec.feet[0]
         foot_mass = float(task.model.body(foot.body).mass[0])
         return cls(name, task.params, task.dt, task.njoints, np.asarray(task.params.torque_limits, float),
-                   foot, foot_mass)
+                   foot, foot_mass, dict(task.obs_layout))
 
     def split(self, obs: np.ndarray) -> tuple[np.ndarray, ...]:
-        j = self.njoints
-        return tuple(obs[:, i * j:(i + 1) * j] for i in range(5))
+        """(q, qd, r, rd, rdd), each (N, J), from a batch of observations."""
+        return tuple(obs[:, self.layout[name]] for name in ("q", "qd", "r", "rd", "rdd"))
 
     def dynamics(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         p = self.params

@@ -2,7 +2,7 @@
 
 Per control step, on a batch of observations (layout: :mod:`biped_envs.tasks.teo_squat`):
 
-1. Reference: the CoM height h, its rate and acceleration are the last three observation values.
+1. Reference: the CoM height h, its rate and acceleration are the observation block ``reference``.
 2. Whole-body feed-forward pose: the task's :class:`~biped_envs.tasks.teo_squat.SquatKinematics`
    tabulates, over the bend's height range, the upright pelvis position that puts the model's CoM at
    height h exactly over the CoM target point with both soles at their standing poses (Newton on the
@@ -136,9 +136,8 @@ class SquatPolicy(BatchPolicy):
 
     # ------------------------------------------------------------------ readouts
     def split(self, obs: np.ndarray) -> dict[str, np.ndarray]:
-        j = self.nj
-        return {"q": obs[:, :j], "qd": obs[:, j:2 * j], "com": obs[:, 2 * j + 7:2 * j + 10],
-                "com_vel": obs[:, 2 * j + 10:2 * j + 13], "ref": obs[:, -3:]}
+        """The observation's named blocks (the task's ``obs_layout``), each (N, size)."""
+        return {name: obs[:, sl] for name, sl in self.task.obs_layout.items()}
 
     def interp(self, table: np.ndarray, h: np.ndarray) -> np.ndarray:
         """Table (H, K) linearly interpolated at heights h (N,) -> (N, K) (clamped at the ends)."""
@@ -153,7 +152,7 @@ class SquatPolicy(BatchPolicy):
         state = np.where(episode_start[:, None], 0.0, state)
         iq, ic = state[:, :nleg], state[:, nleg:]
         o = self.split(obs)
-        h, hd = o["ref"][:, 0], o["ref"][:, 1]
+        h, hd = o["reference"][:, 0], o["reference"][:, 1]
 
         # slow CoM correction from the measured error
         target = np.concatenate([np.broadcast_to(self.offset, (n, 2)), h[:, None]], axis=1)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import Sequence
 
 import copy
 
@@ -17,6 +18,19 @@ def sensor_slice(model: mujoco.MjModel, name: str) -> slice:
     """Columns of ``sensordata`` holding sensor ``name``."""
     s = model.sensor(name)
     return slice(int(s.adr[0]), int(s.adr[0] + s.dim[0]))
+
+
+def obs_layout_of(blocks: Sequence[tuple[str, int]]) -> dict[str, slice]:
+    """The named, contiguous blocks of a flat observation: ``[("q", 12), ("qd", 12), ...]`` ->
+    ``{"q": slice(0, 12), "qd": slice(12, 24), ...}`` in observation order (an ordered dict)."""
+    layout: dict[str, slice] = {}
+    start = 0
+    for name, size in blocks:
+        if name in layout:
+            raise ValueError(f"observation block {name!r} appears twice")
+        layout[name] = slice(start, start + int(size))
+        start += int(size)
+    return layout
 
 
 def with_timestep(model: mujoco.MjModel, timestep: float) -> mujoco.MjModel:
@@ -34,7 +48,9 @@ class Task(ABC):
 
     Attributes set by implementations: ``model`` (MjModel), ``spec`` (RobotSpec),
     ``frame_skip``, ``dt`` (control period, s), ``max_steps`` (truncation),
-    ``observation_space`` / ``action_space`` (of one env).
+    ``observation_space`` / ``action_space`` (of one env), ``obs_layout`` (observation block name ->
+    slice of the flat observation, in order and covering it; like Gymnasium's ``observation_structure``
+    or dm_control's named observations: ``obs[..., task.obs_layout["com"]]``).
     """
 
     model: mujoco.MjModel
@@ -44,6 +60,7 @@ class Task(ABC):
     max_steps: int
     observation_space: spaces.Box
     action_space: spaces.Box
+    obs_layout: dict[str, slice]
 
     @abstractmethod
     def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:

@@ -29,10 +29,12 @@ from ..pushes import PushGenerator
 from ..references import Schedule, interleave_joints, random_setpoints, thesis_step_setpoints
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
-from .base import Task, sensor_slice, with_timestep
+from .base import Task, obs_layout_of, sensor_slice, with_timestep
 from .settings import TaskSettings, load_task_settings
 
 TASKS = ("track", "balance")
+#: observation blocks (J values each): joint angles, velocities, reference and its two derivatives
+OBS_BLOCKS = ("q", "qd", "r", "rd", "rdd")
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,7 @@ class PendulumTask(Task):
         self.max_steps = int(round(self.settings.episode_seconds / self.dt))
         nj = len(spec.joints)
         self.njoints = nj
+        self.obs_layout = obs_layout_of([(name, nj) for name in OBS_BLOCKS])
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(5 * nj,), dtype=np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
         self._q = [sensor_slice(model, f"{j}_pos") for j in spec.joints]

@@ -8,6 +8,9 @@ Observation (float64), J = 12 leg joints (14 with ``upper_body="trunk_joints"``:
     [q (J), qdot (J), pelvis height (1), gravity direction in the IMU frame (3), IMU gyro (3),
      CoM - mid-feet point (3), CoM velocity (3), per-foot normal force / (m g) (2: right, left)]
 
+named in :attr:`TEOBalanceTask.obs_layout` as ``q``, ``qd``, ``pelvis_height``, ``gravity``, ``gyro``,
+``com``, ``com_vel``, ``foot_force`` (read blocks through it, e.g. ``obs[:, task.obs_layout["com"]]``).
+
 Action (float32, [-1, 1]^nu): the MuJoCo ``ctrl`` of the normalized actuators
 (:mod:`biped_envs.robots.actuation`); for servos, the normalized position targets. The action
 holding the nominal pose is :attr:`TEOBalanceTask.nominal_action`.
@@ -54,7 +57,7 @@ from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 from ..validation import check_bool, check_choice, check_kwargs, check_real
-from .base import Task, sensor_slice, with_timestep
+from .base import Task, obs_layout_of, sensor_slice, with_timestep
 from .settings import BaseTaskSettings, PushSettings
 
 DEFAULT_CONFIG = "envs/teo_balance.yaml"
@@ -219,6 +222,8 @@ class TEOBalanceTask(Task):
         self.max_steps = int(round(s.episode_seconds / self.dt))
         nj = len(joints)
         self.njoints = nj
+        self.obs_layout = obs_layout_of([("q", nj), ("qd", nj), ("pelvis_height", 1), ("gravity", 3), ("gyro", 3),
+                                         ("com", 3), ("com_vel", 3), ("foot_force", len(TEO_SPEC.feet))])
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(2 * nj + 15,), dtype=np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
 

@@ -24,10 +24,11 @@ nominal stance's CoM is 45 mm behind the sole centres, so holding it there leans
 from the start). Deeper values of ``depth`` are rejected at construction, naming the limit.
 
 Observation: TEOBalance's (see :mod:`biped_envs.tasks.teo_balance`) followed by the reference
-``[h_ref, dh_ref/dt, d2h_ref/dt2]`` (m, m/s, m/s^2; CoM height above the mid-feet point), so a
+``[h_ref, dh_ref/dt, d2h_ref/dt2]`` (m, m/s, m/s^2; CoM height above the mid-feet point; block
+``reference`` of :attr:`TEOSquatTask.obs_layout`), so a
 controller and an RL agent see the same input. The horizontal target is a constant offset from the
 mid-feet point (:attr:`TEOSquatTask.com_target_offset`), so the CoM error is
-``obs[com block] - (offset_x, offset_y, h_ref)``.
+``obs[..., obs_layout["com"]] - (offset_x, offset_y, h_ref)``.
 
 Reward terms: ``com_tracking`` (Gaussian kernel of the CoM height error, scale
 ``reward_scales.com_tracking`` m) after TEOBalance's ``zmp_margin``, ``zmp_outside``,
@@ -45,6 +46,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from gymnasium import spaces
 
 from .. import rewards
 from ..config import ConfigError, ConfigSource, from_mapping, load_yaml
@@ -321,7 +323,7 @@ class TEOSquatTask(TEOBalanceTask):
         self.com_target_offset = kin.offset.copy()
         self._times = squat.times
         base_shape = self.observation_space.shape[0]
-        from gymnasium import spaces
+        self.obs_layout = {**self.obs_layout, "reference": slice(base_shape, base_shape + 3)}
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(base_shape + 3,), dtype=np.float64)
 
     # ------------------------------------------------------------------------------ reference
