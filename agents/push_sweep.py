@@ -93,6 +93,20 @@ def ankle_only_bounds(task: Any, directions: Sequence[str | float] = tuple(DIREC
     return out
 
 
+def sweepable_envs() -> list[str]:
+    """The registered ids whose envs take the ``push_schedule`` kwarg (the ones a push sweep can drive)."""
+    import biped_envs
+
+    out = []
+    for env_id in biped_envs.ENV_IDS:
+        try:
+            gym.make(env_id, push_schedule=[]).close()
+        except TypeError:
+            continue
+        out.append(env_id)
+    return out
+
+
 def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int], push_time: float) -> np.ndarray:
     """One episode per row of ``venv`` with one push ``impulses[row]`` (N s, (R, 2)) at ``push_time``.
 
@@ -145,7 +159,13 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
             raise ValueError(f"env kwarg {key!r} is set by the push sweep; leave it out")
     kw = {**env_kwargs, "push_schedule": [], "episode_seconds": float(episode_seconds)}
     nd = len(dirs)
-    venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)
+    try:
+        venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)
+    except TypeError as exc:
+        if "push_schedule" not in str(exc):
+            raise
+        raise ValueError(f"push-sweep needs an env with deterministic pushes (env kwarg push_schedule); "
+                         f"{env_id} has none. Supported envs: {', '.join(sweepable_envs())}") from None
     task = venv.unwrapped.task
     bounds = ankle_only_bounds(task, directions)
     policy = policy_factory(venv)

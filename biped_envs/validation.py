@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any, Iterable
 
+import numpy as np
+
 
 def check_choice(name: str, value: Any, allowed: Iterable[Any]) -> Any:
     """Return ``value`` if it is one of ``allowed``, else raise ``ValueError`` naming all three."""
@@ -36,9 +38,10 @@ def check_positive(name: str, value: Any) -> float:
 
 
 def check_int(name: str, value: Any, *, low: int | None = None) -> int:
-    """An integer (not a bool) of at least ``low``."""
-    if isinstance(value, bool) or not isinstance(value, int):
+    """An integer (Python or NumPy, not a bool) of at least ``low``, returned as a Python int."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name}={value!r} must be an integer, got {type(value).__name__}")
+    value = int(value)
     if low is not None and value < low:
         raise ValueError(f"{name}={value!r} must be >= {low}")
     return value

@@ -276,3 +276,18 @@ def test_config_bad_reference_settings(pendulum_config, reference, kwargs, match
         env = gym.make(ANKLE, config=path, **kwargs)
         env.reset(seed=0)
         env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+
+
+def test_check_int_accepts_numpy_integers_only():
+    from biped_envs.validation import check_int
+    for value in (np.int64(3), np.int32(3), np.uint8(3), 3):
+        out = check_int("n", value, low=1)
+        assert out == 3 and type(out) is int
+    for value in (np.float64(3.0), 3.0, True, np.bool_(True), "3"):
+        with pytest.raises(TypeError, match="must be an integer"):
+            check_int("n", value)
+    with pytest.raises(ValueError, match=r"n=0 must be >= 1"):
+        check_int("n", np.int64(0), low=1)
+    venv = gym.make_vec("biped_envs/AnklePrototype-v0", num_envs=np.int64(2))
+    assert venv.num_envs == 2
+    venv.close()

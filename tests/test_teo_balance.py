@@ -38,6 +38,7 @@ def test_construction_and_spaces():
     assert np.asarray(info["support_polygon"]).shape == (8, 2)
     assert [k for k in info if k.startswith("reward/")] == [f"reward/{t}" for t in TERMS]
     assert sum(info[f"reward/{t}"] for t in TERMS) == reward
+    assert "trunk_tilt" not in info and 0.0 <= info["pelvis_tilt"] < 0.01
     env.close()
     # the other variants build
     for kw in ({"upper_body": "trunk_joints"}, {"upper_body": "none"}, {"actuation": "torque"}):

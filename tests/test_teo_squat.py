@@ -134,11 +134,13 @@ def test_ik_pose_puts_com_on_target_with_soles_fixed():
     (True, r"depth=True must be a real number"),
 ])
 def test_bad_depth(depth, match):
-    with pytest.raises(ValueError, match=match) as err:
+    exc = TypeError if "real number" in match else ValueError
+    with pytest.raises(exc, match=match) as err:
         gym.make(ENV, depth=depth)
+    assert not isinstance(err.value, TypeError if exc is ValueError else ValueError)
     text = str(err.value)
     assert "right_ankle_pitch reaches its soft limit -23.1 deg" in text and "depth <= 0.03" in text
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(exc, match=match):
         gym.make_vec(ENV, num_envs=2, depth=depth)
 
 

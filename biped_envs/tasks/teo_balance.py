@@ -26,6 +26,8 @@ ZMP's signed margin to the support polygon), ``zmp_outside`` (``physics.outside_
 deviation (RMS over the joints) from the nominal pose), ``upright`` (Gaussian kernel of the pelvis tilt), ``control`` (mean
 squared action change), ``alive``; each term in ``info["reward/<term>"]``.
 
+``info["pelvis_tilt"]``: the angle (rad) between the pelvis z axis and the world vertical.
+
 Termination (``info["fallen"]``): a fall is any of
 
 * floor contact of a non-foot body (``info["fall_contact"]``): the model's ``*_floor_contact`` contact
@@ -437,7 +439,7 @@ class TEOBalanceTask(Task):
         info = {k: r[k] for k in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
                                   "capture_point_margin", "support_polygon", "support_count", "normal_force")}
         info["zmp_ft"], info["zmp_ft_valid"] = self.zmp_from_ankle_ft(sensordata)
-        info["trunk_tilt"] = tilt
+        info["pelvis_tilt"] = tilt
         info["fallen"] = fallen
         info.update(flags)
         info.update(parts)

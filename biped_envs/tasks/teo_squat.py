@@ -63,9 +63,9 @@ OWN_KWARGS = frozenset({"depth"})
 #: TEOBalanceTask's keyword arguments, passed through (keep in step with teo_balance.py)
 
 
-class DepthError(ValueError, TypeError):
-    """A bad ``depth``: caught as ValueError (the brief of this env) and as TypeError (the package's
-    convention for wrong types)."""
+class DepthError(ValueError):
+    """A ``depth`` value outside (0, reachable depth]; a ``depth`` that is not a real number raises
+    ``TypeError`` (the package's convention for wrong types)."""
 
 
 @dataclass(frozen=True)
@@ -283,13 +283,14 @@ def reachable_depth(upper_body: str, com_over: str, margin_deg: float) -> tuple[
 
 
 def check_depth(value: Any, upper_body: str, com_over: str, margin_deg: float) -> float:
-    """``depth`` as a float in (0, reachable]; DepthError (a ValueError) naming the limit otherwise."""
+    """``depth`` as a float in (0, reachable]; TypeError for a non-number, DepthError (a ValueError)
+    for a value out of range, both naming the limit."""
     limit, joint, soft = reachable_depth(upper_body, com_over, float(margin_deg))
     allowed = (f"allowed: 0 < depth <= {limit:.4f} m, where {joint} reaches its soft limit "
                f"{math.degrees(soft):.1f} deg less the {margin_deg:g} deg margin "
                f"(CoM held over the {com_over.replace('_', ' ')}, upper_body={upper_body!r})")
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise DepthError(f"depth={value!r} must be a real number (m); {allowed}")
+        raise TypeError(f"depth={value!r} must be a real number (m); {allowed}")
     depth = float(value)
     if not math.isfinite(depth) or depth <= 0.0:
         raise DepthError(f"depth={value!r} must be finite and > 0 (m); {allowed}")
