@@ -112,11 +112,11 @@ def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int
 
     Returns (R,) bool: the row reached its time limit without a fall. ``venv.num_envs`` must equal R.
     """
-    task = venv.unwrapped.task
+    core = venv.unwrapped.core
     n = venv.num_envs
     impulses = np.asarray(impulses, dtype=np.float64).reshape(n, 2)
     for row in range(n):
-        task.set_push_schedule(row, [[push_time, impulses[row, 0], impulses[row, 1]]])
+        core.set_push_schedule(row, [[push_time, impulses[row, 0], impulses[row, 1]]])
     obs, _ = venv.reset(seed=[int(s) for s in seeds])
     state, starts = None, np.ones(n, dtype=bool)
     live = np.ones(n, dtype=bool)

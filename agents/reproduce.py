@@ -191,9 +191,7 @@ def _squat_episode(env_kwargs: dict, seed: int) -> dict[str, np.ndarray]:
     task = env.unwrapped.task
     policy = make_policy("squat", env)
     model = task.model
-    jids = model.actuator_trnid[:, 0]
-    lo, hi = model.jnt_range[jids].T
-    act_cols = [list(task.joints).index(model.joint(int(j)).name) for j in jids]
+    act_cols = [list(task.joints).index(name) for name in task.servo.joints]
     foot = task.spec.feet[0]
     obs, info = env.reset(seed=seed)
     rec: dict[str, list] = {k: [] for k in ("t", "q", "target", "h_ref", "com", "com_ref", "com_error", "zmp",
@@ -206,7 +204,7 @@ def _squat_episode(env_kwargs: dict, seed: int) -> dict[str, np.ndarray]:
         steps += 1
         t = steps * task.dt
         target = np.empty(task.njoints)
-        target[act_cols] = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.asarray(action, float)
+        target[act_cols] = task.servo.target(env.unwrapped.core.state.prev_ctrl[0])  # the servo targets sent
         centres, yaw = task.sole_frames(env.unwrapped.core.sim.sensordata[:1])
         rec["t"].append(t)
         rec["q"].append(obs[task.obs_layout["q"]].copy())

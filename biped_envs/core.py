@@ -1,9 +1,16 @@
 """BatchCore: a task over N physics states — the one implementation behind both env faces.
 
-The Gymnasium ``Env`` is a BatchCore of one; the native ``VectorEnv`` a BatchCore of N. Each
+The Gymnasium ``Env`` is a BatchCore of one; the native ``VectorEnv`` a BatchCore of N. Everything that changes during an episode lives in one
+:class:`~biped_envs.tasks.state.EpisodeState` (``core.state``: step counters, per-row generators,
+previous action and ctrl, push state, reference schedule); the task holds only constants. Each
 row owns a ``numpy.random.Generator`` (row i of a vector env seeded with ``seed + i`` is the
 single env seeded with ``seed + i``), so same seeds and actions give bit-identical
 trajectories on both paths.
+
+One step: the task maps the clipped action to the MuJoCo ctrl (``Task.controls``, e.g. servo targets
+around the nominal pose, rate-limited), advances the pushes, the physics runs, the reference is
+computed once and handed to ``observe`` and ``evaluate`` (which only read the state), then the core
+records ``prev_action`` / ``prev_ctrl``.
 
 Diverging physics (non-finite state or sensors, or MuJoCo's own reset after a bad
 acceleration, seen as a jump of the simulation clock) terminates the row with
@@ -18,6 +25,7 @@ import numpy as np
 
 from .sim import BatchSim
 from .tasks.base import Task
+from .tasks.state import EpisodeState
 
 MAX_JOINT_SPEED = 1.0e3  # rad/s or m/s; beyond this a state is treated as diverged
 
@@ -29,40 +37,53 @@ class BatchCore:
         self.task = task
         self.num_envs = int(num_envs)
         self.sim = BatchSim(task.model, self.num_envs, task.frame_skip, nthread)
-        self.rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(self.num_envs)]
-        task.allocate(self.num_envs, self.rngs)
-        self.steps = np.zeros(self.num_envs, dtype=np.int64)
+        self.state: EpisodeState = task.new_state(self.num_envs)
         self.obs = np.zeros((self.num_envs,) + task.observation_space.shape)
         self.nu = task.model.nu
         self._timestep = task.model.opt.timestep
         self._all = np.ones(self.num_envs, dtype=bool)
 
+    @property
+    def steps(self) -> np.ndarray:
+        """Control steps since each row's reset (``state.step``)."""
+        return self.state.step
+
     def time(self, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
         """Control time of each row (s): steps * dt, exact on both paths."""
-        return self.steps[rows] * self.task.dt
+        return self.state.step[rows] * self.task.dt
 
     def seed(self, rows: Sequence[int], seeds: Sequence[int | None]) -> None:
         for row, seed in zip(rows, seeds):
-            self.rngs[row] = np.random.default_rng(seed)
+            self.state.rng[row] = np.random.default_rng(seed)
+
+    def set_push_schedule(self, rows: int | Sequence[int], schedule: object) -> None:
+        """Give batch ``rows`` their own deterministic push schedule (``[t, impulse_x, impulse_y]`` triples),
+        effective from their next reset; the task must have been built with ``push_schedule``."""
+        pusher = getattr(self.task, "pusher", None)
+        if pusher is None:
+            raise ValueError("set_push_schedule needs a task with pushes (built with push_schedule)")
+        pusher.set_schedule(self.state.push, rows, schedule)
 
     def reset_rows(self, rows: np.ndarray) -> np.ndarray:
         """Reset the given rows (in order); return their observations."""
         rows = np.asarray(rows, dtype=np.int64)
         for row in rows:
-            qpos, qvel = self.task.reset_row(int(row), self.rngs[row])
+            qpos, qvel = self.task.reset_row(int(row), self.state)
             state, sensordata = self.sim.initial_state(qpos, qvel)
             self.sim.set_rows(np.array([row]), state, sensordata)
-            self.steps[row] = 0
+            self.state.step[row] = 0
         self.sim.xfrc[rows] = 0.0
-        obs = self.task.observe(self.sim.sensordata[rows], self.time(rows), rows)
+        ref = self.task.reference(self.state, self.time(rows), rows)
+        obs = self.task.observe(self.sim.sensordata[rows], ref)
         self.obs[rows] = obs
         return obs
 
     def reset_info(self, rows: np.ndarray) -> dict[str, np.ndarray]:
-        """The info of freshly reset rows: ZMP read-outs of their initial state, no physics error."""
+        """The info of freshly reset rows: ZMP read-outs of their initial state, no physics error, no
+        rate-limited command."""
         zmp, valid, margin, _ = self.task.zmp(self.sim.sensordata[rows])
         return {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
-                "physics_error": np.zeros(len(rows), dtype=bool)}
+                "physics_error": np.zeros(len(rows), dtype=bool), "speed_saturated": np.zeros(len(rows), dtype=bool)}
 
     def check_action(self, action: np.ndarray) -> np.ndarray:
         """Validate a (N, nu) action batch; clip to [-1, 1]. Raise on wrong shape or non-finite values."""
@@ -85,17 +106,21 @@ class BatchCore:
         results are meaningless (the caller resets them); they draw no random numbers."""
         action = self.check_action(action)
         active = self._all if active is None else active
-        task, sim = self.task, self.sim
-        task.apply_pushes(self.time(), sim.xfrc, active)
-        sim.step(action)
-        self.steps += 1
+        task, sim, st = self.task, self.sim, self.state
+        ctrl, saturated = task.controls(action, st)
+        task.apply_pushes(st, self.time(), sim.xfrc, active)
+        sim.step(ctrl)
+        st.step += 1
         t = self.time()
         sensordata = sim.sensordata
         error = self._diverged(t)
         if error.any():
             sensordata = np.where(error[:, None], 0.0, np.nan_to_num(sensordata))
-        reward, terminated, info = task.evaluate(sensordata, action, t)
-        obs = task.observe(sensordata, t)
+        ref = task.reference(st, t)
+        reward, terminated, info = task.evaluate(sensordata, action, ref, st)
+        obs = task.observe(sensordata, ref)
+        st.prev_action[:] = action
+        st.prev_ctrl[:] = ctrl
         if error.any():
             obs[error] = self.obs[error]
             reward = np.where(error, 0.0, reward)
@@ -105,6 +130,7 @@ class BatchCore:
             terminated = terminated | error
         truncated = (self.steps >= task.max_steps) & ~terminated
         info["physics_error"] = error
+        info["speed_saturated"] = saturated
         self.obs[:] = obs
         return obs, reward, terminated, truncated, info
 

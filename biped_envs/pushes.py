@@ -1,14 +1,18 @@
 """External pushes on one body over a batch: seeded random pushes or deterministic schedules.
 
 A push is a constant world-frame force F = J / T on the body's CoM (``xfrc_applied``) for
-``duration`` T, i.e. an impulse J. Random pushes (``PushSettings``): impulse uniform in
-``impulse``, horizontal direction uniform in ``directions`` (deg), the next push an ``interval``
-(uniform) after the previous one ends, the first one an interval after reset. Schedules are
-``[t, impulse_x, impulse_y]`` rows, each delivered at the first control step at or after t.
+``duration`` T, i.e. an impulse J. The force is held over whole control steps of length dt; when T is
+not a multiple of dt, the last step of the push carries the force scaled by the fraction of that step
+inside [t0, t0 + T), so the delivered impulse is exactly J (F dt floor(T/dt) + F (T - dt floor(T/dt))).
+Random pushes (``PushSettings``): impulse uniform in ``impulse``, horizontal direction uniform in
+``directions`` (deg), the next push an ``interval`` (uniform) after the previous one ends, the first
+one an interval after reset. Schedules are ``[t, impulse_x, impulse_y]`` rows, each delivered at the
+first control step at or after t.
 
-Each row draws only from its own generator, only when it is active (a row about to be reset
-draws nothing), and always in the same order, so pushed trajectories stay bit-identical on the
-single-env and vector-env paths.
+The generator itself is constant; its per-row arrays are the :class:`~biped_envs.tasks.state.PushState`
+of the batch's :class:`~biped_envs.tasks.state.EpisodeState`. Each row draws only from its own
+generator, only when it is active (a row about to be reset draws nothing), and always in the same
+order, so pushed trajectories stay bit-identical on the single-env and vector-env paths.
 """
 
 from __future__ import annotations
@@ -19,7 +23,11 @@ from typing import Any
 import numpy as np
 
 from .tasks.settings import PushSettings
+from .tasks.state import PushState
 from .validation import check_real
+
+#: slack (s) on time comparisons of control steps (times are multiples of dt, up to rounding)
+TIME_EPS = 1e-9
 
 
 def check_push_schedule(value: Any, name: str = "push_schedule") -> np.ndarray:
@@ -44,68 +52,98 @@ def check_push_schedule(value: Any, name: str = "push_schedule") -> np.ndarray:
 
 
 class PushGenerator:
-    """Pushes on body ``body`` for N rows: ``random`` pushes, or the deterministic ``schedule`` (K, 3)."""
+    """Pushes on body ``body`` for N rows: ``random`` pushes, or the deterministic ``schedule`` (K, 3);
+    ``dt`` is the control period (s)."""
 
-    def __init__(self, settings: PushSettings, body: int, random: bool, schedule: np.ndarray | None = None):
+    def __init__(self, settings: PushSettings, body: int, random: bool, dt: float,
+                 schedule: np.ndarray | None = None):
         if random and schedule is not None:
             raise ValueError("pushes=True (random pushes) and push_schedule (deterministic pushes) exclude each "
                              "other; pass one of them")
         self.settings = settings
         self.body = body
         self.random = random
+        self.dt = float(dt)
         self.schedule = schedule
         self.enabled = random or schedule is not None
 
-    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
-        self._rngs = rngs
-        self._next = np.full(n, np.inf)
-        self._end = np.zeros(n)
-        self._force = np.zeros((n, 3))
-        empty = np.zeros((0, 3))
-        self._row_schedule = [empty if self.schedule is None else self.schedule for _ in range(n)]
-        self._index = np.zeros(n, dtype=np.int64)
+    def new_state(self, n: int) -> PushState:
+        """The push state of ``n`` rows, each with the generator's own schedule (if any)."""
+        sched = np.zeros((0, 3)) if self.schedule is None else self.schedule
+        k = max(1, len(sched))
+        times = np.full((n, k), np.inf)
+        impulses = np.zeros((n, k, 2))
+        times[:, :len(sched)] = sched[:, 0]
+        impulses[:, :len(sched)] = sched[:, 1:]
+        return PushState(next=np.full(n, np.inf), end=np.zeros(n), force=np.zeros((n, 3)),
+                         index=np.zeros(n, dtype=np.int64), times=times, impulses=impulses,
+                         count=np.full(n, len(sched), dtype=np.int64))
 
-    def set_schedule(self, rows: Any, schedule: Any) -> None:
+    @staticmethod
+    def idle_state(n: int) -> PushState:
+        """The push state of ``n`` rows that are never pushed."""
+        return PushState(next=np.full(n, np.inf), end=np.zeros(n), force=np.zeros((n, 3)),
+                         index=np.zeros(n, dtype=np.int64), times=np.full((n, 1), np.inf),
+                         impulses=np.zeros((n, 1, 2)), count=np.zeros(n, dtype=np.int64))
+
+    def set_schedule(self, state: PushState, rows: Any, schedule: Any) -> None:
         """Give ``rows`` (an index or a sequence) their own schedule; it applies from their next reset."""
         if self.schedule is None:
             raise ValueError("set_push_schedule needs a task built with push_schedule (e.g. push_schedule=[])")
-        n = len(self._row_schedule)
+        n = state.count.shape[0]
         rows = np.atleast_1d(np.asarray(rows, dtype=np.int64))
         if rows.size and (rows.min() < 0 or rows.max() >= n):
             raise ValueError(f"rows={rows.tolist()} must lie in [0, {n})")
         sched = check_push_schedule(schedule)
-        for row in rows:
-            self._row_schedule[row] = sched
+        k = len(sched)
+        if k > state.times.shape[1]:  # widen the padded table
+            extra = k - state.times.shape[1]
+            state.times = np.pad(state.times, ((0, 0), (0, extra)), constant_values=np.inf)
+            state.impulses = np.pad(state.impulses, ((0, 0), (0, extra), (0, 0)))
+        state.times[rows] = np.inf
+        state.impulses[rows] = 0.0
+        state.times[rows, :k] = sched[:, 0]
+        state.impulses[rows, :k] = sched[:, 1:]
+        state.count[rows] = k
 
-    def reset_row(self, row: int, rng: np.random.Generator) -> None:
+    def reset_row(self, state: PushState, row: int, rng: np.random.Generator) -> None:
         """Forget row ``row``'s pushes; with random pushes, draw the time of its first one."""
         if self.random:
             lo, hi = self.settings.interval
-            self._next[row] = rng.uniform(lo, hi)
-        self._end[row] = 0.0
-        self._force[row] = 0.0
-        self._index[row] = 0
+            state.next[row] = rng.uniform(lo, hi)
+        state.end[row] = 0.0
+        state.force[row] = 0.0
+        state.index[row] = 0
 
-    def apply(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Write the push forces of the control step starting at times t into ``xfrc`` (N, nbody, 6)."""
+    def apply(self, state: PushState, rngs: list[np.random.Generator], t: np.ndarray, xfrc: np.ndarray,
+              active: np.ndarray) -> None:
+        """Advance ``state`` to the control step starting at times t and write its push forces into
+        ``xfrc`` (N, nbody, 6)."""
         if not self.enabled:
             return
         p = self.settings
         if self.random:
-            for row in np.flatnonzero((t >= self._next) & active):
-                rng = self._rngs[row]
+            for row in np.flatnonzero((t >= state.next) & active):  # only the rows whose push starts
+                rng = rngs[row]
                 impulse = rng.uniform(*p.impulse)
                 angle = math.radians(rng.uniform(*p.directions))
-                self._force[row] = impulse / p.duration * np.array([math.cos(angle), math.sin(angle), 0.0])
-                self._end[row] = t[row] + p.duration
-                self._next[row] = t[row] + p.duration + rng.uniform(*p.interval)
+                state.force[row] = impulse / p.duration * np.array([math.cos(angle), math.sin(angle), 0.0])
+                state.end[row] = t[row] + p.duration
+                state.next[row] = t[row] + p.duration + rng.uniform(*p.interval)
         else:
-            for row in np.flatnonzero(active):
-                sched = self._row_schedule[row]
-                k = self._index[row]
-                if k < len(sched) and t[row] >= sched[k, 0] - 1e-9:
-                    self._force[row] = np.array([sched[k, 1], sched[k, 2], 0.0]) / p.duration
-                    self._end[row] = t[row] + p.duration
-                    self._index[row] = k + 1
-        pushing = t < self._end - 1e-12
-        xfrc[:, self.body, :3] = np.where(pushing[:, None], self._force, 0.0)
+            k = state.index
+            has = k < state.count
+            kk = np.minimum(k, state.times.shape[1] - 1)
+            rows = np.arange(k.shape[0])
+            start = active & has & (t >= state.times[rows, kk] - TIME_EPS)
+            if start.any():
+                idx = np.flatnonzero(start)
+                state.force[idx, :2] = state.impulses[idx, kk[idx]] / p.duration
+                state.force[idx, 2] = 0.0
+                state.end[idx] = t[idx] + p.duration
+                state.index[idx] += 1
+        remaining = state.end - t
+        # whole steps carry the full force; the last, partial one the fraction of it inside the push
+        fraction = np.where(remaining >= self.dt - TIME_EPS, 1.0, np.clip(remaining / self.dt, 0.0, 1.0))
+        fraction = np.where(remaining > TIME_EPS, fraction, 0.0)
+        xfrc[:, self.body, :3] = state.force * fraction[:, None]

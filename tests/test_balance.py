@@ -17,6 +17,7 @@ from agents.controllers.balance import BalancePolicy, balance_gains
 from agents.evaluate import evaluate
 from agents.policy import make_policy
 from agents.push_sweep import ankle_only_bounds, push_sweep
+from biped_envs.core import BatchCore
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 
 ENV_ID = "biped_envs/TEOBalance-v0"
@@ -115,11 +116,12 @@ def test_push_schedule_bad_input(kwargs, exc, match):
 def test_set_push_schedule_per_row():
     venv = gym.make_vec(ENV_ID, num_envs=2, push_schedule=[], episode_seconds=0.5)
     task = venv.unwrapped.task
-    task.set_push_schedule(1, [0.1, 0.0, 4.0])
+    core = venv.unwrapped.core
+    core.set_push_schedule(1, [0.1, 0.0, 4.0])
     with pytest.raises(ValueError, match="rows"):
-        task.set_push_schedule(5, [0.1, 0.0, 4.0])
+        core.set_push_schedule(5, [0.1, 0.0, 4.0])
     with pytest.raises(ValueError, match="needs a task built with push_schedule"):
-        TEOBalanceTask().set_push_schedule(0, [])
+        BatchCore(TEOBalanceTask(), 1).set_push_schedule(0, [])
     venv.reset(seed=0)
     total = np.zeros((2, 3))
     a = np.tile(task.nominal_action, (2, 1)).astype(np.float32)

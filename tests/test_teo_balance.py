@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import biped_envs  # noqa: F401
+from biped_envs.core import BatchCore
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 
 ENV_ID = "biped_envs/TEOBalance-v0"
@@ -80,14 +81,89 @@ def test_sole_kinematics_match_mujoco():
             assert abs(np.angle(np.exp(1j * (yaw[0, i] - np.arctan2(x[1], x[0]))))) < 1e-12
 
 
+def test_action_modes_map_onto_the_servo_targets():
+    """nominal: target = nominal pose + action_scale * action (clipped to the joint range); range: the
+    actuation.py mapping mid + half * action. Checked against the compiled servo's own target, -biasprm0/biasprm1."""
+    nominal = gym.make(ENV_ID).unwrapped.task
+    ranged = gym.make(ENV_ID, action_mode="range").unwrapped.task
+    model = nominal.model
+    lo, hi = model.jnt_range[model.actuator_trnid[:, 0]].T
+    np.testing.assert_array_equal(nominal.nominal_action, 0.0)
+    np.testing.assert_allclose(ranged.servo.target(ranged.nominal_action), nominal.nominal_targets, atol=1e-12)
+    # a servo's ctrl c commands the target (gain * c + bias0) / kp (general actuator, actuation.py)
+    kp = -model.actuator_biasprm[:, 1]
+    target_of = lambda c: (model.actuator_gainprm[:, 0] * c + model.actuator_biasprm[:, 0]) / kp  # noqa: E731
+    rng = np.random.default_rng(0)
+    action = rng.uniform(-1, 1, size=(4, model.nu))
+    core = BatchCore(nominal, 4)
+    core.state.prev_ctrl[:] = nominal.nominal_ctrl
+    nominal._max_dctrl = None  # the mapping alone (the rate limit has its own test)
+    ctrl, _ = nominal.controls(action, core.state)
+    expected = np.clip(nominal.nominal_targets + nominal.action_scale * action, lo, hi)
+    np.testing.assert_allclose(target_of(ctrl), expected, atol=1e-12)
+    ranged._max_dctrl = None
+    ctrl, _ = ranged.controls(action, core.state)
+    np.testing.assert_allclose(target_of(ctrl), 0.5 * (lo + hi) + 0.5 * (hi - lo) * action, atol=1e-12)
+    np.testing.assert_allclose(nominal.action_for_targets(expected), np.clip(action, *(
+        (np.array([lo, hi]) - nominal.nominal_targets) / nominal.action_scale)), atol=1e-12)
+
+
+def test_servo_targets_are_rate_limited_by_the_joint_speed_limits():
+    """A full-scale step of the action moves each servo target by at most limit * dt per control step
+    (knee: 6330 rpm / 235.2 = 2.82 rad/s), flagged in info["speed_saturated"]; "off" disables it."""
+    env = gym.make(ENV_ID, action_mode="range")
+    task = env.unwrapped.task
+    knee = task.servo.joints.index("right_knee")
+    assert task.joint_speed_limits[knee] == pytest.approx(2 * np.pi * 6330 / 60 / 235.2)
+    env.reset(seed=0)
+    core = env.unwrapped.core
+    a = task.nominal_action.astype(np.float32)
+    _, _, _, _, info = env.step(a)
+    assert not info["speed_saturated"]
+    start = task.servo.target(core.state.prev_ctrl[0]).copy()
+    a = np.ones(task.model.nu, dtype=np.float32)
+    _, _, _, _, info = env.step(a)
+    assert info["speed_saturated"]
+    moved = task.servo.target(core.state.prev_ctrl[0]) - start
+    np.testing.assert_allclose(moved, task.joint_speed_limits * task.dt, rtol=1e-9)
+    free = gym.make(ENV_ID, action_mode="range", config=_config_with(joint_speed_limit="off"))
+    free.reset(seed=0)
+    _, _, _, _, info = free.step(a)
+    assert not info["speed_saturated"]
+    np.testing.assert_allclose(free.unwrapped.core.state.prev_ctrl[0], 1.0)
+
+
+def _config_with(**changes):
+    import yaml
+    from biped_envs.config import config_path
+    import tempfile, pathlib  # noqa: E401
+    data = yaml.safe_load(config_path("envs/teo_balance.yaml").read_text())
+    data.update(changes)
+    path = pathlib.Path(tempfile.mkdtemp()) / "teo_balance.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return str(path)
+
+
+@pytest.mark.parametrize("kind", ["zero", "small_random"])
+def test_zero_and_small_random_actions_stand_10s(kind):
+    """Around the nominal pose (action_mode="nominal", the default) the zero action and small random
+    actions (uniform in +-0.05) hold TEO up for the whole 10 s episode without pushes."""
+    env = gym.make(ENV_ID)
+    task = env.unwrapped.task
+    assert task.action_mode == "nominal"
+    env.reset(seed=4)
+    rng = np.random.default_rng(4)
+    for _ in range(task.max_steps):
+        a = np.zeros(task.model.nu) if kind == "zero" else rng.uniform(-0.05, 0.05, task.model.nu)
+        _, _, terminated, truncated, info = env.step(a.astype(np.float32))
+        assert not terminated and not info["fallen"]
+    assert truncated
+
+
 def test_standing_nominal_action_10s_static_zmp():
     env = gym.make(ENV_ID)
     task = env.unwrapped.task
     a = task.nominal_action.astype(np.float32)
-    # the nominal action is the servo-target mapping of the nominal pose (actuation.py)
-    jids = task.model.actuator_trnid[:, 0]
-    lo, hi = task.model.jnt_range[jids].T
-    np.testing.assert_allclose(0.5 * (lo + hi) + 0.5 * (hi - lo) * task.nominal_action, task.nominal_q, atol=1e-12)
     env.reset(seed=3)
     truncated = False
     for _ in range(task.max_steps):
@@ -191,3 +267,50 @@ def test_vector_matches_single_with_pushes_and_falls(tmp_path):
     venv.close()
     for e in envs:
         e.close()
+
+
+@pytest.mark.parametrize("duration", [0.05, 0.1, 0.013])
+def test_push_delivers_its_exact_impulse(duration):
+    """A push of impulse J lasting T delivers J = sum F_k dt also when T is not a multiple of dt = 0.02 s
+    (the last, partial step carries the force scaled by its fraction inside the push)."""
+    cfg = _config_with(push={"body": "pelvis", "impulse": [3.5, 8.5], "duration": duration,
+                             "interval": [2.0, 4.0], "directions": [0.0, 360.0]})
+    env = gym.make(ENV_ID, config=cfg, push_schedule=[[0.1, 3.0, -4.0]], episode_seconds=0.5)
+    task = env.unwrapped.task
+    env.reset(seed=0)
+    total, steps = np.zeros(3), 0
+    for _ in range(20):
+        env.step(task.nominal_action.astype(np.float32))
+        f = env.unwrapped.core.sim.xfrc[0, task.push_body, :3]
+        total += f * task.dt
+        steps += bool(np.any(f))
+    np.testing.assert_allclose(total, [3.0, -4.0, 0.0], atol=1e-12)
+    assert steps == int(np.ceil(duration / task.dt - 1e-9))
+
+
+def test_evaluate_reads_the_state_without_writing_it():
+    """evaluate is a pure read of the episode state: twice on the same inputs gives the same bits and
+    leaves every state array as it was (the core records prev_action after it)."""
+    env = gym.make(ENV_ID, pushes=True)
+    env.reset(seed=1)
+    core = env.unwrapped.core
+    task = core.task
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        env.step(rng.uniform(-0.05, 0.05, task.model.nu).astype(np.float32))
+    st = core.state
+    before = {k: np.copy(getattr(st, k)) for k in ("step", "prev_action", "prev_ctrl")}
+    push_before = {k: np.copy(v) for k, v in vars(st.push).items()}
+    action = rng.uniform(-1, 1, (1, task.model.nu))
+    ref = task.reference(st, core.time())
+    r1, _, i1 = task.evaluate(core.sim.sensordata, action, ref, st)
+    r2, _, i2 = task.evaluate(core.sim.sensordata, action, ref, st)
+    assert r1.tobytes() == r2.tobytes() and i1["reward/control"].tobytes() == i2["reward/control"].tobytes()
+    for k, v in before.items():
+        np.testing.assert_array_equal(getattr(st, k), v)
+    for k, v in push_before.items():
+        np.testing.assert_array_equal(getattr(st.push, k), v)
+    # the previous action the core recorded is the last clipped action
+    a = rng.uniform(-2, 2, task.model.nu).astype(np.float32)
+    env.step(a)
+    np.testing.assert_array_equal(st.prev_action[0], np.clip(a.astype(np.float64), -1, 1))

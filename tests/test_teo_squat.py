@@ -36,7 +36,7 @@ def test_reference_bends_twice_in_8_s(env):
     task = env.unwrapped.task
     assert task.max_steps * task.dt == pytest.approx(8.0)
     t = np.arange(0, task.max_steps + 1) * task.dt
-    h, hd, hdd = task.reference(t)
+    h, hd, hdd = task.reference(None, t)
     h0, d = task.com_height0, task.depth
     assert h[0] == h0 and h[-1] == pytest.approx(h0, abs=1e-12)
     assert h.min() == pytest.approx(h0 - d, abs=1e-12) and h.max() == pytest.approx(h0, abs=1e-12)
@@ -45,7 +45,7 @@ def test_reference_bends_twice_in_8_s(env):
     assert task.squat.end <= 8.0
     # derivatives consistent with the height (central differences on a fine grid)
     tf = np.linspace(0.0, 8.0, 80001)
-    hf, hdf, hddf = task.reference(tf)
+    hf, hdf, hddf = task.reference(None, tf)
     step = tf[1] - tf[0]
     np.testing.assert_allclose(np.gradient(hf, step)[1:-1], hdf[1:-1], atol=1e-6)
     np.testing.assert_allclose(np.gradient(hdf, step)[1:-1], hddf[1:-1], atol=1e-3)
@@ -68,13 +68,13 @@ def test_observation_and_info(env):
     nj = task.njoints
     assert env.observation_space.shape == (2 * nj + 18,)
     obs, info = env.reset(seed=0)
-    h, hd, hdd = task.reference(np.array([0.0]))
+    h, hd, hdd = task.reference(None, np.array([0.0]))
     ref = task.obs_layout["reference"]
     np.testing.assert_array_equal(obs[ref], [h[0], hd[0], hdd[0]])
     for _ in range(20):
         obs, reward, term, trunc, info = env.step(task.nominal_action.astype(np.float32))
     t = 20 * task.dt
-    h, hd, hdd = task.reference(np.array([t]))
+    h, hd, hdd = task.reference(None, np.array([t]))
     np.testing.assert_array_equal(obs[ref], [h[0], hd[0], hdd[0]])
     for key in ("zmp", "zmp_valid", "zmp_margin", "physics_error", "com", "capture_point",
                 "capture_point_margin", "support_polygon", "fallen", "com_reference", "com_error"):
@@ -151,7 +151,7 @@ def test_depth_kwarg_and_limit_accepted():
     e.close()
     e = gym.make(ENV, depth=0.01)
     t = np.linspace(0, 8, 801)
-    h, _, _ = e.unwrapped.task.reference(t)
+    h, _, _ = e.unwrapped.task.reference(None, t)
     assert h.min() == pytest.approx(e.unwrapped.task.com_height0 - 0.01, abs=1e-12)
     e.close()
 

@@ -92,8 +92,6 @@ class BalancePolicy(BatchPolicy):
         self.mass = float(task.total_mass)
         jids = model.actuator_trnid[:, 0]
         self.act_joints = [model.joint(int(j)).name for j in jids]
-        lo, hi = model.jnt_range[jids].T
-        self.mid, self.half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         self.kp = np.array([TEO_SERVO_GAINS[_kind(j)][0] for j in self.act_joints])
         self.kv = np.array([TEO_SERVO_GAINS[_kind(j)][1] for j in self.act_joints])
         self.limit = np.array([actuator_force_range(j) for j in self.act_joints])
@@ -178,7 +176,7 @@ class BalancePolicy(BatchPolicy):
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
         q_t = self.targets(obs)
         if self.actuation == "position":
-            return (q_t - self.mid) / self.half, state
+            return self.task.action_for_targets(q_t), state
         o = self.split(obs)
         q, qd = o["q"][:, self.obs_col], o["qd"][:, self.obs_col]
         torque = self.kp * (q_t - q) - self.kv * qd

@@ -23,9 +23,9 @@ Per control step, on a batch of observations (layout: :mod:`biped_envs.tasks.teo
 6. Optional ankle feedback (``ankle_kp`` > 0, off by default): the horizontal capture-point error
    xi - xi_ref (xi = c + cdot / omega) moves both ankle pitches by ``ankle_kp * error_x`` (rad/m,
    pitch + = toes down pushes the CoP forward), the ankle rolls by ``-ankle_kp * error_y``.
-7. Actions: the normalized servo targets of :mod:`biped_envs.robots.actuation`,
-   ctrl = (q_t - mid) / half over each joint's soft range (other actuated joints, e.g. the trunk with
-   ``upper_body="trunk_joints"``, hold the nominal pose).
+7. Actions: the env's action for the servo targets q_t (``task.action_for_targets``: (q_t - q_nominal) /
+   action_scale with the default ``action_mode="nominal"``); other actuated joints, e.g. the trunk with
+   ``upper_body="trunk_joints"``, hold the nominal pose.
 
 Recurrent state (N, 12 + 3): the joint and CoM integrators, zeroed where ``episode_start``.
 Gains: ``configs/controllers/squat.yaml``; policy kwargs override them (unknown keys are rejected).
@@ -112,8 +112,6 @@ class SquatPolicy(BatchPolicy):
         model = task.model
         jids = model.actuator_trnid[:, 0]
         act_joints = [model.joint(int(j)).name for j in jids]
-        lo_r, hi_r = model.jnt_range[jids].T
-        self.mid, self.half = 0.5 * (lo_r + hi_r), 0.5 * (hi_r - lo_r)
         kp = -model.actuator_biasprm[:, 1]
         kv = -model.actuator_biasprm[:, 2]
         leg_names = list(kin.joint_names)  # right hip yaw ... left ankle roll
@@ -182,5 +180,5 @@ class SquatPolicy(BatchPolicy):
         targets = np.broadcast_to(self.nominal, (n, self.nominal.size)).copy()
         legs = self.leg_col >= 0
         targets[:, legs] = q_cmd[:, self.leg_col[legs]]
-        action = (targets - self.mid) / self.half
+        action = self.task.action_for_targets(targets)
         return action, np.concatenate([iq, ic], axis=1)

@@ -65,6 +65,7 @@ __all__ = [
     "UPPER_BODY_OPTIONS",
     "ACTUATION_OPTIONS",
     "actuator_force_range",
+    "joint_speed_limit",
     "build_teo_model",
     "standing_qpos",
 ]
@@ -160,6 +161,40 @@ TEO_SERVO_GAINS: dict[str, tuple[float, float]] = {
     "trunk_yaw": (300.0, 20.0),
     "trunk_pitch": (1000.0, 100.0),
 }
+
+#: nominal speed (rpm) of each joint's motor: DM docs/csv/motores-protecciones-piernas.csv (402686: 6330 rpm,
+#: 339287: 3360 rpm), motors per joint from the CF node ini files; 411815 (left hip pitch, right ankle pitch,
+#: trunk yaw) has no data sheet and is EST equal to 402686 (same EC45 flat 70 W class and torque constant).
+TEO_MOTOR_NOMINAL_RPM: dict[str, float] = {
+    "hip_yaw": 3360.0,
+    "hip_roll": 6330.0,
+    "hip_pitch": 6330.0,
+    "knee": 6330.0,
+    "ankle_pitch": 6330.0,
+    "ankle_roll": 6330.0,
+    "trunk_yaw": 6330.0,
+    "trunk_pitch": 3360.0,
+}
+#: the joint drivers' software velocity limit: CF share/robots/teo/nodes/common-ipos.ini ``maxVel 50`` (deg/s).
+TEO_SOFTWARE_MAX_SPEED: float = math.radians(50.0)
+JOINT_SPEED_SOURCES: tuple[str, ...] = ("motor", "software")
+
+
+def joint_speed_limit(joint: str, source: str = "motor") -> float:
+    """Largest speed (rad/s) of TEO joint ``joint``.
+
+    ``"motor"``: the motor's nominal speed through the transmission, omega = 2 pi n_nom / (60 N) (DM
+    motores-protecciones-piernas.csv n_nom, CF total ratio N; e.g. knee 6330 rpm / 235.2 = 2.82 rad/s);
+    ``"software"``: the drivers' configured limit of 50 deg/s (CF common-ipos.ini ``maxVel``) on every joint.
+    """
+    check_choice("joint speed source", source, JOINT_SPEED_SOURCES)
+    kind = _joint_kind(joint)
+    if kind not in TEO_GEAR_RATIO:
+        raise ValueError(f"unknown TEO joint {joint!r}")
+    if source == "software":
+        return TEO_SOFTWARE_MAX_SPEED
+    return 2.0 * math.pi * TEO_MOTOR_NOMINAL_RPM[kind] / (60.0 * TEO_GEAR_RATIO[kind])
+
 
 UPPER_BODY_OPTIONS: tuple[str, ...] = ("rigid", "trunk_joints", "none")
 ACTUATION_OPTIONS: tuple[str, ...] = tuple(ACTUATION_MODES)

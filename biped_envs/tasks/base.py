@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Sequence
+from typing import Any, Sequence
 
 import copy
 
@@ -11,7 +11,10 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
+from ..pushes import PushGenerator
+from ..references import Schedule
 from ..robots.spec import RobotSpec
+from .state import EpisodeState
 
 
 def sensor_slice(model: mujoco.MjModel, name: str) -> slice:
@@ -62,27 +65,62 @@ class Task(ABC):
     action_space: spaces.Box
     obs_layout: dict[str, slice]
 
-    @abstractmethod
-    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
-        """Preallocate per-row task state for ``n`` rows driven by ``rngs``."""
+    def new_state(self, n: int) -> EpisodeState:
+        """The episode state of ``n`` rows (:mod:`biped_envs.tasks.state`): unseeded generators, zero
+        steps, the nominal action as the previous one, no pushes, the task's reference schedule."""
+        nu = self.model.nu
+        pusher = getattr(self, "pusher", None)
+        push = pusher.new_state(n) if pusher is not None else PushGenerator.idle_state(n)
+        return EpisodeState(step=np.zeros(n, dtype=np.int64), rng=[np.random.default_rng() for _ in range(n)],
+                            prev_action=np.tile(self.nominal_action, (n, 1)),
+                            prev_ctrl=np.tile(self.nominal_ctrl, (n, 1)), push=push,
+                            reference=self.new_reference(n))
+
+    #: the action that holds the nominal pose (zeros unless a task says otherwise)
+    @property
+    def nominal_action(self) -> np.ndarray:
+        return np.zeros(self.model.nu)
+
+    @property
+    def nominal_ctrl(self) -> np.ndarray:
+        """The MuJoCo ctrl of :attr:`nominal_action`."""
+        return np.asarray(self.nominal_action, dtype=np.float64)
+
+    def new_reference(self, n: int) -> Schedule | None:
+        """The reference schedule of ``n`` rows, or None for tasks without a stateful reference."""
+        return None
 
     @abstractmethod
-    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """Sample row ``row``'s task state; return its initial (qpos, qvel)."""
+    def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """Sample row ``row``'s episode (its ``reference``, ``push``, ``prev_action``/``prev_ctrl``
+        entries of ``state``, drawing from ``state.rng[row]`` only); return its initial (qpos, qvel)."""
+
+    def reference(self, state: EpisodeState, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> Any:
+        """The reference of batch ``rows`` at times t (n,), computed once per step by the core and handed
+        to :meth:`observe` and :meth:`evaluate`; None for tasks without one."""
+        return None
+
+    def controls(self, action: np.ndarray, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """(MuJoCo ctrl (N, nu), per-row flag: a rate limit cut the command) of a clipped action batch;
+        reads ``state.prev_ctrl`` only. Default: the action is the ctrl."""
+        return action, np.zeros(action.shape[0], dtype=bool)
 
     @abstractmethod
-    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
-        """Observations (n, obs_dim) of batch ``rows`` from their sensordata (n, nsensordata) at times t (n,)."""
+    def observe(self, sensordata: np.ndarray, ref: Any) -> np.ndarray:
+        """Observations (n, obs_dim) from sensordata (n, nsensordata) and the rows' reference ``ref``."""
+
+    def apply_pushes(self, state: EpisodeState, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        """Advance ``state.push`` to the step starting at times t and write its external wrenches into
+        xfrc (N, nbody, 6); rows not ``active`` are about to be reset and draw no random numbers."""
+        pusher = getattr(self, "pusher", None)
+        if pusher is not None:
+            pusher.apply(state.push, state.rng, t, xfrc, active)
 
     @abstractmethod
-    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Write external wrenches for the step starting at times t into xfrc (N, nbody, 6);
-        rows not ``active`` are about to be reset and must draw no random numbers."""
-
-    @abstractmethod
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: Any, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """(reward (N,), terminated (N,), info arrays) for the step that ended at times t."""
+        """(reward (N,), terminated (N,), info arrays) for the step that ended with ``sensordata``, after
+        ``action``, with reference ``ref``; reads ``state`` (e.g. ``prev_action``), never writes it."""
 
     @abstractmethod
     def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -31,6 +31,7 @@ from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
 from .settings import TaskSettings, load_task_settings
+from .state import EpisodeState
 
 TASKS = ("track", "balance")
 #: observation blocks (J values each): joint angles, velocities, reference and its two derivatives
@@ -111,21 +112,17 @@ class PendulumTask(Task):
             bodies = [model.body(i).name for i in range(1, model.nbody)]
             raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
         self.push_body = model.body(push_body).id
-        self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled)
-        self.schedule: Schedule | None = None
-        self._ref_cache: tuple | None = None
+        self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled, self.dt)
 
     # ----------------------------------------------------------------- batch
-    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
-        """Preallocate per-row task state for a batch of ``n``; ``rngs`` are the rows' generators."""
-        self._rngs = rngs
+    def new_reference(self, n: int) -> Schedule:
+        """The (empty) reference schedule of ``n`` rows; :meth:`reset_row` fills a row's entries."""
         nj = self.njoints
         k = self._schedule_length()
         transition = "min_jerk" if self.reference_kind in ("thesis_smooth", "min_jerk") else "filtered"
         ref = self.settings.reference
         rate = ref.motor_bandwidth if transition == "filtered" else 1.0 / ref.min_jerk_duration
-        self.schedule = Schedule(np.zeros((n, nj)), np.full((n, k), np.inf), np.zeros((n, k, nj)), transition, rate)
-        self.pusher.allocate(n, rngs)
+        return Schedule(np.zeros((n, nj)), np.full((n, k), np.inf), np.zeros((n, k, nj)), transition, rate)
 
     def _schedule_length(self) -> int:
         ref = self.settings.reference
@@ -161,11 +158,11 @@ class PendulumTask(Task):
             times = times + 0.5 * hold  # hold the first set point, then move smoothly
         return pts, times
 
-    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """Sample row ``row``'s reference and initial joint state; returns (qpos, qvel)."""
+    def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """Sample row ``row``'s reference schedule, pushes and initial joint state; returns (qpos, qvel)."""
+        rng = state.rng[row]
         pts, times = self._row_setpoints(rng)
-        self._ref_cache = None
-        sched = self.schedule
+        sched = state.reference
         sched.r0[row] = pts[0]
         sched.times[row] = times
         sched.deltas[row] = np.diff(pts, axis=0)
@@ -181,7 +178,9 @@ class PendulumTask(Task):
         if self.free_foot:  # start in contact equilibrium, not touching at zero force
             qpos[self._foot_z_adr] = self._foot_rest_z
         qvel = np.zeros(self.model.nv)
-        self.pusher.reset_row(row, rng)
+        state.prev_action[row] = 0.0
+        state.prev_ctrl[row] = 0.0
+        self.pusher.reset_row(state.push, row, rng)
         return qpos, qvel
 
     # -------------------------------------------------------------- readouts
@@ -189,21 +188,14 @@ class PendulumTask(Task):
         qqd = sensordata[:, self._qqd_idx]
         return qqd[:, :self.njoints], qqd[:, self.njoints:]
 
-    def reference(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
+    def reference(self, state: EpisodeState, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
             np.ndarray, np.ndarray, np.ndarray]:
-        """(r, r', r'') of ``rows`` at times t; the full-batch result of the last call is reused
-        when asked again for the same ``t`` array (evaluate and observe of one step)."""
-        full = isinstance(rows, slice) and rows == slice(None)
-        if full and self._ref_cache is not None and self._ref_cache[0] is t:
-            return self._ref_cache[1]
-        out = self.schedule.evaluate(t, rows)
-        if full:
-            self._ref_cache = (t, out)
-        return out
+        """(r, r', r'') of ``rows`` at times t, each (n, J), from their schedules in ``state``."""
+        return state.reference.evaluate(t, rows)
 
-    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
         q, qd = self.joint_state(sensordata)
-        r, rd, rdd = self.reference(t, rows)
+        r, rd, rdd = ref
         return np.concatenate([q, qd, r, rd, rdd], axis=1)
 
     def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -227,17 +219,12 @@ class PendulumTask(Task):
         margin = np.where(valid, margin, physics.NO_SUPPORT_MARGIN)
         return zmp, valid, margin, force[:, 2].copy()
 
-    # ---------------------------------------------------------------- pushes
-    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Write this control step's push forces into ``xfrc`` (N, nbody, 6) (see biped_envs.pushes)."""
-        self.pusher.apply(t, xfrc, active)
-
     # ------------------------------------------------------------ evaluation
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
-            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """Reward (N,), terminated (N,) and the info arrays of a step ending at times t."""
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
+                 state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Reward (N,), terminated (N,) and the info arrays of a step ending with reference ``ref``."""
         q, qd = self.joint_state(sensordata)
-        r, _, _ = self.reference(t)
+        r = ref[0]
         err = q - r
         zmp, valid, margin, fz = self.zmp(sensordata)
         scales = self.settings.reward_scales

@@ -57,15 +57,22 @@ from .. import physics, rewards
 from ..config import ConfigSource, from_mapping, number_table, read_config, section
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
-from ..robots.teo import ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
-from ..validation import check_bool, check_choice, check_kwargs, check_real
+from ..robots.servo import ServoMap
+from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model,
+                          joint_speed_limit, standing_qpos)
+from ..validation import check_bool, check_choice, check_kwargs, check_positive, check_real
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
 from .settings import BaseTaskSettings, PushSettings
+from .state import EpisodeState
 
 DEFAULT_CONFIG = "envs/teo_balance.yaml"
 REWARD_TERMS = ("zmp_margin", "zmp_outside", "capture_margin", "posture", "upright", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin", "posture_deg", "upright_deg")
 GRAVITY = 9.81
+
+
+ACTION_MODES = ("nominal", "range")
+SPEED_LIMIT_OPTIONS = ("motor", "software", "off")
 
 
 @dataclass(frozen=True)
@@ -74,12 +81,18 @@ class TEOBalanceSettings(BaseTaskSettings):
     fall_height_fraction: float = 0.7
     fall_tilt_deg: float = 45.0
     fall_on_contact: bool = True
+    action_mode: str = "nominal"
+    action_scale: float = 0.5
+    joint_speed_limit: str = "motor"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
         check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
         check_bool("fall_on_contact", self.fall_on_contact)
+        check_choice("action_mode", self.action_mode, ACTION_MODES)
+        check_positive("action_scale", self.action_scale)
+        check_choice("joint_speed_limit", self.joint_speed_limit, SPEED_LIMIT_OPTIONS)
 
 
 def load_teo_balance_settings(path: "str | ConfigSource", overrides: Mapping[str, Any] | None = None,
@@ -193,8 +206,8 @@ class TEOBalanceTask(Task):
     """TEO standing in its nominal pose under optional random pushes (see the module docstring)."""
 
     #: the constructor's keyword arguments (subclasses pass them through)
-    KWARGS = frozenset({"upper_body", "actuation", "pushes", "push_impulse", "push_schedule", "episode_seconds",
-                        "reset_noise_deg", "config"})
+    KWARGS = frozenset({"upper_body", "actuation", "action_mode", "pushes", "push_impulse", "push_schedule",
+                        "episode_seconds", "reset_noise_deg", "config"})
 
     def __init__(self, **kwargs: Any):
         check_kwargs("biped_envs/TEOBalance-v0", kwargs, self.KWARGS)
@@ -207,6 +220,8 @@ class TEOBalanceTask(Task):
         if "push_impulse" in kwargs:
             push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
         overrides = {}
+        if "action_mode" in kwargs:
+            overrides["action_mode"] = check_choice("action_mode", kwargs.pop("action_mode"), ACTION_MODES)
         for key in ("episode_seconds", "reset_noise_deg"):
             if key in kwargs:
                 overrides[key] = check_real(key, kwargs.pop(key), low=0.0, low_open=key == "episode_seconds")
@@ -268,46 +283,92 @@ class TEOBalanceTask(Task):
         self.weights = dict(s.reward_weights)
         self.scales = dict(s.reward_scales)
         self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
-        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.push_schedule)
+        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.dt, self.push_schedule)
 
         qpos = standing_qpos(model)
         self.standing_qpos = qpos
         self._joint_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
         self.nominal_q = qpos[self._joint_qadr].copy()
         self.nominal_height = float(qpos[model.jnt_qposadr[model.joint("root").id] + 2])
-        self.nominal_action = self._action_for(qpos)
+        self.action_mode = s.action_mode
+        self.action_scale = s.action_scale
+        self.servo = ServoMap.of(model)
+        #: servo targets of the nominal pose, per actuator (rad)
+        self.nominal_targets = qpos[model.jnt_qposadr[model.actuator_trnid[:, 0]]].copy()
+        self._nominal_ctrl = self.servo.ctrl(self.nominal_targets) if self.actuation == "position" \
+            else np.zeros(model.nu)
+        # rate limit on the servo targets: at most limit * dt per control step, in ctrl units
+        self._max_dctrl = None
+        if self.actuation == "position" and s.joint_speed_limit != "off":
+            limits = np.array([joint_speed_limit(j, s.joint_speed_limit) for j in self.servo.joints])
+            self.joint_speed_limits = limits
+            self._max_dctrl = limits * self.dt / self.servo.half
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
-        self._prev_action = None
 
-    def _action_for(self, qpos: np.ndarray) -> np.ndarray:
-        """Normalized ctrl whose servo targets are the joint angles of ``qpos`` (zeros for motors)."""
-        model = self.model
+    # ------------------------------------------------------------------ actions
+    @property
+    def nominal_action(self) -> np.ndarray:
+        """The action holding the nominal pose: zeros with ``action_mode="nominal"`` (and for motors)."""
+        if self.actuation == "position" and self.action_mode == "range":
+            return self._nominal_ctrl.copy()
+        return np.zeros(self.model.nu)
+
+    @property
+    def nominal_ctrl(self) -> np.ndarray:
+        return self._nominal_ctrl.copy()
+
+    def action_for_targets(self, targets: np.ndarray) -> np.ndarray:
+        """The action (..., nu) whose servo targets are ``targets`` (rad, actuator order), before clipping:
+        (q - q_nominal) / action_scale, or (q - mid) / half with ``action_mode="range"``."""
         if self.actuation != "position":
-            return np.zeros(model.nu)
-        jids = model.actuator_trnid[:, 0]
-        lo, hi = model.jnt_range[jids].T
-        return (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+            raise ValueError("action_for_targets needs actuation='position' (servo targets)")
+        if self.action_mode == "nominal":
+            return (targets - self.nominal_targets) / self.action_scale
+        return self.servo.ctrl(targets)
+
+    def controls(self, action: np.ndarray, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """MuJoCo ctrl (N, nu) of a clipped action batch and the per-row rate-limit flag.
+
+        Servos (``actuation="position"``): with ``action_mode="nominal"`` the target is the nominal pose plus
+        ``action_scale`` * action (rad), clipped to the joint range; with ``"range"`` the action is the
+        normalized target itself (mid-range + half-range * action). Then the target moves at most
+        ``limit * dt`` from the previous step's (``state.prev_ctrl``), limit the joint's speed limit
+        (``joint_speed_limit`` in the config: ``"motor"``, ``"software"``, or ``"off"``; see
+        :func:`biped_envs.robots.teo.joint_speed_limit`); the flag is set where that cut any joint.
+        Motors: the action is the normalized torque.
+        """
+        n = action.shape[0]
+        if self.actuation != "position":
+            return action, np.zeros(n, dtype=bool)
+        if self.action_mode == "nominal":
+            ctrl = np.clip(self._nominal_ctrl + (self.action_scale / self.servo.half) * action, -1.0, 1.0)
+        else:
+            ctrl = action
+        if self._max_dctrl is None:
+            return ctrl, np.zeros(n, dtype=bool)
+        prev = state.prev_ctrl
+        limited = np.clip(ctrl, prev - self._max_dctrl, prev + self._max_dctrl)
+        return limited, (limited != ctrl).any(axis=1)
 
     # ----------------------------------------------------------------- batch
-    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
-        self._rngs = rngs
-        self._prev_action = np.tile(self.nominal_action, (n, 1))
-        self.pusher.allocate(n, rngs)
-
-    def set_push_schedule(self, rows: Any, schedule: Any) -> None:
-        """Give batch ``rows`` (an index or a sequence of them) the deterministic push ``schedule``.
+    def set_push_schedule(self, state: EpisodeState, rows: Any, schedule: Any) -> None:
+        """Give batch ``rows`` (an index or a sequence of them) of ``state`` the deterministic push ``schedule``
+        (``BatchCore.set_push_schedule`` passes its own state).
 
         ``schedule`` is as for the ``push_schedule`` kwarg (module docstring). It takes effect at the rows'
         next reset; the task must have been built with ``push_schedule`` (``push_schedule=[]`` for none yet).
         """
-        self.pusher.set_schedule(rows, schedule)
+        self.pusher.set_schedule(state.push, rows, schedule)
 
-    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """The nominal stance with uniform joint noise; previous action and ctrl hold the nominal pose."""
+        rng = state.rng[row]
         qpos = self.standing_qpos.copy()
         noise = math.radians(self.settings.reset_noise_deg)
         qpos[self._joint_qadr] += rng.uniform(-noise, noise, size=self.njoints)
-        self._prev_action[row] = self.nominal_action
-        self.pusher.reset_row(row, rng)
+        state.prev_action[row] = self.nominal_action
+        state.prev_ctrl[row] = self._nominal_ctrl
+        self.pusher.reset_row(state.push, row, rng)
         return qpos, np.zeros(self.model.nv)
 
     # -------------------------------------------------------------- readouts
@@ -381,7 +442,7 @@ class TEOBalanceTask(Task):
         q = sensordata[:, self._pelvis_quat]
         return 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2)
 
-    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+    def observe(self, sensordata: np.ndarray, ref: Any = None) -> np.ndarray:
         q = sensordata[:, self._q]
         qd = sensordata[:, self._qd]
         height = sensordata[:, self._pelvis_pos][:, 2:3]
@@ -394,11 +455,6 @@ class TEOBalanceTask(Task):
         _, force, _, _ = self.contact_wrenches(sensordata)
         fz = force[..., 2] / self.weight
         return np.concatenate([q, qd, height, gravity, gyro, com, com_vel, fz], axis=1)
-
-    # ---------------------------------------------------------------- pushes
-    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Write this control step's push forces into ``xfrc`` (N, nbody, 6) (see biped_envs.pushes)."""
-        self.pusher.apply(t, xfrc, active)
 
     def fall_flags(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
         """Per-row fall causes: ``fall_contact`` (non-foot floor contact), ``fall_height``, ``fall_tilt``."""
@@ -413,7 +469,7 @@ class TEOBalanceTask(Task):
                 "fall_tilt": self._tilt_cos(sensordata) < self._cos_fall}
 
     # ------------------------------------------------------------ evaluation
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: Any, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         n = sensordata.shape[0]
         r = self.readouts(sensordata)
@@ -429,10 +485,9 @@ class TEOBalanceTask(Task):
             "posture": rewards.gaussian_kernel(
                 np.sqrt(rewards.row_mean(np.square(q - self.nominal_q))), math.radians(sc["posture_deg"])),
             "upright": rewards.gaussian_kernel(tilt, math.radians(sc["upright_deg"])),
-            "control": rewards.control_cost(action - self._prev_action),
+            "control": rewards.control_cost(action - state.prev_action),
             "alive": np.ones(n),
         }
-        self._prev_action[:] = action
         reward, parts = rewards.compose(terms, self.weights)
         flags = self.fall_flags(sensordata)
         fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]

@@ -52,6 +52,7 @@ from .. import rewards
 from ..config import ConfigError, ConfigSource, from_mapping, load_yaml
 from ..robots.teo import TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
+from .state import EpisodeState
 from .teo_balance import TEOBalanceTask
 
 DEFAULT_CONFIG = "envs/teo_squat.yaml"
@@ -328,30 +329,31 @@ class TEOSquatTask(TEOBalanceTask):
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(base_shape + 3,), dtype=np.float64)
 
     # ------------------------------------------------------------------------------ reference
-    def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)."""
+    def reference(self, state: EpisodeState | None, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray]:
+        """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)
+        (the same for every row: ``state`` is not read)."""
         return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
 
-    def com_reference(self, sensordata: np.ndarray, t: np.ndarray) -> np.ndarray:
+    def com_reference(self, sensordata: np.ndarray, height: np.ndarray) -> np.ndarray:
         """World CoM reference (n, 3): the mid-feet point of the current soles plus the target offset
         (world-aligned, as the observation's CoM block; the feet stay at their standing headings) and
-        the reference height."""
+        the reference ``height`` (n,) above it."""
         centres, _ = self.sole_frames(sensordata)
         mid = 0.5 * (centres[:, 0] + centres[:, 1])
         ox, oy = self.com_target_offset
-        h, _, _ = self.reference(t)
-        return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + h], axis=1)
+        return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + height], axis=1)
 
     # ------------------------------------------------------------------------------ task hooks
-    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
-        obs = super().observe(sensordata, t, rows)
-        h, hd, hdd = self.reference(t)
+    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+        obs = super().observe(sensordata, ref)
+        h, hd, hdd = ref
         return np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
 
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
-            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        reward, terminated, info = super().evaluate(sensordata, action, t)
-        ref = self.com_reference(sensordata, t)
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
+                 state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        reward, terminated, info = super().evaluate(sensordata, action, ref, state)
+        ref = self.com_reference(sensordata, ref[0])
         error = info["com"] - ref
         terms = {"com_tracking": rewards.gaussian_kernel(error[:, 2], self.squat_scales["com_tracking"])}
         extra, parts = rewards.compose(terms, self.squat_weights)

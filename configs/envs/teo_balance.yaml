@@ -8,6 +8,12 @@ min_normal_force_fraction: 0.05   # a foot's CoP (and the net ZMP) is undefined 
 fall_height_fraction: 0.7  # fall: pelvis height below this fraction of its nominal standing height
 fall_tilt_deg: 45.0        # fall: pelvis tilt from the vertical beyond this
 fall_on_contact: true      # fall: floor contact of a non-foot body (teo.xml *_floor_contact sensors)
+action_mode: nominal       # servo targets = nominal pose + action_scale * action (env kwarg action_mode; "range":
+                           # the actuator's own mid-range + half-range * action)
+action_scale: 0.5          # rad per unit action around the nominal pose (targets clipped to the joint range)
+joint_speed_limit: motor   # rate limit on the servo targets, max change limit * dt per control step: "motor"
+                           # (nominal motor speed / gear ratio, DM motores-protecciones-piernas.csv, CF ratios),
+                           # "software" (50 deg/s, CF common-ipos.ini maxVel) or "off"
 reward_weights:
   zmp_margin: 1.0
   zmp_outside: -20.0
