@@ -36,7 +36,7 @@ import platform
 import statistics
 import sys
 import time
-
+from dataclasses import asdict, dataclass
 from typing import Any, Callable, Sequence
 
 import gymnasium as gym
@@ -45,7 +45,7 @@ import numpy as np
 from mujoco import rollout
 
 import biped_envs  # noqa: F401  (registers the ids)
-from biped_envs.config import load_yaml
+from biped_envs.config import load_settings as load_config
 
 from .provenance import package_versions
 
@@ -67,17 +67,24 @@ class _Interrupted(Exception):
 
 
 # ---------------------------------------------------------------------- settings
+@dataclass(frozen=True)
+class BenchSettings:
+    """Bench defaults (``configs/benchmarks/default.yaml``): every key required."""
+
+    steps: int
+    warmup: int
+    repeats: int
+    physics_chunk: int
+    seed: int
+
+    def __post_init__(self) -> None:
+        for key in SETTING_KEYS:
+            _check_count(key, getattr(self, key), low=0 if key in ("warmup", "seed") else 1)
+
+
 def load_settings(name: str | os.PathLike = DEFAULT_CONFIG) -> dict[str, int]:
     """Bench defaults from a YAML file (a path, or a name inside the packaged configs)."""
-    data = load_yaml(name)
-    unknown = sorted(set(data) - set(SETTING_KEYS))
-    if unknown:
-        raise ValueError(f"{name}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(SETTING_KEYS)}")
-    missing = sorted(set(SETTING_KEYS) - set(data))
-    if missing:
-        raise ValueError(f"{name}: missing key(s) {', '.join(missing)}")
-    return {key: _check_count(f"{name}: {key}", data[key], low=0 if key in ("warmup", "seed") else 1)
-            for key in SETTING_KEYS}
+    return asdict(load_config(BenchSettings, name))
 
 
 def _check_count(name: str, value: Any, low: int) -> int:

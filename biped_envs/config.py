@@ -4,12 +4,18 @@ Default files live in the repository's top-level ``configs/`` folder, installed 
 package ``biped_envs.configs`` (see ``pyproject.toml``). A file is found by its name
 relative to that folder (``"envs/ankle_prototype.yaml"``) or by a filesystem path.
 Unknown keys are rejected with the key's name and the allowed ones.
+
+One entry point, :func:`load_settings` (``cls``, a file or :class:`ConfigSource`, overrides): nested
+dataclass fields read nested mappings, fields declared with ``metadata={"keys": (...)}`` are number
+tables with exactly those keys (reward weights), lists become tuples, and overrides (e.g. env or
+policy kwargs) replace values at any depth, as nested mappings or dotted names (``"push.impulse"``).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+import typing
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping, TypeVar
@@ -68,22 +74,6 @@ def read_config(source: "str | os.PathLike | ConfigSource") -> tuple[dict[str, A
     return load_yaml(source), str(source)
 
 
-def section(cls: type[T], data: dict[str, Any], key: str, where: str,
-            overrides: Mapping[str, Any] | None = None) -> T:
-    """Pop ``data[key]`` (a mapping, lists read as tuples) into dataclass ``cls``, ``overrides`` on top."""
-    raw = data.pop(key, {}) or {}
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{where}: {key} must be a mapping")
-    raw = {k: tuple(v) if isinstance(v, list) else v for k, v in raw.items()}
-    raw.update(overrides or {})
-    try:
-        return from_mapping(cls, raw, f"{where}:{key}")
-    except ConfigError:
-        raise
-    except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{where}:{key}: {exc}") from exc
-
-
 def number_table(data: dict[str, Any], key: str, allowed: tuple[str, ...], where: str) -> dict[str, float]:
     """Pop ``data[key]``: a mapping with exactly the keys ``allowed``, each a number (e.g. reward weights)."""
     raw = data.pop(key, None)
@@ -121,10 +111,56 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
         raise ConfigError(f"{where}: {exc}") from exc
 
 
-def load_section(cls: type[T], name: str | os.PathLike, section: str | None = None) -> T:
-    """Load ``cls`` from a YAML file (optionally from one top-level ``section`` of it)."""
-    data = load_yaml(name)
-    where = str(name)
+def number_table_field(keys: tuple[str, ...]) -> Any:
+    """A dataclass field holding a required number table with exactly ``keys`` (see :func:`load_settings`)."""
+    return dataclasses.field(default_factory=dict, metadata={"keys": tuple(keys)})
+
+
+def section_field(cls: type, required: bool = False) -> Any:
+    """A dataclass field holding a nested settings section ``cls`` (defaults when absent unless ``required``)."""
+    return dataclasses.field(default_factory=cls, metadata={"required": required})
+
+
+def nest_overrides(overrides: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``{"push.impulse": x, "squat": {"depth": y}}`` -> ``{"push": {"impulse": x}, "squat": {"depth": y}}``."""
+    out: dict[str, Any] = {}
+    for key, value in (overrides or {}).items():
+        *parents, leaf = str(key).split(".")
+        node = out
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"override {key!r}: {part} is both a value and a section")
+        if isinstance(value, Mapping) and isinstance(node.get(leaf), dict):
+            node[leaf] = merged(node[leaf], value)
+        else:
+            node[leaf] = dict(value) if isinstance(value, Mapping) else value
+    return out
+
+
+def merged(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``top`` on top; mappings present in both are merged key by key."""
+    out = dict(base)
+    for key, value in top.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merged(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def load_settings(cls: type[T], source: "str | os.PathLike | ConfigSource | Mapping[str, Any]",
+                  overrides: Mapping[str, Any] | None = None, *, section: str | None = None) -> T:
+    """Frozen settings ``cls`` (a dataclass) from a YAML file name/path, a :class:`ConfigSource` or a mapping,
+    optionally one top-level ``section`` of it, with ``overrides`` (nested mappings or dotted keys) on top.
+
+    Raises :class:`ConfigError` naming the file, the key and what is allowed (unknown keys, missing
+    or extra number-table entries, non-numbers where numbers belong, values the dataclass rejects).
+    """
+    if isinstance(source, Mapping):
+        data, where = dict(source), "<mapping>"
+    else:
+        data, where = read_config(source)
     if section is not None:
         if section not in data:
             raise ConfigError(f"{where}: missing section {section!r}; present: {', '.join(sorted(data))}")
@@ -132,4 +168,33 @@ def load_section(cls: type[T], name: str | os.PathLike, section: str | None = No
         where = f"{where}:{section}"
         if not isinstance(data, dict):
             raise ConfigError(f"{where} must be a mapping")
-    return from_mapping(cls, data, where)
+    return build_settings(cls, merged(data, nest_overrides(overrides)), where)
+
+
+def build_settings(cls: type[T], data: Mapping[str, Any], where: str) -> T:
+    """Dataclass ``cls`` from a (merged) mapping; nested dataclasses and number tables recursively."""
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    data = dict(data)
+    values: dict[str, Any] = {}
+    for name, f in fields.items():
+        hint = hints.get(name)
+        if "keys" in f.metadata:
+            values[name] = number_table(data, name, f.metadata["keys"], where)
+        elif isinstance(hint, type) and dataclasses.is_dataclass(hint) and (name in data or f.metadata.get("required")):
+            raw = data.pop(name, None)
+            if raw is None and f.metadata.get("required"):
+                raw = "missing"
+            if raw is None:
+                raw = {}
+            if not isinstance(raw, Mapping):
+                allowed = ", ".join(g.name for g in dataclasses.fields(hint))
+                raise ConfigError(f"{where}: {name} must be a mapping with keys {allowed}")
+            values[name] = build_settings(hint, raw, f"{where}:{name}")
+    rest = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+    try:
+        return from_mapping(cls, {**rest, **values}, where)
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{where}: {exc}") from exc

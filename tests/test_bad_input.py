@@ -291,3 +291,25 @@ def test_check_int_accepts_numpy_integers_only():
     venv = gym.make_vec("biped_envs/AnklePrototype-v0", num_envs=np.int64(2))
     assert venv.num_envs == 2
     venv.close()
+
+
+def test_load_settings_overrides_at_any_depth():
+    """One loader for every settings class: overrides as dotted names or nested mappings, errors naming
+    the file, the key and what is allowed."""
+    from biped_envs.config import load_settings
+    from biped_envs.tasks.teo_squat import TEOSquatSettings
+
+    s = load_settings(TEOSquatSettings, "envs/teo_squat.yaml",
+                      {"push.impulse": (1.0, 2.0), "squat": {"hold": 0.5}, "episode_seconds": 6.0})
+    assert s.push.impulse == (1.0, 2.0) and s.push.duration == 0.1  # the rest of the section stays
+    assert s.squat.hold == 0.5 and s.squat.depth == 0.025 and s.episode_seconds == 6.0
+    assert s.reward_weights["com_tracking"] == 2.0
+    with pytest.raises(ConfigError, match=r"teo_squat\.yaml:squat: unknown key\(s\) wobble; allowed: .*depth"):
+        load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"squat.wobble": 1})
+    with pytest.raises(ConfigError, match=r"teo_squat\.yaml: reward_weights has unknown \['speed'\]"):
+        load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"reward_weights.speed": 1.0})
+    with pytest.raises(ConfigError, match=r"teo_squat\.yaml: action_mode='up' is not allowed; choose one of"):
+        load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"action_mode": "up"})
+    from agents.bench import BenchSettings
+    with pytest.raises(ConfigError, match=r"default\.yaml: .*steps=0 must be >= 1"):
+        load_settings(BenchSettings, "benchmarks/default.yaml", {"steps": 0})

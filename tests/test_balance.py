@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 import biped_envs  # noqa: F401
-from agents.controllers.balance import BalancePolicy, balance_gains
+from agents.controllers.balance import BalanceGains, BalancePolicy
+from agents.controllers.common import policy_settings
 from agents.evaluate import evaluate
 from agents.policy import make_policy
 from agents.push_sweep import ankle_only_bounds, push_sweep
@@ -146,9 +147,9 @@ def test_default_push_range_below_ankle_bound():
 # ----------------------------------------------------------------------------------------------- controller
 def test_balance_gains_and_batches():
     with pytest.raises(TypeError, match="bogus"):
-        balance_gains({"bogus": 1.0})
+        policy_settings(BalanceGains, "balance.yaml", {"bogus": 1.0}, "balance")
     with pytest.raises(ValueError, match="k_xi"):
-        balance_gains({"k_xi": -1.0})
+        policy_settings(BalanceGains, "balance.yaml", {"k_xi": -1.0}, "balance")
     venv = gym.make_vec(ENV_ID, num_envs=3)
     pol = make_policy("balance", venv, k_xi=2.0)
     assert isinstance(pol, BalancePolicy) and pol.gains["k_xi"] == 2.0
@@ -160,7 +161,7 @@ def test_balance_gains_and_batches():
     # at rest the action is (almost) the nominal one; a forward CoM velocity moves the ankles toes-down
     assert np.abs(a - venv.unwrapped.task.nominal_action).max() < 0.02
     moving = obs.copy()
-    moving[:, 2 * 12 + 10] = 0.3
+    moving[:, venv.unwrapped.obs_layout["com_vel"].start] = 0.3  # forward CoM velocity
     b, _ = pol.predict(moving)
     assert np.all(b[:, pol.i_ankle_pitch] > a[:, pol.i_ankle_pitch])
     venv.close()

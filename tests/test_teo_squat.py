@@ -181,7 +181,7 @@ def test_config_errors(tmp_path):
         gym.make(ENV, config=write(bad, "b.yaml"))
     bad = json.loads(json.dumps(base))
     del bad["reward_weights"]["com_tracking"]
-    with pytest.raises(ConfigError, match="reward_weights lacks 'com_tracking'"):
+    with pytest.raises(ConfigError, match=r"c.yaml: reward_weights has .*missing \['com_tracking'\]"):
         gym.make(ENV, config=write(bad, "c.yaml"))
     bad = json.loads(json.dumps(base))
     bad["reward_weights"]["frobnicate"] = 1.0

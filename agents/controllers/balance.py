@@ -40,33 +40,39 @@ Gains: ``configs/controllers/balance.yaml``; policy kwargs override them (unknow
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import mujoco
 import numpy as np
 
-from biped_envs.config import load_yaml
 from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
-from biped_envs.validation import check_kwargs, check_real
+from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
+from .common import policy_settings
 
 GRAVITY = 9.81
-CONFIG = "controllers/balance.yaml"
 _NONNEGATIVE = ("k_xi", "support_margin", "ankle_gain", "ankle_max_deg", "hip_gain", "hip_max_deg")
 
 
-def balance_gains(overrides: dict[str, Any] | None = None, policy: str = "balance") -> dict[str, float]:
-    """Gains from ``configs/controllers/balance.yaml`` with ``overrides`` on top (unknown keys rejected)."""
-    gains = dict(load_yaml(CONFIG))
-    overrides = dict(overrides or {})
-    check_kwargs(f"policy {policy!r}", overrides, set(gains))
-    gains.update(overrides)
-    out = {}
-    for key, value in gains.items():
-        low = 0.0 if key in _NONNEGATIVE else None
-        out[key] = check_real(f"{policy} {key}", value, low=low)
-    return out
+@dataclass(frozen=True)
+class BalanceGains:
+    """The balance law's gains (module docstring; ``configs/controllers/balance.yaml`` documents each)."""
+
+    k_xi: float
+    support_margin: float
+    ankle_gain: float
+    ankle_max_deg: float
+    hip_gain: float
+    hip_max_deg: float
+    trunk_kp: float
+    trunk_kd: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            low = 0.0 if f.name in _NONNEGATIVE else None
+            object.__setattr__(self, f.name, check_real(f"balance {f.name}", getattr(self, f.name), low=low))
 
 
 def _kind(joint: str) -> str:
@@ -84,7 +90,7 @@ class BalancePolicy(BatchPolicy):
         for attr in ("nominal_q", "nominal_action", "njoints", "standing_qpos", "total_mass"):
             if not hasattr(task, attr):
                 raise ValueError("policy 'balance' supports the TEO envs (biped_envs/TEOBalance-v0, TEOSquat-v0)")
-        self.gains = g = balance_gains(kwargs)
+        self.gains = g = asdict(policy_settings(BalanceGains, "balance.yaml", kwargs, "balance"))
         self.task = task
         model = task.model
         self.nj = int(task.njoints)

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Mapping, TypeVar
 
 import numpy as np
 
-from biped_envs.config import load_yaml
+from biped_envs.config import load_settings
 from biped_envs.validation import check_kwargs
 
 from . import dynamics
 
 PLATFORMS = ("AnklePrototype-v0", "DoublePendulum-v0")
+T = TypeVar("T")
 
 
 @dataclass
@@ -76,12 +78,11 @@ class PendulumView:
         return np.array([-toe * weight, -side * weight]), np.array([heel * weight, side * weight])
 
 
-def controller_gains(file: str, platform: str, overrides: dict[str, Any], policy: str) -> dict[str, Any]:
-    """Gains for ``platform`` from ``configs/controllers/<file>`` with policy kwargs on top."""
-    data = load_yaml(f"controllers/{file}")
-    if platform not in data:
-        raise ValueError(f"controllers/{file} has no section for {platform}")
-    gains = dict(data[platform])
-    check_kwargs(f"policy {policy!r}", overrides, set(gains))
-    gains.update(overrides)
-    return gains
+def policy_settings(cls: type[T], file: str, overrides: Mapping[str, Any] | None, policy: str,
+                    section: str | None = None) -> T:
+    """Gains ``cls`` from ``configs/controllers/<file>`` (its ``section``, e.g. the platform) with the policy
+    kwargs on top: unknown kwargs raise TypeError naming the allowed ones (as env kwargs do); bad values
+    raise :class:`biped_envs.config.ConfigError` naming the file and the key."""
+    overrides = dict(overrides or {})
+    check_kwargs(f"policy {policy!r}", overrides, {f.name for f in dataclasses.fields(cls)})
+    return load_settings(cls, f"controllers/{file}", overrides, section=section)

@@ -10,6 +10,7 @@ rejects the deviation; with r = 0 (balance) it is the plain regulator u = -K x.
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -18,8 +19,16 @@ from scipy.linalg import solve_continuous_are
 from biped_envs.robots.dip import linear_model
 
 from ..policy import BatchPolicy
-from .common import PendulumView, controller_gains
+from .common import PendulumView, policy_settings
 from .dynamics import T_ABS, sip_linearization
+
+
+@dataclass(frozen=True)
+class LQRWeights:
+    """State weights ``q`` (per [angle, rate] of each link) and the input weight ``r``."""
+
+    q: Any
+    r: float
 
 
 def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -31,7 +40,7 @@ def lqr_gain(a: np.ndarray, b: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.n
 class LQRPolicy(BatchPolicy):
     def __init__(self, env: Any, **kwargs: Any):
         self.view = PendulumView.of(env, policy="lqr")
-        gains = controller_gains("lqr.yaml", self.view.platform, kwargs, "lqr")
+        gains = asdict(policy_settings(LQRWeights, "lqr.yaml", kwargs, "lqr", section=self.view.platform))
         qw = np.asarray(gains["q"], float)
         rw = float(gains["r"])
         if np.any(qw < 0) or rw <= 0:

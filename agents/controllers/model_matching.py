@@ -15,6 +15,7 @@ v = r' + a (r - y) per joint.
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -22,15 +23,27 @@ import numpy as np
 from biped_envs.validation import check_choice, check_real
 
 from ..policy import BatchPolicy
-from .common import PendulumView, controller_gains
+from .common import PendulumView, policy_settings
 
 VARIANTS = ("corrected", "thesis")
+
+
+@dataclass(frozen=True)
+class ModelMatchingGains:
+    """Law variant, the thesis's ``a``, the corrected law's kp (1/s^2), kd (1/s), the free foot's ZMP margin (m)."""
+
+    variant: str
+    a: float
+    kp: float
+    kd: float
+    zmp_margin: float
 
 
 class ModelMatchingPolicy(BatchPolicy):
     def __init__(self, env: Any, **kwargs: Any):
         self.view = PendulumView.of(env, policy="model-matching")
-        gains = controller_gains("model_matching.yaml", self.view.platform, kwargs, "model-matching")
+        gains = asdict(policy_settings(ModelMatchingGains, "model_matching.yaml", kwargs, "model-matching",
+                                       section=self.view.platform))
         self.variant = check_choice("variant", gains["variant"], VARIANTS)
         self.a = check_real("a", gains["a"], low=0.0)
         self.kp = check_real("kp", gains["kp"], low=0.0)

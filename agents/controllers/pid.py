@@ -6,18 +6,28 @@ it is clamped (anti-windup) so ki * int(e) stays within the joint's torque limit
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from ..policy import BatchPolicy
-from .common import PendulumView, controller_gains
+from .common import PendulumView, policy_settings
+
+
+@dataclass(frozen=True)
+class PIDGains:
+    """Per-joint gains (a number or one per joint): kp N m/rad, ki N m/(rad s), kd N m s/rad."""
+
+    kp: Any
+    ki: Any
+    kd: Any
 
 
 class PIDPolicy(BatchPolicy):
     def __init__(self, env: Any, **kwargs: Any):
         self.view = PendulumView.of(env, policy="pid")
-        gains = controller_gains("pid.yaml", self.view.platform, kwargs, "pid")
+        gains = asdict(policy_settings(PIDGains, "pid.yaml", kwargs, "pid", section=self.view.platform))
         j = self.view.njoints
         self.kp, self.ki, self.kd = (np.broadcast_to(np.asarray(gains[k], float), (j,)).copy()
                                      for k in ("kp", "ki", "kd"))

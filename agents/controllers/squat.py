@@ -34,41 +34,46 @@ Gains: ``configs/controllers/squat.yaml``; policy kwargs override them (unknown 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
 
-from biped_envs.config import load_yaml
-from biped_envs.validation import check_kwargs, check_real
+from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
+from .common import policy_settings
 from biped_envs.robots.leg_ik import leg_ik_batch
 
 GRAVITY = 9.81
-CONFIG = "controllers/squat.yaml"
 SECTION = "TEOSquat-v0"
 VECTOR_GAINS = ("com_ki", "com_max")
 
 
-def squat_gains(overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Gains from ``configs/controllers/squat.yaml`` with ``overrides`` on top (unknown keys rejected)."""
-    data = load_yaml(CONFIG)
-    if SECTION not in data:
-        raise ValueError(f"{CONFIG} has no section {SECTION}")
-    gains = dict(data[SECTION])
-    overrides = dict(overrides or {})
-    check_kwargs("policy 'squat'", overrides, set(gains))
-    gains.update(overrides)
-    out: dict[str, Any] = {}
-    for key, value in gains.items():
-        if key in VECTOR_GAINS:
-            vals = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value] * 3
-            if len(vals) != 3:
-                raise ValueError(f"squat {key}={value!r} must be a number or 3 numbers (x, y, z)")
-            out[key] = np.array([check_real(f"squat {key}", v, low=0.0) for v in vals])
-        else:
-            out[key] = check_real(f"squat {key}", value, low=0.0)
-    return out
+@dataclass(frozen=True)
+class SquatGains:
+    """The squat law's gains (module docstring; ``configs/controllers/squat.yaml`` documents each);
+    ``com_ki`` and ``com_max`` are a number or three (x, y, z)."""
+
+    table_points: float
+    com_ki: Any
+    com_max: Any
+    joint_ki: float
+    joint_max_deg: float
+    velocity_feedforward: float
+    ankle_kp: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in VECTOR_GAINS:
+                vals = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value] * 3
+                if len(vals) != 3:
+                    raise ValueError(f"squat {f.name}={value!r} must be a number or 3 numbers (x, y, z)")
+                value = np.array([check_real(f"squat {f.name}", v, low=0.0) for v in vals])
+            else:
+                value = check_real(f"squat {f.name}", value, low=0.0)
+            object.__setattr__(self, f.name, value)
 
 
 class SquatPolicy(BatchPolicy):
@@ -82,7 +87,7 @@ class SquatPolicy(BatchPolicy):
             raise ValueError(f"policy 'squat' supports biped_envs/TEOSquat-v0; got task {type(task).__name__}")
         if task.actuation != "position":
             raise ValueError(f"policy 'squat' needs env kwarg actuation='position' (got {task.actuation!r})")
-        self.gains = g = squat_gains(kwargs)
+        self.gains = g = asdict(policy_settings(SquatGains, "squat.yaml", kwargs, "squat", section=SECTION))
         self.task = task
         self.dt = float(task.dt)
         self.nj = int(task.njoints)

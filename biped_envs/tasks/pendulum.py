@@ -30,7 +30,8 @@ from ..references import Schedule, interleave_joints, random_setpoints, thesis_s
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
-from .settings import TaskSettings, load_task_settings
+from ..config import load_settings
+from .settings import TaskSettings
 from .state import EpisodeState
 
 TASKS = ("track", "balance")
@@ -71,7 +72,7 @@ class PendulumTask(Task):
         config = kwargs.pop("config", platform.config)
         if not isinstance(config, str):
             raise TypeError(f"config={config!r} must be a path string")
-        self.settings: TaskSettings = load_task_settings(config, overrides)
+        self.settings: TaskSettings = load_settings(TaskSettings, config, overrides)
         self.params = platform.params_cls(**kwargs)
         model = with_timestep(platform.build(self.params), self.settings.timestep)
         spec = platform.spec

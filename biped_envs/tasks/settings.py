@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Mapping
 
-from ..config import ConfigSource, from_mapping, number_table, read_config, section
+from ..config import number_table_field, section_field
 from ..validation import check_int, check_positive, check_real
 
 
@@ -69,7 +69,7 @@ class BaseTaskSettings:
     min_normal_force_fraction: float = 0.05
     reward_weights: Mapping[str, float] = field(default_factory=dict)
     reward_scales: Mapping[str, float] = field(default_factory=dict)
-    push: PushSettings = field(default_factory=PushSettings)
+    push: PushSettings = section_field(PushSettings)
 
     def __post_init__(self) -> None:
         check_positive("timestep", self.timestep)
@@ -81,6 +81,10 @@ class BaseTaskSettings:
             check_positive(f"reward_scales.{k}", v)
 
 
+REWARD_TERMS = ("tracking", "zmp_margin", "zmp_outside", "control", "alive")
+REWARD_SCALES = ("tracking_deg", "zmp_margin")
+
+
 @dataclass(frozen=True)
 class TaskSettings(BaseTaskSettings):
     """The pendulum tasks' settings (configs/envs/ankle_prototype.yaml, double_pendulum.yaml)."""
@@ -88,20 +92,6 @@ class TaskSettings(BaseTaskSettings):
     balance_tilt_deg: float = 5.0
     fall_deg: float = 20.0
     foot_tip_deg: float = 10.0
-    reference: ReferenceSettings = field(default_factory=ReferenceSettings)
-
-
-REWARD_TERMS = ("tracking", "zmp_margin", "zmp_outside", "control", "alive")
-REWARD_SCALES = ("tracking_deg", "zmp_margin")
-
-
-def load_task_settings(path: "str | ConfigSource", overrides: Mapping[str, Any] | None = None) -> TaskSettings:
-    """Read a task config (file or :class:`ConfigSource`) into :class:`TaskSettings`; ``overrides``
-    replace top-level scalars."""
-    data, where = read_config(path)
-    data.update(overrides or {})
-    nested: dict[str, Any] = {key: section(cls, data, key, where)
-                              for key, cls in (("reference", ReferenceSettings), ("push", PushSettings))}
-    nested["reward_weights"] = number_table(data, "reward_weights", REWARD_TERMS, where)
-    nested["reward_scales"] = number_table(data, "reward_scales", REWARD_SCALES, where)
-    return from_mapping(TaskSettings, {**data, **nested}, where)
+    reference: ReferenceSettings = section_field(ReferenceSettings)
+    reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS)
+    reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES)

@@ -54,7 +54,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import physics, rewards
-from ..config import ConfigSource, from_mapping, number_table, read_config, section
+from ..config import load_settings, number_table_field
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.servo import ServoMap
@@ -62,7 +62,7 @@ from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_B
                           joint_speed_limit, standing_qpos)
 from ..validation import check_bool, check_choice, check_kwargs, check_positive, check_real
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
-from .settings import BaseTaskSettings, PushSettings
+from .settings import BaseTaskSettings
 from .state import EpisodeState
 
 DEFAULT_CONFIG = "envs/teo_balance.yaml"
@@ -84,6 +84,8 @@ class TEOBalanceSettings(BaseTaskSettings):
     action_mode: str = "nominal"
     action_scale: float = 0.5
     joint_speed_limit: str = "motor"
+    reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS)
+    reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -93,17 +95,6 @@ class TEOBalanceSettings(BaseTaskSettings):
         check_choice("action_mode", self.action_mode, ACTION_MODES)
         check_positive("action_scale", self.action_scale)
         check_choice("joint_speed_limit", self.joint_speed_limit, SPEED_LIMIT_OPTIONS)
-
-
-def load_teo_balance_settings(path: "str | ConfigSource", overrides: Mapping[str, Any] | None = None,
-                              push_overrides: Mapping[str, Any] | None = None) -> TEOBalanceSettings:
-    """Read a TEO balance config (file or :class:`ConfigSource`) into :class:`TEOBalanceSettings`."""
-    data, where = read_config(path)
-    data.update(overrides or {})
-    nested: dict[str, Any] = {"push": section(PushSettings, data, "push", where, push_overrides)}
-    nested["reward_weights"] = number_table(data, "reward_weights", REWARD_TERMS, where)
-    nested["reward_scales"] = number_table(data, "reward_scales", REWARD_SCALES, where)
-    return from_mapping(TEOBalanceSettings, {**data, **nested}, where)
 
 
 def _check_push_impulse(value: Any) -> tuple[float, float]:
@@ -209,6 +200,10 @@ class TEOBalanceTask(Task):
     KWARGS = frozenset({"upper_body", "actuation", "action_mode", "pushes", "push_impulse", "push_schedule",
                         "episode_seconds", "reset_noise_deg", "config"})
 
+    #: the settings class and default config file (subclasses swap them)
+    SETTINGS: type = TEOBalanceSettings
+    DEFAULT_CONFIG: str = DEFAULT_CONFIG
+
     def __init__(self, **kwargs: Any):
         check_kwargs("biped_envs/TEOBalance-v0", kwargs, self.KWARGS)
         self.upper_body = check_choice("upper_body", kwargs.pop("upper_body", "rigid"), UPPER_BODY_OPTIONS)
@@ -216,17 +211,17 @@ class TEOBalanceTask(Task):
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
         schedule = kwargs.pop("push_schedule", None)
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
-        push_overrides = {}
+        overrides: dict[str, Any] = {}
         if "push_impulse" in kwargs:
-            push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
-        overrides = {}
+            overrides["push.impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
         if "action_mode" in kwargs:
             overrides["action_mode"] = check_choice("action_mode", kwargs.pop("action_mode"), ACTION_MODES)
         for key in ("episode_seconds", "reset_noise_deg"):
             if key in kwargs:
                 overrides[key] = check_real(key, kwargs.pop(key), low=0.0, low_open=key == "episode_seconds")
-        config = kwargs.pop("config", DEFAULT_CONFIG)
-        self.settings = load_teo_balance_settings(config, overrides, push_overrides)
+        config = kwargs.pop("config", self.DEFAULT_CONFIG)
+        self.config = config
+        self.settings = load_settings(self.SETTINGS, config, overrides)
         s = self.settings
 
         model = with_timestep(build_teo_model(self.upper_body, self.actuation), s.timestep)

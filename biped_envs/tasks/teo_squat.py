@@ -42,18 +42,18 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Mapping
 
 import mujoco
 import numpy as np
 from gymnasium import spaces
 
 from .. import rewards
-from ..config import ConfigError, ConfigSource, from_mapping, load_yaml
+from ..config import number_table_field, section_field
 from ..robots.teo import TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
 from .state import EpisodeState
-from .teo_balance import TEOBalanceTask
+from .teo_balance import REWARD_SCALES, REWARD_TERMS, TEOBalanceSettings, TEOBalanceTask
 
 DEFAULT_CONFIG = "envs/teo_squat.yaml"
 SQUAT_TERMS = ("com_tracking",)
@@ -98,32 +98,14 @@ class SquatSettings:
         return float(self.times[-1] + self.transition)
 
 
-def split_squat_config(path: str) -> tuple[dict[str, Any], SquatSettings, dict[str, float], dict[str, float]]:
-    """Read a TEOSquat YAML: (the TEOBalance part, squat settings, squat reward weights, squat scales)."""
-    data = dict(load_yaml(path))
-    where = str(path)
-    raw = data.pop("squat", None)
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{where}: squat must be a mapping with keys "
-                          f"{', '.join(f.name for f in SquatSettings.__dataclass_fields__.values())}")
-    squat = from_mapping(SquatSettings, raw, f"{where}:squat")
-    weights, scales = {}, {}
-    for key, out in (("reward_weights", weights), ("reward_scales", scales)):
-        section = data.get(key)
-        if not isinstance(section, dict):
-            raise ConfigError(f"{where}: {key} must be a mapping")
-        section = dict(section)
-        for term in SQUAT_TERMS:
-            if term not in section:
-                raise ConfigError(f"{where}: {key} lacks {term!r} (the squat's own term)")
-            value = section.pop(term)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"{where}: {key}.{term}={value!r} must be a number")
-            out[term] = float(value)
-        data[key] = section
-    if not scales["com_tracking"] > 0:
-        raise ConfigError(f"{where}: reward_scales.com_tracking={scales['com_tracking']!r} must be > 0")
-    return data, squat, weights, scales
+@dataclass(frozen=True)
+class TEOSquatSettings(TEOBalanceSettings):
+    """TEOBalance's settings plus the ``squat`` section and the ``com_tracking`` reward entries."""
+
+    episode_seconds: float = 8.0
+    reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS + SQUAT_TERMS)
+    reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES + SQUAT_TERMS)
+    squat: SquatSettings = section_field(SquatSettings, required=True)
 
 
 def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarray, transition: float) -> tuple[
@@ -304,18 +286,17 @@ def check_depth(value: Any, upper_body: str, com_over: str, margin_deg: float) -
 class TEOSquatTask(TEOBalanceTask):
     """TEO bending its knees twice in 8 s along a CoM-height reference (see the module docstring)."""
 
+    SETTINGS = TEOSquatSettings
+    DEFAULT_CONFIG = DEFAULT_CONFIG
+
     def __init__(self, **kwargs: Any):
         check_kwargs("biped_envs/TEOSquat-v0", kwargs, OWN_KWARGS | TEOBalanceTask.KWARGS)
-        config = kwargs.pop("config", DEFAULT_CONFIG)
-        if not isinstance(config, str):
-            raise TypeError(f"config={config!r} must be a path string")
         depth = kwargs.pop("depth", None)
-        balance, squat, weights, scales = split_squat_config(config)
-        super().__init__(config=ConfigSource(balance, str(config)), **kwargs)
-        self.config = config
+        super().__init__(**kwargs)
+        squat = self.settings.squat
         self.squat = squat
-        self.squat_weights = weights
-        self.squat_scales = scales
+        self.squat_weights = {t: self.settings.reward_weights[t] for t in SQUAT_TERMS}
+        self.squat_scales = {t: self.settings.reward_scales[t] for t in SQUAT_TERMS}
         kin = squat_kinematics(self.upper_body, squat.com_over)
         margin = squat.joint_limit_margin_deg
         self.depth = check_depth(squat.depth if depth is None else depth, self.upper_body, squat.com_over, margin)
