@@ -27,14 +27,12 @@ import sys
 from typing import Any, Callable, Sequence
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
-from biped_envs import physics
+from biped_envs.robots.stance import gravity, nominal_stance
 
 from .evaluate import versions
 
-GRAVITY = 9.81
 DIRECTIONS: dict[str, float] = {"+x": 0.0, "-x": 180.0, "+y": 90.0, "-y": 270.0}
 
 
@@ -68,21 +66,11 @@ def _ray_to_polygon(point: np.ndarray, direction: np.ndarray, verts: np.ndarray)
 
 def ankle_only_bounds(task: Any, directions: Sequence[str | float] = tuple(DIRECTIONS)) -> dict[str, dict[str, float]]:
     """Per direction: d (m, CoM projection to the support-polygon edge, nominal stance), omega, J_max = m omega d."""
-    model = task.model
-    data = mujoco.MjData(model)
-    data.qpos[:] = task.standing_qpos
-    mujoco.mj_forward(model, data)
-    feet = task.spec.feet
-    centres = np.array([data.site(f.sole_site).xpos[:2] for f in feet])
-    yaws = np.array([math.atan2(data.site(f.sole_site).xmat[3], data.site(f.sole_site).xmat[0]) for f in feet])
-    corners = physics.sole_corners(centres[None], yaws[None], feet[0].length, feet[0].width)
-    verts, count = physics.support_polygon(corners, np.ones((1, len(feet)), dtype=bool))
-    verts = verts[0, :int(count[0])]
-    com = data.subtree_com[model.body("pelvis").id].copy()
-    floor = float(np.mean([data.site(f.sole_site).xpos[2] for f in feet]))
-    z_c = float(com[2] - floor)
-    omega = math.sqrt(GRAVITY / z_c)
-    mass = float(model.body_subtreemass[0])
+    stance = nominal_stance(task.model, task.standing_qpos, task.spec.feet)
+    verts, com = stance.support_polygon, stance.com
+    z_c = stance.com_height
+    omega = math.sqrt(gravity(task.model) / z_c)
+    mass = stance.mass
     out = {}
     for d in directions:
         ang = math.radians(_direction_deg(d))

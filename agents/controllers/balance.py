@@ -43,16 +43,15 @@ import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-import mujoco
 import numpy as np
 
+from biped_envs.robots.stance import gravity, nominal_stance
 from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
 from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
 from .common import policy_settings
 
-GRAVITY = 9.81
 _NONNEGATIVE = ("k_xi", "support_margin", "ankle_gain", "ankle_max_deg", "hip_gain", "hip_max_deg")
 
 
@@ -114,25 +113,20 @@ class BalancePolicy(BatchPolicy):
         self.i_hip_pitch = idx(("right_hip_pitch", "left_hip_pitch"))
         self.i_hip_roll = idx(("right_hip_roll", "left_hip_roll"))
         nfeet = max(1, len(self.i_ankle_pitch))
-        weight = self.mass * GRAVITY
+        self.g = gravity(model)
+        weight = self.mass * self.g
         self.pitch_per_m = g["ankle_gain"] * weight / (nfeet * self.kp[self.i_ankle_pitch])
         self.roll_per_m = g["ankle_gain"] * weight / (nfeet * self.kp[self.i_ankle_roll])
         self.ankle_max = math.radians(g["ankle_max_deg"])
         self.hip_max = math.radians(g["hip_max_deg"])
 
         # nominal stance: support rectangle and reference capture point, relative to the mid-feet point
-        data = mujoco.MjData(model)
-        data.qpos[:] = task.standing_qpos
-        mujoco.mj_forward(model, data)
-        feet = task.spec.feet
-        centres = np.array([data.site(f.sole_site).xpos for f in feet])
-        mid = centres.mean(axis=0)
-        half_l, half_w = 0.5 * feet[0].length, 0.5 * feet[0].width
-        self.rect_lo = np.array([centres[:, 0].min() - half_l, centres[:, 1].min() - half_w]) - mid[:2]
-        self.rect_hi = np.array([centres[:, 0].max() + half_l, centres[:, 1].max() + half_w]) - mid[:2]
-        com = data.subtree_com[model.body("pelvis").id]
-        self.xi_ref = (com - mid)[:2].copy()
-        self.z_nominal = float(com[2] - mid[2])
+        stance = nominal_stance(model, task.standing_qpos, task.spec.feet)
+        mid = stance.mid_feet
+        lo, hi = stance.support_rectangle()
+        self.rect_lo, self.rect_hi = lo - mid[:2], hi - mid[:2]
+        self.xi_ref = (stance.com - mid)[:2].copy()
+        self.z_nominal = float(stance.com[2] - mid[2])
         m = g["support_margin"]
         self.clip_lo = np.minimum(self.rect_lo + m, self.xi_ref)
         self.clip_hi = np.maximum(self.rect_hi - m, self.xi_ref)
@@ -146,7 +140,7 @@ class BalancePolicy(BatchPolicy):
         """(xi (N, 2), c (N, 2), omega (N,)) relative to the mid-feet point."""
         o = self.split(obs)
         z = np.maximum(o["com"][:, 2], 0.1 * self.z_nominal)
-        omega = np.sqrt(GRAVITY / z)
+        omega = np.sqrt(self.g / z)
         c = o["com"][:, :2]
         return c + o["com_vel"][:, :2] / omega[:, None], c, omega
 

@@ -44,8 +44,8 @@ from biped_envs.validation import check_real
 from ..policy import BatchPolicy
 from .common import policy_settings
 from biped_envs.robots.leg_ik import leg_ik_batch
+from biped_envs.robots.stance import gravity
 
-GRAVITY = 9.81
 SECTION = "TEOSquat-v0"
 VECTOR_GAINS = ("com_ki", "com_max")
 
@@ -176,7 +176,7 @@ class SquatPolicy(BatchPolicy):
         q_cmd = q_star + g["velocity_feedforward"] * self.lag * qd_star + g["joint_ki"] * iq
 
         if g["ankle_kp"] > 0:
-            omega = math.sqrt(GRAVITY / max(self.h0, 1e-3))
+            omega = math.sqrt(gravity(self.task.model) / max(self.h0, 1e-3))
             xi = o["com"][:, :2] + o["com_vel"][:, :2] / omega
             e_xi = xi - (self.offset + self.xi_ref)
             q_cmd[:, self.i_pitch] += g["ankle_kp"] * e_xi[:, :1]

@@ -58,6 +58,7 @@ from ..config import load_settings, number_table_field
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.servo import ServoMap
+from ..robots.stance import gravity
 from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model,
                           joint_speed_limit, standing_qpos)
 from ..validation import check_bool, check_choice, check_kwargs, check_positive, check_real
@@ -68,7 +69,6 @@ from .state import EpisodeState
 DEFAULT_CONFIG = "envs/teo_balance.yaml"
 REWARD_TERMS = ("zmp_margin", "zmp_outside", "capture_margin", "posture", "upright", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin", "posture_deg", "upright_deg")
-GRAVITY = 9.81
 
 
 ACTION_MODES = ("nominal", "range")
@@ -273,7 +273,8 @@ class TEOBalanceTask(Task):
         self._chains = [_SoleChain(model, f.sole_site, pelvis, sensors) for f in TEO_SPEC.feet]
 
         self.total_mass = float(model.body_subtreemass[0])
-        self.weight = self.total_mass * GRAVITY
+        self.gravity = gravity(model)
+        self.weight = self.total_mass * self.gravity
         self.min_fz = s.min_normal_force_fraction * self.weight
         self.weights = dict(s.reward_weights)
         self.scales = dict(s.reward_scales)
@@ -402,7 +403,7 @@ class TEOBalanceTask(Task):
         verts, count = physics.support_polygon(corners, loaded)
         com = sensordata[:, self._com]
         com_vel = sensordata[:, self._com_vel]
-        cp = physics.capture_point(com, com_vel, g=GRAVITY)
+        cp = physics.capture_point(com, com_vel, g=self.gravity)
         # the ZMP's and the capture point's margins in one call (rows 0..n-1, then n..2n-1)
         both = physics.signed_distance_to_polygon(np.concatenate([zmp, cp]), np.concatenate([verts, verts]),
                                                   np.concatenate([count, count]))
