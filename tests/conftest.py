@@ -19,6 +19,8 @@ from typing import Any, Callable
 import pytest
 import yaml
 
+from biped_envs.config import merged
+
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and ctypes.util.find_library("EGL"):
     os.environ["MUJOCO_GL"] = "egl"
 
@@ -30,13 +32,7 @@ def packaged_config(name: str) -> dict[str, Any]:
 
 def deep_update(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
     """``data`` with ``changes`` merged in, nested mappings merged key by key (a copy)."""
-    out = copy.deepcopy(data)
-    for key, value in changes.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_update(out[key], value)
-        else:
-            out[key] = value
-    return out
+    return merged(copy.deepcopy(data), changes)
 
 
 @pytest.fixture

@@ -314,3 +314,21 @@ def test_evaluate_reads_the_state_without_writing_it():
     a = rng.uniform(-2, 2, task.model.nu).astype(np.float32)
     env.step(a)
     np.testing.assert_array_equal(st.prev_action[0], np.clip(a.astype(np.float64), -1, 1))
+
+
+def test_pelvis_tilt_is_the_pelvis_angle_from_the_vertical():
+    """info["pelvis_tilt"] of a pose with the root tilted by 12 deg about an axis in the floor plane is 12 deg."""
+    task = TEOBalanceTask()
+    core = BatchCore(task, 1)
+    model = task.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = task.standing_qpos
+    root = model.jnt_qposadr[model.joint("root").id]
+    angle, axis = np.radians(12.0), np.array([0.6, 0.8, 0.0])
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, axis, angle)
+    data.qpos[root + 3:root + 7] = quat
+    mujoco.mj_forward(model, data)
+    sensordata = data.sensordata[None].copy()
+    _, _, info = task.evaluate(sensordata, np.zeros((1, model.nu)), None, core.state)
+    assert info["pelvis_tilt"][0] == pytest.approx(angle, abs=1e-12)

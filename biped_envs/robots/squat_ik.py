@@ -17,11 +17,10 @@ import numpy as np
 from ..validation import check_choice
 from .leg_ik import leg_ik, teo_leg_geometry
 from .stance import nominal_stance
-from .teo import TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
+from .teo import LEG_JOINT_KINDS as LEG_KINDS
+from .teo import SIDES, TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
 
 COM_OVER_OPTIONS = ("ankles", "sole_centres")
-LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-SIDES = ("right", "left")
 
 
 class SquatKinematics:

@@ -1,4 +1,4 @@
-# biped_envs/TEOBalance-v0 — task settings (env kwargs override episode_seconds, reset_noise_deg, the push impulse;
+# biped_envs/TEOBalance-v0 — task settings (env kwargs override episode_seconds, reset_noise_deg, action_mode, the push impulse;
 # push_schedule replaces the random pushes by deterministic ones of push.duration).
 timestep: 0.002            # s, physics step (teo.xml's own)
 frame_skip: 10             # control at 50 Hz
