@@ -27,14 +27,12 @@ import sys
 from typing import Any, Callable, Sequence
 
 import gymnasium as gym
-import mujoco
 import numpy as np
 
-from biped_envs import physics
+from biped_envs.robots.stance import gravity, nominal_stance
 
 from .evaluate import versions
 
-GRAVITY = 9.81
 DIRECTIONS: dict[str, float] = {"+x": 0.0, "-x": 180.0, "+y": 90.0, "-y": 270.0}
 
 
@@ -68,21 +66,11 @@ def _ray_to_polygon(point: np.ndarray, direction: np.ndarray, verts: np.ndarray)
 
 def ankle_only_bounds(task: Any, directions: Sequence[str | float] = tuple(DIRECTIONS)) -> dict[str, dict[str, float]]:
     """Per direction: d (m, CoM projection to the support-polygon edge, nominal stance), omega, J_max = m omega d."""
-    model = task.model
-    data = mujoco.MjData(model)
-    data.qpos[:] = task.standing_qpos
-    mujoco.mj_forward(model, data)
-    feet = task.spec.feet
-    centres = np.array([data.site(f.sole_site).xpos[:2] for f in feet])
-    yaws = np.array([math.atan2(data.site(f.sole_site).xmat[3], data.site(f.sole_site).xmat[0]) for f in feet])
-    corners = physics.sole_corners(centres[None], yaws[None], feet[0].length, feet[0].width)
-    verts, count = physics.support_polygon(corners, np.ones((1, len(feet)), dtype=bool))
-    verts = verts[0, :int(count[0])]
-    com = data.subtree_com[model.body("pelvis").id].copy()
-    floor = float(np.mean([data.site(f.sole_site).xpos[2] for f in feet]))
-    z_c = float(com[2] - floor)
-    omega = math.sqrt(GRAVITY / z_c)
-    mass = float(model.body_subtreemass[0])
+    stance = nominal_stance(task.model, task.standing_qpos, task.spec.feet)
+    verts, com = stance.support_polygon, stance.com
+    z_c = stance.com_height
+    omega = math.sqrt(gravity(task.model) / z_c)
+    mass = stance.mass
     out = {}
     for d in directions:
         ang = math.radians(_direction_deg(d))
@@ -93,16 +81,30 @@ def ankle_only_bounds(task: Any, directions: Sequence[str | float] = tuple(DIREC
     return out
 
 
+def sweepable_envs() -> list[str]:
+    """The registered ids whose envs take the ``push_schedule`` kwarg (the ones a push sweep can drive)."""
+    import biped_envs
+
+    out = []
+    for env_id in biped_envs.ENV_IDS:
+        try:
+            gym.make(env_id, push_schedule=[]).close()
+        except TypeError:
+            continue
+        out.append(env_id)
+    return out
+
+
 def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int], push_time: float) -> np.ndarray:
     """One episode per row of ``venv`` with one push ``impulses[row]`` (N s, (R, 2)) at ``push_time``.
 
     Returns (R,) bool: the row reached its time limit without a fall. ``venv.num_envs`` must equal R.
     """
-    task = venv.unwrapped.task
+    core = venv.unwrapped.core
     n = venv.num_envs
     impulses = np.asarray(impulses, dtype=np.float64).reshape(n, 2)
     for row in range(n):
-        task.set_push_schedule(row, [[push_time, impulses[row, 0], impulses[row, 1]]])
+        core.set_push_schedule(row, [[push_time, impulses[row, 0], impulses[row, 1]]])
     obs, _ = venv.reset(seed=[int(s) for s in seeds])
     state, starts = None, np.ones(n, dtype=bool)
     live = np.ones(n, dtype=bool)
@@ -145,7 +147,13 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
             raise ValueError(f"env kwarg {key!r} is set by the push sweep; leave it out")
     kw = {**env_kwargs, "push_schedule": [], "episode_seconds": float(episode_seconds)}
     nd = len(dirs)
-    venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)
+    try:
+        venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)
+    except TypeError as exc:
+        if "push_schedule" not in str(exc):
+            raise
+        raise ValueError(f"push-sweep needs an env with deterministic pushes (env kwarg push_schedule); "
+                         f"{env_id} has none. Supported envs: {', '.join(sweepable_envs())}") from None
     task = venv.unwrapped.task
     bounds = ankle_only_bounds(task, directions)
     policy = policy_factory(venv)

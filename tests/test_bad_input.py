@@ -276,3 +276,40 @@ def test_config_bad_reference_settings(pendulum_config, reference, kwargs, match
         env = gym.make(ANKLE, config=path, **kwargs)
         env.reset(seed=0)
         env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+
+
+def test_check_int_accepts_numpy_integers_only():
+    from biped_envs.validation import check_int
+    for value in (np.int64(3), np.int32(3), np.uint8(3), 3):
+        out = check_int("n", value, low=1)
+        assert out == 3 and type(out) is int
+    for value in (np.float64(3.0), 3.0, True, np.bool_(True), "3"):
+        with pytest.raises(TypeError, match="must be an integer"):
+            check_int("n", value)
+    with pytest.raises(ValueError, match=r"n=0 must be >= 1"):
+        check_int("n", np.int64(0), low=1)
+    venv = gym.make_vec("biped_envs/AnklePrototype-v0", num_envs=np.int64(2))
+    assert venv.num_envs == 2
+    venv.close()
+
+
+def test_load_settings_overrides_at_any_depth():
+    """One loader for every settings class: overrides as dotted names or nested mappings, errors naming
+    the file, the key and what is allowed."""
+    from biped_envs.config import load_settings
+    from biped_envs.tasks.teo_squat import TEOSquatSettings
+
+    s = load_settings(TEOSquatSettings, "envs/teo_squat.yaml",
+                      {"push.impulse": (1.0, 2.0), "squat": {"hold": 0.5}, "episode_seconds": 6.0})
+    assert s.push.impulse == (1.0, 2.0) and s.push.duration == 0.1  # the rest of the section stays
+    assert s.squat.hold == 0.5 and s.squat.depth == 0.025 and s.episode_seconds == 6.0
+    assert s.reward_weights["com_tracking"] == 2.0
+    with pytest.raises(ConfigError, match=r"teo_squat\.yaml:squat: unknown key\(s\) wobble; allowed: .*depth"):
+        load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"squat.wobble": 1})
+    with pytest.raises(ConfigError, match=r"teo_squat\.yaml: reward_weights has unknown \['speed'\]"):
+        load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"reward_weights.speed": 1.0})
+    with pytest.raises(ConfigError, match=r"teo_squat\.yaml: action_mode='up' is not allowed; choose one of"):
+        load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"action_mode": "up"})
+    from agents.bench import BenchSettings
+    with pytest.raises(ConfigError, match=r"default\.yaml: .*steps=0 must be >= 1"):
+        load_settings(BenchSettings, "benchmarks/default.yaml", {"steps": 0})

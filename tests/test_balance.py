@@ -13,10 +13,12 @@ import pytest
 import yaml
 
 import biped_envs  # noqa: F401
-from agents.controllers.balance import BalancePolicy, balance_gains
+from agents.controllers.balance import BalanceGains, BalancePolicy
+from agents.controllers.common import policy_settings
 from agents.evaluate import evaluate
 from agents.policy import make_policy
 from agents.push_sweep import ankle_only_bounds, push_sweep
+from biped_envs.core import BatchCore
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 
 ENV_ID = "biped_envs/TEOBalance-v0"
@@ -115,11 +117,12 @@ def test_push_schedule_bad_input(kwargs, exc, match):
 def test_set_push_schedule_per_row():
     venv = gym.make_vec(ENV_ID, num_envs=2, push_schedule=[], episode_seconds=0.5)
     task = venv.unwrapped.task
-    task.set_push_schedule(1, [0.1, 0.0, 4.0])
+    core = venv.unwrapped.core
+    core.set_push_schedule(1, [0.1, 0.0, 4.0])
     with pytest.raises(ValueError, match="rows"):
-        task.set_push_schedule(5, [0.1, 0.0, 4.0])
+        core.set_push_schedule(5, [0.1, 0.0, 4.0])
     with pytest.raises(ValueError, match="needs a task built with push_schedule"):
-        TEOBalanceTask().set_push_schedule(0, [])
+        BatchCore(TEOBalanceTask(), 1).set_push_schedule(0, [])
     venv.reset(seed=0)
     total = np.zeros((2, 3))
     a = np.tile(task.nominal_action, (2, 1)).astype(np.float32)
@@ -144,9 +147,9 @@ def test_default_push_range_below_ankle_bound():
 # ----------------------------------------------------------------------------------------------- controller
 def test_balance_gains_and_batches():
     with pytest.raises(TypeError, match="bogus"):
-        balance_gains({"bogus": 1.0})
+        policy_settings(BalanceGains, "balance.yaml", {"bogus": 1.0}, "balance")
     with pytest.raises(ValueError, match="k_xi"):
-        balance_gains({"k_xi": -1.0})
+        policy_settings(BalanceGains, "balance.yaml", {"k_xi": -1.0}, "balance")
     venv = gym.make_vec(ENV_ID, num_envs=3)
     pol = make_policy("balance", venv, k_xi=2.0)
     assert isinstance(pol, BalancePolicy) and pol.gains["k_xi"] == 2.0
@@ -158,7 +161,7 @@ def test_balance_gains_and_batches():
     # at rest the action is (almost) the nominal one; a forward CoM velocity moves the ankles toes-down
     assert np.abs(a - venv.unwrapped.task.nominal_action).max() < 0.02
     moving = obs.copy()
-    moving[:, 2 * 12 + 10] = 0.3
+    moving[:, venv.unwrapped.obs_layout["com_vel"].start] = 0.3  # forward CoM velocity
     b, _ = pol.predict(moving)
     assert np.all(b[:, pol.i_ankle_pitch] > a[:, pol.i_ankle_pitch])
     venv.close()
@@ -211,6 +214,9 @@ def test_push_sweep_coarse(trials):
         push_sweep(ENV_ID, lambda e: make_policy("balance", e), env_kwargs={"push_schedule": []}, progress=False)
     with pytest.raises(ValueError, match="direction"):
         push_sweep(ENV_ID, lambda e: make_policy("balance", e), directions=("up",), progress=False)
+    with pytest.raises(ValueError, match=r"AnklePrototype-v0 has none. Supported envs: "
+                                         r"biped_envs/TEOBalance-v0, biped_envs/TEOSquat-v0$"):
+        push_sweep("biped_envs/AnklePrototype-v0", lambda e: None, progress=False)
 
 
 def test_push_sweep_cli(tmp_path, capsys):

@@ -98,12 +98,11 @@ def test_frames_follow_the_pose(env_id):
     env.reset(seed=0)
     before, mask0 = env.render().astype(int), robot_mask(env, camera)
     qpos0 = env.unwrapped.core.sim.qpos()[0].copy()
-    rng = np.random.default_rng(1)
     task = env.unwrapped.task
     hold = getattr(task, "nominal_action", np.zeros(env.action_space.shape))  # TEO: near its stance
     scale = 0.3 if hasattr(task, "nominal_action") else 1.0
     for _ in range(40):
-        env.step(np.clip(hold + scale * rng.uniform(-1, 1, size=env.action_space.shape), -1, 1))
+        env.step(np.clip(hold + scale * np.ones(env.action_space.shape), -1, 1))  # a steady push off the pose
     after, mask1 = env.render().astype(int), robot_mask(env, camera)
     assert np.abs(env.unwrapped.core.sim.qpos()[0] - qpos0).max() > 0.02  # the pose moved on
     changed = np.abs(after - before).sum(axis=2) > 30

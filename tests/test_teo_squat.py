@@ -36,7 +36,7 @@ def test_reference_bends_twice_in_8_s(env):
     task = env.unwrapped.task
     assert task.max_steps * task.dt == pytest.approx(8.0)
     t = np.arange(0, task.max_steps + 1) * task.dt
-    h, hd, hdd = task.reference(t)
+    h, hd, hdd = task.reference(None, t)
     h0, d = task.com_height0, task.depth
     assert h[0] == h0 and h[-1] == pytest.approx(h0, abs=1e-12)
     assert h.min() == pytest.approx(h0 - d, abs=1e-12) and h.max() == pytest.approx(h0, abs=1e-12)
@@ -45,7 +45,7 @@ def test_reference_bends_twice_in_8_s(env):
     assert task.squat.end <= 8.0
     # derivatives consistent with the height (central differences on a fine grid)
     tf = np.linspace(0.0, 8.0, 80001)
-    hf, hdf, hddf = task.reference(tf)
+    hf, hdf, hddf = task.reference(None, tf)
     step = tf[1] - tf[0]
     np.testing.assert_allclose(np.gradient(hf, step)[1:-1], hdf[1:-1], atol=1e-6)
     np.testing.assert_allclose(np.gradient(hdf, step)[1:-1], hddf[1:-1], atol=1e-3)
@@ -68,20 +68,21 @@ def test_observation_and_info(env):
     nj = task.njoints
     assert env.observation_space.shape == (2 * nj + 18,)
     obs, info = env.reset(seed=0)
-    h, hd, hdd = task.reference(np.array([0.0]))
-    np.testing.assert_array_equal(obs[-3:], [h[0], hd[0], hdd[0]])
+    h, hd, hdd = task.reference(None, np.array([0.0]))
+    ref = task.obs_layout["reference"]
+    np.testing.assert_array_equal(obs[ref], [h[0], hd[0], hdd[0]])
     for _ in range(20):
         obs, reward, term, trunc, info = env.step(task.nominal_action.astype(np.float32))
     t = 20 * task.dt
-    h, hd, hdd = task.reference(np.array([t]))
-    np.testing.assert_array_equal(obs[-3:], [h[0], hd[0], hdd[0]])
+    h, hd, hdd = task.reference(None, np.array([t]))
+    np.testing.assert_array_equal(obs[ref], [h[0], hd[0], hdd[0]])
     for key in ("zmp", "zmp_valid", "zmp_margin", "physics_error", "com", "capture_point",
                 "capture_point_margin", "support_polygon", "fallen", "com_reference", "com_error"):
         assert key in info, key
     np.testing.assert_allclose(info["com_error"], info["com"] - info["com_reference"], atol=1e-15)
     assert info["com_reference"][2] == pytest.approx(h[0], abs=1e-3)  # soles on z = 0 (contact: ~0.5 mm in)
     # the CoM block of the observation minus the constant target offset is the CoM error
-    com_rel = obs[2 * nj + 7:2 * nj + 10]
+    com_rel = obs[task.obs_layout["com"]]
     np.testing.assert_allclose(com_rel - np.r_[task.com_target_offset, h[0]], info["com_error"], atol=1e-9)
     terms = [k for k in info if k.startswith("reward/")]
     assert terms[-1] == "reward/com_tracking" and sum(info[k] for k in terms) == reward
@@ -133,11 +134,13 @@ def test_ik_pose_puts_com_on_target_with_soles_fixed():
     (True, r"depth=True must be a real number"),
 ])
 def test_bad_depth(depth, match):
-    with pytest.raises(ValueError, match=match) as err:
+    exc = TypeError if "real number" in match else ValueError
+    with pytest.raises(exc, match=match) as err:
         gym.make(ENV, depth=depth)
+    assert not isinstance(err.value, TypeError if exc is ValueError else ValueError)
     text = str(err.value)
     assert "right_ankle_pitch reaches its soft limit -23.1 deg" in text and "depth <= 0.03" in text
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(exc, match=match):
         gym.make_vec(ENV, num_envs=2, depth=depth)
 
 
@@ -148,7 +151,7 @@ def test_depth_kwarg_and_limit_accepted():
     e.close()
     e = gym.make(ENV, depth=0.01)
     t = np.linspace(0, 8, 801)
-    h, _, _ = e.unwrapped.task.reference(t)
+    h, _, _ = e.unwrapped.task.reference(None, t)
     assert h.min() == pytest.approx(e.unwrapped.task.com_height0 - 0.01, abs=1e-12)
     e.close()
 
@@ -178,7 +181,7 @@ def test_config_errors(tmp_path):
         gym.make(ENV, config=write(bad, "b.yaml"))
     bad = json.loads(json.dumps(base))
     del bad["reward_weights"]["com_tracking"]
-    with pytest.raises(ConfigError, match="reward_weights lacks 'com_tracking'"):
+    with pytest.raises(ConfigError, match=r"c.yaml: reward_weights has .*missing \['com_tracking'\]"):
         gym.make(ENV, config=write(bad, "c.yaml"))
     bad = json.loads(json.dumps(base))
     bad["reward_weights"]["frobnicate"] = 1.0
@@ -216,7 +219,7 @@ def run_squat(num_envs: int, seed: int, **env_kwargs):
         rec["margin"].append(info["zmp_margin"])
         rec["valid"].append(info["zmp_valid"])
         rec["com"].append(info["com"][:, 2])
-        rec["knee"].append(obs[:, task.joints.index("right_knee")])
+        rec["knee"].append(obs[:, task.obs_layout["q"]][:, task.joints.index("right_knee")])
     assert trunc.all() and not term.any()
     venv.close()
     return task, fell, {k: np.array(v) for k, v in rec.items()}

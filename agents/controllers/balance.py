@@ -40,33 +40,38 @@ Gains: ``configs/controllers/balance.yaml``; policy kwargs override them (unknow
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-import mujoco
 import numpy as np
 
-from biped_envs.config import load_yaml
+from biped_envs.robots.stance import gravity, nominal_stance
 from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
-from biped_envs.validation import check_kwargs, check_real
+from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
+from .common import policy_settings
 
-GRAVITY = 9.81
-CONFIG = "controllers/balance.yaml"
 _NONNEGATIVE = ("k_xi", "support_margin", "ankle_gain", "ankle_max_deg", "hip_gain", "hip_max_deg")
 
 
-def balance_gains(overrides: dict[str, Any] | None = None, policy: str = "balance") -> dict[str, float]:
-    """Gains from ``configs/controllers/balance.yaml`` with ``overrides`` on top (unknown keys rejected)."""
-    gains = dict(load_yaml(CONFIG))
-    overrides = dict(overrides or {})
-    check_kwargs(f"policy {policy!r}", overrides, set(gains))
-    gains.update(overrides)
-    out = {}
-    for key, value in gains.items():
-        low = 0.0 if key in _NONNEGATIVE else None
-        out[key] = check_real(f"{policy} {key}", value, low=low)
-    return out
+@dataclass(frozen=True)
+class BalanceGains:
+    """The balance law's gains (module docstring; ``configs/controllers/balance.yaml`` documents each)."""
+
+    k_xi: float
+    support_margin: float
+    ankle_gain: float
+    ankle_max_deg: float
+    hip_gain: float
+    hip_max_deg: float
+    trunk_kp: float
+    trunk_kd: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            low = 0.0 if f.name in _NONNEGATIVE else None
+            object.__setattr__(self, f.name, check_real(f"balance {f.name}", getattr(self, f.name), low=low))
 
 
 def _kind(joint: str) -> str:
@@ -84,7 +89,7 @@ class BalancePolicy(BatchPolicy):
         for attr in ("nominal_q", "nominal_action", "njoints", "standing_qpos", "total_mass"):
             if not hasattr(task, attr):
                 raise ValueError("policy 'balance' supports the TEO envs (biped_envs/TEOBalance-v0, TEOSquat-v0)")
-        self.gains = g = balance_gains(kwargs)
+        self.gains = g = asdict(policy_settings(BalanceGains, "balance.yaml", kwargs, "balance"))
         self.task = task
         model = task.model
         self.nj = int(task.njoints)
@@ -92,8 +97,6 @@ class BalancePolicy(BatchPolicy):
         self.mass = float(task.total_mass)
         jids = model.actuator_trnid[:, 0]
         self.act_joints = [model.joint(int(j)).name for j in jids]
-        lo, hi = model.jnt_range[jids].T
-        self.mid, self.half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         self.kp = np.array([TEO_SERVO_GAINS[_kind(j)][0] for j in self.act_joints])
         self.kv = np.array([TEO_SERVO_GAINS[_kind(j)][1] for j in self.act_joints])
         self.limit = np.array([actuator_force_range(j) for j in self.act_joints])
@@ -110,41 +113,34 @@ class BalancePolicy(BatchPolicy):
         self.i_hip_pitch = idx(("right_hip_pitch", "left_hip_pitch"))
         self.i_hip_roll = idx(("right_hip_roll", "left_hip_roll"))
         nfeet = max(1, len(self.i_ankle_pitch))
-        weight = self.mass * GRAVITY
+        self.g = gravity(model)
+        weight = self.mass * self.g
         self.pitch_per_m = g["ankle_gain"] * weight / (nfeet * self.kp[self.i_ankle_pitch])
         self.roll_per_m = g["ankle_gain"] * weight / (nfeet * self.kp[self.i_ankle_roll])
         self.ankle_max = math.radians(g["ankle_max_deg"])
         self.hip_max = math.radians(g["hip_max_deg"])
 
         # nominal stance: support rectangle and reference capture point, relative to the mid-feet point
-        data = mujoco.MjData(model)
-        data.qpos[:] = task.standing_qpos
-        mujoco.mj_forward(model, data)
-        feet = task.spec.feet
-        centres = np.array([data.site(f.sole_site).xpos for f in feet])
-        mid = centres.mean(axis=0)
-        half_l, half_w = 0.5 * feet[0].length, 0.5 * feet[0].width
-        self.rect_lo = np.array([centres[:, 0].min() - half_l, centres[:, 1].min() - half_w]) - mid[:2]
-        self.rect_hi = np.array([centres[:, 0].max() + half_l, centres[:, 1].max() + half_w]) - mid[:2]
-        com = data.subtree_com[model.body("pelvis").id]
-        self.xi_ref = (com - mid)[:2].copy()
-        self.z_nominal = float(com[2] - mid[2])
+        stance = nominal_stance(model, task.standing_qpos, task.spec.feet)
+        mid = stance.mid_feet
+        lo, hi = stance.support_rectangle()
+        self.rect_lo, self.rect_hi = lo - mid[:2], hi - mid[:2]
+        self.xi_ref = (stance.com - mid)[:2].copy()
+        self.z_nominal = float(stance.com[2] - mid[2])
         m = g["support_margin"]
         self.clip_lo = np.minimum(self.rect_lo + m, self.xi_ref)
         self.clip_hi = np.maximum(self.rect_hi - m, self.xi_ref)
 
     # ------------------------------------------------------------------ readouts
     def split(self, obs: np.ndarray) -> dict[str, np.ndarray]:
-        j = self.nj
-        return {"q": obs[:, :j], "qd": obs[:, j:2 * j], "height": obs[:, 2 * j],
-                "gravity": obs[:, 2 * j + 1:2 * j + 4], "gyro": obs[:, 2 * j + 4:2 * j + 7],
-                "com": obs[:, 2 * j + 7:2 * j + 10], "com_vel": obs[:, 2 * j + 10:2 * j + 13]}
+        """The observation's named blocks (the task's ``obs_layout``), each (N, size)."""
+        return {name: obs[:, sl] for name, sl in self.task.obs_layout.items()}
 
     def capture_point(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(xi (N, 2), c (N, 2), omega (N,)) relative to the mid-feet point."""
         o = self.split(obs)
         z = np.maximum(o["com"][:, 2], 0.1 * self.z_nominal)
-        omega = np.sqrt(GRAVITY / z)
+        omega = np.sqrt(self.g / z)
         c = o["com"][:, :2]
         return c + o["com_vel"][:, :2] / omega[:, None], c, omega
 
@@ -180,7 +176,7 @@ class BalancePolicy(BatchPolicy):
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
         q_t = self.targets(obs)
         if self.actuation == "position":
-            return (q_t - self.mid) / self.half, state
+            return self.task.action_for_targets(q_t), state
         o = self.split(obs)
         q, qd = o["q"][:, self.obs_col], o["qd"][:, self.obs_col]
         torque = self.kp * (q_t - q) - self.kv * qd

@@ -2,24 +2,27 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Mapping, TypeVar
 
 import numpy as np
 
-from biped_envs.config import load_yaml
+from biped_envs.config import load_settings
 from biped_envs.validation import check_kwargs
 
 from . import dynamics
 
 PLATFORMS = ("AnklePrototype-v0", "DoublePendulum-v0")
+T = TypeVar("T")
 
 
 @dataclass
 class PendulumView:
     """What a controller knows about a pendulum env: its platform, parameters and torque limits.
 
-    The observation is ``[q, qd, r, rd, rdd]`` (see biped_envs.tasks.pendulum).
+    The observation is read through the task's ``obs_layout`` (blocks ``q, qd, r, rd, rdd``; see
+    biped_envs.tasks.pendulum).
     """
 
     platform: str
@@ -29,6 +32,7 @@ class PendulumView:
     torque_limits: np.ndarray
     foot: Any = None
     foot_mass: float = 0.0
+    layout: dict[str, slice] | None = None
 
     @classmethod
     def of(cls, env: Any, requires_torque: bool = True, policy: str = "") -> "PendulumView":
@@ -43,11 +47,11 @@ class PendulumView:
         foot = task.spec.feet[0]
         foot_mass = float(task.model.body(foot.body).mass[0])
         return cls(name, task.params, task.dt, task.njoints, np.asarray(task.params.torque_limits, float),
-                   foot, foot_mass)
+                   foot, foot_mass, dict(task.obs_layout))
 
     def split(self, obs: np.ndarray) -> tuple[np.ndarray, ...]:
-        j = self.njoints
-        return tuple(obs[:, i * j:(i + 1) * j] for i in range(5))
+        """(q, qd, r, rd, rdd), each (N, J), from a batch of observations."""
+        return tuple(obs[:, self.layout[name]] for name in ("q", "qd", "r", "rd", "rdd"))
 
     def dynamics(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
@@ -74,12 +78,11 @@ class PendulumView:
         return np.array([-toe * weight, -side * weight]), np.array([heel * weight, side * weight])
 
 
-def controller_gains(file: str, platform: str, overrides: dict[str, Any], policy: str) -> dict[str, Any]:
-    """Gains for ``platform`` from ``configs/controllers/<file>`` with policy kwargs on top."""
-    data = load_yaml(f"controllers/{file}")
-    if platform not in data:
-        raise ValueError(f"controllers/{file} has no section for {platform}")
-    gains = dict(data[platform])
-    check_kwargs(f"policy {policy!r}", overrides, set(gains))
-    gains.update(overrides)
-    return gains
+def policy_settings(cls: type[T], file: str, overrides: Mapping[str, Any] | None, policy: str,
+                    section: str | None = None) -> T:
+    """Gains ``cls`` from ``configs/controllers/<file>`` (its ``section``, e.g. the platform) with the policy
+    kwargs on top: unknown kwargs raise TypeError naming the allowed ones (as env kwargs do); bad values
+    raise :class:`biped_envs.config.ConfigError` naming the file and the key."""
+    overrides = dict(overrides or {})
+    check_kwargs(f"policy {policy!r}", overrides, {f.name for f in dataclasses.fields(cls)})
+    return load_settings(cls, f"controllers/{file}", overrides, section=section)

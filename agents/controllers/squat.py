@@ -2,7 +2,7 @@
 
 Per control step, on a batch of observations (layout: :mod:`biped_envs.tasks.teo_squat`):
 
-1. Reference: the CoM height h, its rate and acceleration are the last three observation values.
+1. Reference: the CoM height h, its rate and acceleration are the observation block ``reference``.
 2. Whole-body feed-forward pose: the task's :class:`~biped_envs.tasks.teo_squat.SquatKinematics`
    tabulates, over the bend's height range, the upright pelvis position that puts the model's CoM at
    height h exactly over the CoM target point with both soles at their standing poses (Newton on the
@@ -23,9 +23,9 @@ Per control step, on a batch of observations (layout: :mod:`biped_envs.tasks.teo
 6. Optional ankle feedback (``ankle_kp`` > 0, off by default): the horizontal capture-point error
    xi - xi_ref (xi = c + cdot / omega) moves both ankle pitches by ``ankle_kp * error_x`` (rad/m,
    pitch + = toes down pushes the CoP forward), the ankle rolls by ``-ankle_kp * error_y``.
-7. Actions: the normalized servo targets of :mod:`biped_envs.robots.actuation`,
-   ctrl = (q_t - mid) / half over each joint's soft range (other actuated joints, e.g. the trunk with
-   ``upper_body="trunk_joints"``, hold the nominal pose).
+7. Actions: the env's action for the servo targets q_t (``task.action_for_targets``: (q_t - q_nominal) /
+   action_scale with the default ``action_mode="nominal"``); other actuated joints, e.g. the trunk with
+   ``upper_body="trunk_joints"``, hold the nominal pose.
 
 Recurrent state (N, 12 + 3): the joint and CoM integrators, zeroed where ``episode_start``.
 Gains: ``configs/controllers/squat.yaml``; policy kwargs override them (unknown keys are rejected).
@@ -34,41 +34,46 @@ Gains: ``configs/controllers/squat.yaml``; policy kwargs override them (unknown 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
 
-from biped_envs.config import load_yaml
-from biped_envs.validation import check_kwargs, check_real
+from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
+from .common import policy_settings
 from biped_envs.robots.leg_ik import leg_ik_batch
+from biped_envs.robots.stance import gravity
 
-GRAVITY = 9.81
-CONFIG = "controllers/squat.yaml"
 SECTION = "TEOSquat-v0"
 VECTOR_GAINS = ("com_ki", "com_max")
 
 
-def squat_gains(overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Gains from ``configs/controllers/squat.yaml`` with ``overrides`` on top (unknown keys rejected)."""
-    data = load_yaml(CONFIG)
-    if SECTION not in data:
-        raise ValueError(f"{CONFIG} has no section {SECTION}")
-    gains = dict(data[SECTION])
-    overrides = dict(overrides or {})
-    check_kwargs("policy 'squat'", overrides, set(gains))
-    gains.update(overrides)
-    out: dict[str, Any] = {}
-    for key, value in gains.items():
-        if key in VECTOR_GAINS:
-            vals = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value] * 3
-            if len(vals) != 3:
-                raise ValueError(f"squat {key}={value!r} must be a number or 3 numbers (x, y, z)")
-            out[key] = np.array([check_real(f"squat {key}", v, low=0.0) for v in vals])
-        else:
-            out[key] = check_real(f"squat {key}", value, low=0.0)
-    return out
+@dataclass(frozen=True)
+class SquatGains:
+    """The squat law's gains (module docstring; ``configs/controllers/squat.yaml`` documents each);
+    ``com_ki`` and ``com_max`` are a number or three (x, y, z)."""
+
+    table_points: float
+    com_ki: Any
+    com_max: Any
+    joint_ki: float
+    joint_max_deg: float
+    velocity_feedforward: float
+    ankle_kp: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name in VECTOR_GAINS:
+                vals = list(value) if isinstance(value, (list, tuple, np.ndarray)) else [value] * 3
+                if len(vals) != 3:
+                    raise ValueError(f"squat {f.name}={value!r} must be a number or 3 numbers (x, y, z)")
+                value = np.array([check_real(f"squat {f.name}", v, low=0.0) for v in vals])
+            else:
+                value = check_real(f"squat {f.name}", value, low=0.0)
+            object.__setattr__(self, f.name, value)
 
 
 class SquatPolicy(BatchPolicy):
@@ -82,7 +87,7 @@ class SquatPolicy(BatchPolicy):
             raise ValueError(f"policy 'squat' supports biped_envs/TEOSquat-v0; got task {type(task).__name__}")
         if task.actuation != "position":
             raise ValueError(f"policy 'squat' needs env kwarg actuation='position' (got {task.actuation!r})")
-        self.gains = g = squat_gains(kwargs)
+        self.gains = g = asdict(policy_settings(SquatGains, "squat.yaml", kwargs, "squat", section=SECTION))
         self.task = task
         self.dt = float(task.dt)
         self.nj = int(task.njoints)
@@ -112,8 +117,6 @@ class SquatPolicy(BatchPolicy):
         model = task.model
         jids = model.actuator_trnid[:, 0]
         act_joints = [model.joint(int(j)).name for j in jids]
-        lo_r, hi_r = model.jnt_range[jids].T
-        self.mid, self.half = 0.5 * (lo_r + hi_r), 0.5 * (hi_r - lo_r)
         kp = -model.actuator_biasprm[:, 1]
         kv = -model.actuator_biasprm[:, 2]
         leg_names = list(kin.joint_names)  # right hip yaw ... left ankle roll
@@ -136,9 +139,8 @@ class SquatPolicy(BatchPolicy):
 
     # ------------------------------------------------------------------ readouts
     def split(self, obs: np.ndarray) -> dict[str, np.ndarray]:
-        j = self.nj
-        return {"q": obs[:, :j], "qd": obs[:, j:2 * j], "com": obs[:, 2 * j + 7:2 * j + 10],
-                "com_vel": obs[:, 2 * j + 10:2 * j + 13], "ref": obs[:, -3:]}
+        """The observation's named blocks (the task's ``obs_layout``), each (N, size)."""
+        return {name: obs[:, sl] for name, sl in self.task.obs_layout.items()}
 
     def interp(self, table: np.ndarray, h: np.ndarray) -> np.ndarray:
         """Table (H, K) linearly interpolated at heights h (N,) -> (N, K) (clamped at the ends)."""
@@ -153,7 +155,7 @@ class SquatPolicy(BatchPolicy):
         state = np.where(episode_start[:, None], 0.0, state)
         iq, ic = state[:, :nleg], state[:, nleg:]
         o = self.split(obs)
-        h, hd = o["ref"][:, 0], o["ref"][:, 1]
+        h, hd = o["reference"][:, 0], o["reference"][:, 1]
 
         # slow CoM correction from the measured error
         target = np.concatenate([np.broadcast_to(self.offset, (n, 2)), h[:, None]], axis=1)
@@ -174,7 +176,7 @@ class SquatPolicy(BatchPolicy):
         q_cmd = q_star + g["velocity_feedforward"] * self.lag * qd_star + g["joint_ki"] * iq
 
         if g["ankle_kp"] > 0:
-            omega = math.sqrt(GRAVITY / max(self.h0, 1e-3))
+            omega = math.sqrt(gravity(self.task.model) / max(self.h0, 1e-3))
             xi = o["com"][:, :2] + o["com_vel"][:, :2] / omega
             e_xi = xi - (self.offset + self.xi_ref)
             q_cmd[:, self.i_pitch] += g["ankle_kp"] * e_xi[:, :1]
@@ -183,5 +185,5 @@ class SquatPolicy(BatchPolicy):
         targets = np.broadcast_to(self.nominal, (n, self.nominal.size)).copy()
         legs = self.leg_col >= 0
         targets[:, legs] = q_cmd[:, self.leg_col[legs]]
-        action = (targets - self.mid) / self.half
+        action = self.task.action_for_targets(targets)
         return action, np.concatenate([iq, ic], axis=1)

@@ -15,8 +15,8 @@ the nominal standing pose. Default: 0.2 s still, four 1.6 s transitions with 0.3
 7.5 s of the 8 s episode.
 
 Depth limit: the IK pose of the legs (both soles fixed at their standing poses, pelvis upright, the
-CoM exactly at the reference) is solved with the analytic leg IK (:mod:`agents.controllers.leg_ik`)
-and the model's CoM; ``depth`` must keep every leg joint inside its soft range less
+CoM exactly at the reference) is solved by :class:`biped_envs.robots.squat_ik.SquatKinematics` (the
+analytic leg IK of :mod:`biped_envs.robots.leg_ik` and the model's CoM); ``depth`` must keep every leg joint inside its soft range less
 ``squat.joint_limit_margin_deg``. On the default model the limiting joint is the ankle pitch (soft
 limit -23.1 deg: the shank cannot lean further forward); with the default 1 deg margin that allows
 31.0 mm of CoM travel with the CoM over the ankles and 14.4 mm with it over the sole centres (the
@@ -24,10 +24,11 @@ nominal stance's CoM is 45 mm behind the sole centres, so holding it there leans
 from the start). Deeper values of ``depth`` are rejected at construction, naming the limit.
 
 Observation: TEOBalance's (see :mod:`biped_envs.tasks.teo_balance`) followed by the reference
-``[h_ref, dh_ref/dt, d2h_ref/dt2]`` (m, m/s, m/s^2; CoM height above the mid-feet point), so a
+``[h_ref, dh_ref/dt, d2h_ref/dt2]`` (m, m/s, m/s^2; CoM height above the mid-feet point; block
+``reference`` of :attr:`TEOSquatTask.obs_layout`), so a
 controller and an RL agent see the same input. The horizontal target is a constant offset from the
 mid-feet point (:attr:`TEOSquatTask.com_target_offset`), so the CoM error is
-``obs[com block] - (offset_x, offset_y, h_ref)``.
+``obs[..., obs_layout["com"]] - (offset_x, offset_y, h_ref)``.
 
 Reward terms: ``com_tracking`` (Gaussian kernel of the CoM height error, scale
 ``reward_scales.com_tracking`` m) after TEOBalance's ``zmp_margin``, ``zmp_outside``,
@@ -41,29 +42,27 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Mapping
 
-import mujoco
 import numpy as np
+from gymnasium import spaces
 
 from .. import rewards
-from ..config import ConfigError, ConfigSource, from_mapping, load_yaml
-from ..robots.teo import TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
+from ..config import number_table_field, section_field
+from ..robots.squat_ik import COM_OVER_OPTIONS, LEG_KINDS, SIDES, SquatKinematics, squat_kinematics  # noqa: F401
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
-from .teo_balance import TEOBalanceTask
+from .state import EpisodeState
+from .teo_balance import REWARD_SCALES, REWARD_TERMS, TEOBalanceSettings, TEOBalanceTask
 
 DEFAULT_CONFIG = "envs/teo_squat.yaml"
 SQUAT_TERMS = ("com_tracking",)
-COM_OVER_OPTIONS = ("ankles", "sole_centres")
-LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-SIDES = ("right", "left")
 OWN_KWARGS = frozenset({"depth"})
 #: TEOBalanceTask's keyword arguments, passed through (keep in step with teo_balance.py)
 
 
-class DepthError(ValueError, TypeError):
-    """A bad ``depth``: caught as ValueError (the brief of this env) and as TypeError (the package's
-    convention for wrong types)."""
+class DepthError(ValueError):
+    """A ``depth`` value outside (0, reachable depth]; a ``depth`` that is not a real number raises
+    ``TypeError`` (the package's convention for wrong types)."""
 
 
 @dataclass(frozen=True)
@@ -95,32 +94,14 @@ class SquatSettings:
         return float(self.times[-1] + self.transition)
 
 
-def split_squat_config(path: str) -> tuple[dict[str, Any], SquatSettings, dict[str, float], dict[str, float]]:
-    """Read a TEOSquat YAML: (the TEOBalance part, squat settings, squat reward weights, squat scales)."""
-    data = dict(load_yaml(path))
-    where = str(path)
-    raw = data.pop("squat", None)
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{where}: squat must be a mapping with keys "
-                          f"{', '.join(f.name for f in SquatSettings.__dataclass_fields__.values())}")
-    squat = from_mapping(SquatSettings, raw, f"{where}:squat")
-    weights, scales = {}, {}
-    for key, out in (("reward_weights", weights), ("reward_scales", scales)):
-        section = data.get(key)
-        if not isinstance(section, dict):
-            raise ConfigError(f"{where}: {key} must be a mapping")
-        section = dict(section)
-        for term in SQUAT_TERMS:
-            if term not in section:
-                raise ConfigError(f"{where}: {key} lacks {term!r} (the squat's own term)")
-            value = section.pop(term)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"{where}: {key}.{term}={value!r} must be a number")
-            out[term] = float(value)
-        data[key] = section
-    if not scales["com_tracking"] > 0:
-        raise ConfigError(f"{where}: reward_scales.com_tracking={scales['com_tracking']!r} must be > 0")
-    return data, squat, weights, scales
+@dataclass(frozen=True)
+class TEOSquatSettings(TEOBalanceSettings):
+    """TEOBalance's settings plus the ``squat`` section and the ``com_tracking`` reward entries."""
+
+    episode_seconds: float = 8.0
+    reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS + SQUAT_TERMS)
+    reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES + SQUAT_TERMS)
+    squat: SquatSettings = section_field(SquatSettings, required=True)
 
 
 def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarray, transition: float) -> tuple[
@@ -144,136 +125,6 @@ def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarra
     return h, hd, hdd
 
 
-# ------------------------------------------------------------------------------------------ kinematics
-class SquatKinematics:
-    """Whole-body IK of the knee bend on TEO's model: the pelvis position (upright) that puts the
-    model's CoM at a given height over the target point with both soles at their standing poses.
-
-    Frame ``T``: world-aligned, origin on the floor under the CoM target (the mid-point of the ankle
-    axes or of the sole centres of the standing pose). Leg joint order: ``TEO_SPEC.joints`` (right
-    hip yaw ... ankle roll, then left).
-    """
-
-    def __init__(self, upper_body: str, com_over: str):
-        from ..robots.leg_ik import leg_ik, teo_leg_geometry
-
-        self._leg_ik = leg_ik
-        model = build_teo_model(upper_body, "position")
-        self.model = model
-        self.data = mujoco.MjData(model)
-        q0 = standing_qpos(model)
-        self.standing_qpos = q0
-        d = self.data
-        d.qpos[:] = q0
-        mujoco.mj_kinematics(model, d)
-        mujoco.mj_comPos(model, d)
-        feet = [(d.site(f.sole_site).xpos.copy(), d.site(f.sole_site).xmat.reshape(3, 3).copy())
-                for f in TEO_SPEC.feet]
-        mid = 0.5 * (feet[0][0] + feet[1][0])
-        foot = TEO_SPEC.feet[0]
-        back = 0.5 * foot.length - foot.ankle_to_heel if com_over == "ankles" else 0.0
-        #: the CoM target point relative to the mid-feet point (sole centres), world axes
-        self.offset = np.array([-back, 0.0])
-        origin = np.array([mid[0] - back, mid[1], mid[2]])
-        self.feet = [(p - origin, r) for p, r in feet]
-        self.geoms = [teo_leg_geometry(side) for side in SIDES]
-        self._adr = [np.array([model.jnt_qposadr[model.joint(f"{side}_{k}").id] for k in LEG_KINDS])
-                     for side in SIDES]
-        root = model.jnt_qposadr[model.joint("root").id]
-        self._root = root
-        #: standing pelvis position and CoM in T
-        self.pelvis0 = q0[root:root + 3] - origin
-        self.com0 = d.subtree_com[0] - origin
-        #: CoM height above the mid-feet point in the nominal stance: the reference's start value
-        self.h0 = float(self.com0[2])
-        names = [f"{side}_{k}" for side in SIDES for k in LEG_KINDS]
-        self.joint_names = tuple(names)
-        jids = [model.joint(n).id for n in names]
-        self.lower = model.jnt_range[jids, 0].copy()
-        self.upper = model.jnt_range[jids, 1].copy()
-
-    def legs(self, pelvis: np.ndarray) -> np.ndarray:
-        """Leg joint angles (12,) for the pelvis at ``pelvis`` (T frame, upright)."""
-        eye = np.eye(3)
-        return np.concatenate([self._leg_ik(g, (pelvis, eye), f) for g, f in zip(self.geoms, self.feet)])
-
-    def com(self, pelvis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(CoM in T (3,), leg joint angles (12,)) with the pelvis at ``pelvis``."""
-        q = self.legs(pelvis)
-        d = self.data
-        d.qpos[:] = self.standing_qpos
-        d.qpos[self._root:self._root + 3] = pelvis
-        d.qpos[self._adr[0]] = q[:6]
-        d.qpos[self._adr[1]] = q[6:]
-        mujoco.mj_kinematics(self.model, d)
-        mujoco.mj_comPos(self.model, d)
-        return d.subtree_com[0].copy(), q
-
-    def solve(self, height: float, guess: np.ndarray | None = None, tol: float = 1e-10) -> tuple[
-            np.ndarray, np.ndarray]:
-        """(pelvis position in T, leg joint angles) with the CoM at (0, 0, height) in T."""
-        target = np.array([0.0, 0.0, height])
-        p = (self.pelvis0 + np.array([0.0, 0.0, height - self.h0])) if guess is None else np.array(guess, float)
-        eps = 1e-6
-        for _ in range(30):
-            c, q = self.com(p)
-            err = c - target
-            if np.max(np.abs(err)) < tol:
-                return p, q
-            jac = np.empty((3, 3))
-            for i in range(3):
-                dp = p.copy()
-                dp[i] += eps
-                jac[:, i] = (self.com(dp)[0] - c) / eps
-            p = p - np.linalg.solve(jac, err)
-        raise RuntimeError(f"squat IK did not converge at CoM height {height:.4f} m (error {err})")
-
-    def violation(self, q: np.ndarray, margin: float) -> tuple[float, int]:
-        """Largest excursion (rad) of q beyond [lower + margin, upper - margin] and its joint index."""
-        excess = np.maximum(self.lower + margin - q, q - (self.upper - margin))
-        i = int(np.argmax(excess))
-        return float(excess[i]), i
-
-    def reachable_depth(self, margin: float, upper_bound: float = 0.3) -> tuple[float, str, float]:
-        """(largest CoM depth (m) keeping every leg joint within its soft range less ``margin`` rad,
-        the limiting joint, its limit (rad))."""
-        p, q = self.solve(self.h0)
-        bad, i = self.violation(q, margin)
-        if bad > 0:
-            return 0.0, self.joint_names[i], self._limit(q, i)
-        lo, hi = 0.0, upper_bound
-        guess = p
-        limiting = None
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            try:
-                pm, qm = self.solve(self.h0 - mid, guess)
-                bad, i = self.violation(qm, margin)
-            except (ValueError, RuntimeError):  # beyond the legs' reach
-                bad, i, qm = 1.0, None, None
-            if bad > 0:
-                hi = mid
-                if i is not None:
-                    limiting = (self.joint_names[i], self._limit(qm, i))
-            else:
-                lo, guess = mid, pm
-            if hi - lo < 1e-7:
-                break
-        name, limit = limiting if limiting is not None else ("reach", math.nan)
-        return lo, name, limit
-
-    def _limit(self, q: np.ndarray, i: int) -> float:
-        return float(self.lower[i] if q[i] - self.lower[i] < self.upper[i] - q[i] else self.upper[i])
-
-
-@functools.lru_cache(maxsize=16)
-def squat_kinematics(upper_body: str, com_over: str) -> SquatKinematics:
-    """Cached :class:`SquatKinematics` (treat as read-only; not thread-safe)."""
-    check_choice("upper_body", upper_body, UPPER_BODY_OPTIONS)
-    check_choice("com_over", com_over, COM_OVER_OPTIONS)
-    return SquatKinematics(upper_body, com_over)
-
-
 @functools.lru_cache(maxsize=32)
 def reachable_depth(upper_body: str, com_over: str, margin_deg: float) -> tuple[float, str, float]:
     """Cached :meth:`SquatKinematics.reachable_depth` (m, limiting joint, its soft limit in rad)."""
@@ -281,13 +132,14 @@ def reachable_depth(upper_body: str, com_over: str, margin_deg: float) -> tuple[
 
 
 def check_depth(value: Any, upper_body: str, com_over: str, margin_deg: float) -> float:
-    """``depth`` as a float in (0, reachable]; DepthError (a ValueError) naming the limit otherwise."""
+    """``depth`` as a float in (0, reachable]; TypeError for a non-number, DepthError (a ValueError)
+    for a value out of range, both naming the limit."""
     limit, joint, soft = reachable_depth(upper_body, com_over, float(margin_deg))
     allowed = (f"allowed: 0 < depth <= {limit:.4f} m, where {joint} reaches its soft limit "
                f"{math.degrees(soft):.1f} deg less the {margin_deg:g} deg margin "
                f"(CoM held over the {com_over.replace('_', ' ')}, upper_body={upper_body!r})")
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise DepthError(f"depth={value!r} must be a real number (m); {allowed}")
+        raise TypeError(f"depth={value!r} must be a real number (m); {allowed}")
     depth = float(value)
     if not math.isfinite(depth) or depth <= 0.0:
         raise DepthError(f"depth={value!r} must be finite and > 0 (m); {allowed}")
@@ -300,18 +152,17 @@ def check_depth(value: Any, upper_body: str, com_over: str, margin_deg: float) -
 class TEOSquatTask(TEOBalanceTask):
     """TEO bending its knees twice in 8 s along a CoM-height reference (see the module docstring)."""
 
+    SETTINGS = TEOSquatSettings
+    DEFAULT_CONFIG = DEFAULT_CONFIG
+
     def __init__(self, **kwargs: Any):
         check_kwargs("biped_envs/TEOSquat-v0", kwargs, OWN_KWARGS | TEOBalanceTask.KWARGS)
-        config = kwargs.pop("config", DEFAULT_CONFIG)
-        if not isinstance(config, str):
-            raise TypeError(f"config={config!r} must be a path string")
         depth = kwargs.pop("depth", None)
-        balance, squat, weights, scales = split_squat_config(config)
-        super().__init__(config=ConfigSource(balance, str(config)), **kwargs)
-        self.config = config
+        super().__init__(**kwargs)
+        squat = self.settings.squat
         self.squat = squat
-        self.squat_weights = weights
-        self.squat_scales = scales
+        self.squat_weights = {t: self.settings.reward_weights[t] for t in SQUAT_TERMS}
+        self.squat_scales = {t: self.settings.reward_scales[t] for t in SQUAT_TERMS}
         kin = squat_kinematics(self.upper_body, squat.com_over)
         margin = squat.joint_limit_margin_deg
         self.depth = check_depth(squat.depth if depth is None else depth, self.upper_body, squat.com_over, margin)
@@ -321,34 +172,35 @@ class TEOSquatTask(TEOBalanceTask):
         self.com_target_offset = kin.offset.copy()
         self._times = squat.times
         base_shape = self.observation_space.shape[0]
-        from gymnasium import spaces
+        self.obs_layout = {**self.obs_layout, "reference": slice(base_shape, base_shape + 3)}
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(base_shape + 3,), dtype=np.float64)
 
     # ------------------------------------------------------------------------------ reference
-    def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)."""
+    def reference(self, state: EpisodeState | None, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray]:
+        """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)
+        (the same for every row: ``state`` is not read)."""
         return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
 
-    def com_reference(self, sensordata: np.ndarray, t: np.ndarray) -> np.ndarray:
+    def com_reference(self, sensordata: np.ndarray, height: np.ndarray) -> np.ndarray:
         """World CoM reference (n, 3): the mid-feet point of the current soles plus the target offset
         (world-aligned, as the observation's CoM block; the feet stay at their standing headings) and
-        the reference height."""
+        the reference ``height`` (n,) above it."""
         centres, _ = self.sole_frames(sensordata)
         mid = 0.5 * (centres[:, 0] + centres[:, 1])
         ox, oy = self.com_target_offset
-        h, _, _ = self.reference(t)
-        return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + h], axis=1)
+        return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + height], axis=1)
 
     # ------------------------------------------------------------------------------ task hooks
-    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
-        obs = super().observe(sensordata, t, rows)
-        h, hd, hdd = self.reference(t)
+    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+        obs = super().observe(sensordata, ref)
+        h, hd, hdd = ref
         return np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
 
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
-            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        reward, terminated, info = super().evaluate(sensordata, action, t)
-        ref = self.com_reference(sensordata, t)
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
+                 state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        reward, terminated, info = super().evaluate(sensordata, action, ref, state)
+        ref = self.com_reference(sensordata, ref[0])
         error = info["com"] - ref
         terms = {"com_tracking": rewards.gaussian_kernel(error[:, 2], self.squat_scales["com_tracking"])}
         extra, parts = rewards.compose(terms, self.squat_weights)
