@@ -149,15 +149,11 @@ def test_elements_are_named(model):
 
 
 def test_options_and_bad_inputs(model):
-    assert TORSO_OPTIONS == ("full",)
+    assert TORSO_OPTIONS == ("full", "rigid", "emulator")
     assert build_hoap3_model() is model  # cached
     for actuation in ACTUATION_OPTIONS:
         assert build_hoap3_model("full", actuation).nu == 28
-    with pytest.raises(ValueError, match=r"torso='rigid' is not implemented yet; choose one of 'full'"):
-        build_hoap3_model("rigid")
-    with pytest.raises(ValueError, match=r"torso='emulator' is not implemented yet"):
-        build_hoap3_model("emulator")
-    with pytest.raises(ValueError, match=r"torso='arms'.*'full'"):
+    with pytest.raises(ValueError, match=r"torso='arms'.*'full', 'rigid', 'emulator'"):
         build_hoap3_model("arms")
     with pytest.raises(ValueError, match=r"actuation='velocity'.*'torque'.*'position'"):
         build_hoap3_model("full", "velocity")

@@ -45,6 +45,7 @@ import mujoco
 import numpy as np
 
 from biped_envs.physics import combine_cops
+from biped_envs.robots import torso as torso_variants
 from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators
 from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_ik
 from biped_envs.robots.spec import FootSpec, RobotSpec
@@ -53,6 +54,7 @@ from biped_envs.validation import check_choice, check_positive, check_real
 
 __all__ = [
     "ACTUATION_OPTIONS",
+    "EMULATOR_CONTROL_OPTIONS",
     "HOAP3_ARM_JOINTS",
     "HOAP3_ASSET",
     "HOAP3_AVERAGE_TORQUE",
@@ -65,6 +67,7 @@ __all__ = [
     "HOAP3_SERVO_GAINS",
     "HOAP3_SPEC",
     "HOAP3_TRUNK_JOINTS",
+    "HOAP3_WAIST_BODY",
     "NOMINAL_COM_HEIGHT",
     "TORSO_OPTIONS",
     "actuator_force_range",
@@ -268,49 +271,83 @@ def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
 
 # --- torso variants ------------------------------------------------------------------------------------------
 
+#: the body whose subtree is the upper body (chest with arms and head, on the waist-pitch joint).
+HOAP3_WAIST_BODY: str = "chest"
+_UPPER_BODY_POSE: dict[str, float] = {
+    j: HOAP3_SPEC.nominal_pose[j] for j in HOAP3_ARM_JOINTS + HOAP3_TRUNK_JOINTS + HOAP3_HEAD_JOINTS
+}
 
-def _full_torso(spec: mujoco.MjSpec) -> None:
+
+def _full_torso(spec: mujoco.MjSpec, emulator_control: str | None, actuation: str, scale: float) -> None:
     """``"full"``: the articulated upper body of the asset (waist, arms, head), held by its servos."""
+    torso_variants.full_torso(spec, HOAP3_WAIST_BODY)
 
 
-#: torso option -> the function that edits the asset's spec into that variant.  A lumped ``"rigid"`` upper body
-#: and the 4-DOF torso ``"emulator"`` are to be added here as further entries.
-_TORSO_VARIANTS: dict[str, Callable[[mujoco.MjSpec], None]] = {"full": _full_torso}
+def _rigid_torso(spec: mujoco.MjSpec, emulator_control: str | None, actuation: str, scale: float) -> None:
+    """``"rigid"``: the upper body lumped into the chest, welded at the nominal upper-body pose."""
+    torso_variants.rigid_torso(spec, HOAP3_WAIST_BODY, _UPPER_BODY_POSE)
+
+
+def _emulator_torso(spec: mujoco.MjSpec, emulator_control: str | None, actuation: str, scale: float) -> None:
+    """``"emulator"``: the RPPP torso emulator sized to the upper body at its nominal pose."""
+    torso_variants.emulator_torso(spec, HOAP3_WAIST_BODY, _UPPER_BODY_POSE, emulator_control or "trajectory",
+                                  actuation, scale)
+
+
+#: torso option -> the function that edits the asset's spec into that variant (:mod:`biped_envs.robots.torso`).
+_TORSO_VARIANTS: dict[str, Callable[[mujoco.MjSpec, str | None, str, float], None]] = {
+    "full": _full_torso,
+    "rigid": _rigid_torso,
+    "emulator": _emulator_torso,
+}
 TORSO_OPTIONS: tuple[str, ...] = tuple(_TORSO_VARIANTS)
-_PLANNED_TORSO_OPTIONS: tuple[str, ...] = ("rigid", "emulator")
+EMULATOR_CONTROL_OPTIONS: tuple[str, ...] = torso_variants.EMULATOR_CONTROLS
 
 
 @functools.lru_cache(maxsize=16)
-def build_hoap3_model(torso: str = "full", actuation: str = "position", torque_scale: float = 1.0) -> mujoco.MjModel:
+def build_hoap3_model(
+    torso: str = "full",
+    actuation: str = "position",
+    torque_scale: float = 1.0,
+    emulator_control: str | None = None,
+) -> mujoco.MjModel:
     """Compile HOAP-3's model from ``assets/hoap3.xml``.
 
     Args:
         torso: ``"full"``: the articulated upper body (waist pitch, two 6-joint arms, 3-joint head) held by its
-            position servos at the nominal pose.  (``"rigid"`` and ``"emulator"`` are planned.)
+            position servos at the nominal pose; ``"rigid"``: the upper body lumped into one rigid chest welded
+            to the pelvis (same mass, CoM and inertia about the waist); ``"emulator"``: the 4-DOF RPPP torso
+            emulator in its place (:func:`biped_envs.robots.torso.emulator_torso`).  Every variant has the
+            6-axis wrench sensor ``torso_force`` / ``torso_torque`` at the waist (:mod:`biped_envs.robots.torso`).
         actuation: ``"position"`` (PD servos, gains :data:`HOAP3_SERVO_GAINS`) or ``"torque"`` (motors); the
             control is normalized to [-1, 1] either way (:mod:`biped_envs.robots.actuation`).
         torque_scale: factor (> 0) on every torque limit (the manual's peak torques, Table 6.5-1).
+        emulator_control: only with ``torso="emulator"``: ``"trajectory"`` (default; the emulator joints follow
+            a trajectory fed at run time through servos ``<joint>_trajectory`` in actuator group 3, ctrl in m /
+            rad) or ``"policy"`` (the emulator joints are actuators like the others: actions).
 
     The model has a keyframe ``home``: the nominal stance (:data:`HOAP3_SPEC` ``.nominal_pose``, CoM
     :data:`NOMINAL_COM_HEIGHT` above the soles) with the soles flat on the floor and, for servos, ``ctrl`` holding
     the nominal targets.  Models are cached per argument tuple: treat them as read-only.
 
     Raises:
-        ValueError: for an unknown ``torso`` or ``actuation`` (naming the value and the allowed ones) or a
-            non-positive ``torque_scale`` (TypeError if it is not a real number).
+        ValueError: for an unknown ``torso``, ``actuation`` or ``emulator_control`` (naming the value and the
+            allowed ones), ``emulator_control`` without ``torso="emulator"``, or a non-positive ``torque_scale``
+            (TypeError if it is not a real number).
     """
-    if torso in _PLANNED_TORSO_OPTIONS:
-        raise ValueError(
-            f"torso={torso!r} is not implemented yet; choose one of {', '.join(map(repr, TORSO_OPTIONS))}"
-        )
     check_choice("torso", torso, TORSO_OPTIONS)
+    if emulator_control is not None:
+        if torso != "emulator":
+            raise ValueError(f"emulator_control={emulator_control!r} is only allowed with torso='emulator' "
+                             f"(got torso={torso!r})")
+        check_choice("emulator_control", emulator_control, EMULATOR_CONTROL_OPTIONS)
     check_choice("actuation", actuation, ACTUATION_OPTIONS)
     scale = check_positive("torque_scale", torque_scale)
 
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
     _spec_to_radians(spec)
-    _TORSO_VARIANTS[torso](spec)
-    joints = [actuator.target for actuator in spec.actuators]
+    _TORSO_VARIANTS[torso](spec, emulator_control, actuation, scale)
+    joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
     for name in joints:
         rc = _joint_kind(name) in RC_SERVO_KINDS
         joint = spec.joint(name)
@@ -360,8 +397,9 @@ def standing_qpos(
             raise ValueError(f"pose sets the leg joints {legs} together with com_height={com_height!r}; "
                              "com_height decides the legs")
         pose = {**upper, **leg_pose(*stance_for_com_height(model, com_height, upper))}
-    if pose is None:
-        pose = HOAP3_SPEC.nominal_pose
+    if pose is None:  # the nominal pose of the joints this torso variant has
+        pose = {j: a for j, a in HOAP3_SPEC.nominal_pose.items()
+                if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0}
     qpos = model.qpos0.copy()
     adr = model.jnt_qposadr[model.joint("root").id]
     qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
