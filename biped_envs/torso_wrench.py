@@ -392,6 +392,7 @@ def solve_inverse(
     drift: str = "periodic",
     q_mean: ArrayLike | None = None,
     cutoff_hz: float | None = None,
+    x0: tuple[ArrayLike, ArrayLike] | None = None,
     tol: float = 1e-12,
     max_iter: int = 200,
 ) -> InverseSolution:
@@ -406,13 +407,18 @@ def solve_inverse(
             sampled): fixed-point iteration ``qdd = g(q, qd, u)`` -> ``q`` by integrating twice in the frequency
             domain, with the mean of ``qdd`` removed (a periodic ``qd`` has a mean-zero derivative; the removed
             mean, returned as ``drift``, absorbs inconsistent input offsets) and the mean of ``q`` set to
-            ``q_mean``; it converges because the Coriolis/centripetal couplings are small against the direct terms.
+            ``q_mean``.  The GSE's linearization at ``(q_mean, 0)``, ``qdd ~ g0 + Gq q + Gv qd``, is moved to the
+            left (harmonic balance: ``(-w^2 - i w Gv - Gq) Q(w) = FFT(g - Gq q - Gv qd)`` per frequency), so only
+            the nonlinear remainder (Coriolis, centripetal, large-angle terms) is iterated; that also keeps an
+            inverted-pendulum gravity term (RR) from diverging.
             ``"highpass"``: forward RK4 from ``q = q_mean``, ``qd = 0`` with a washout ``- wc^2 (q - q_mean) -
             sqrt(2) wc qd`` added to ``qdd`` (``wc = 2 pi cutoff_hz``; a second-order high-pass of the motion).
             ``"none"``: plain forward RK4 (inputs linearly interpolated between samples).
         q_mean: mean joint positions (default zeros); the inputs do not determine them (e.g. the vertical
             slider's offset never shows in the wrench).
         cutoff_hz: the washout cutoff, required with ``drift="highpass"``.
+        x0: ``(q0, qd0)``, the initial state of the forward modes (default ``(q_mean, 0)``).
+        tol, max_iter: convergence of the periodic iteration (max change of ``q``, m or rad).
 
     Returns:
         :class:`InverseSolution`.
@@ -427,28 +433,7 @@ def solve_inverse(
     mean = np.zeros(n) if q_mean is None else np.asarray(q_mean, dtype=float).reshape(n)
     nsamp = w.shape[0]
     if drift == "periodic":
-        omega = 2.0 * np.pi * np.fft.rfftfreq(nsamp, step)
-        deriv = 1j * omega
-        if nsamp % 2 == 0:
-            deriv[-1] = 0.0  # the Nyquist bin has no odd part
-        inv2 = np.zeros_like(omega)
-        inv2[1:] = -1.0 / omega[1:] ** 2
-        q = np.tile(mean, (nsamp, 1))
-        qd = np.zeros((nsamp, n))
-        bias = np.zeros(n)
-        for _ in range(max_iter):
-            qdd = accel(q, qd, w)
-            spec = np.fft.rfft(qdd, axis=0)
-            bias = spec[0].real / nsamp
-            qspec = spec * inv2[:, None]
-            qspec[0] = mean * nsamp
-            q_new = np.fft.irfft(qspec, nsamp, axis=0)
-            qd = np.fft.irfft(qspec * deriv[:, None], nsamp, axis=0)
-            change = float(np.max(np.abs(q_new - q)))
-            q = q_new
-            if change < tol:
-                break
-        return InverseSolution(q, qd, accel(q, qd, w) - bias, bias)
+        return _solve_periodic(accel, w, step, mean, tol, max_iter)
     wc = 0.0
     if drift == "highpass":
         if cutoff_hz is None:
@@ -460,7 +445,10 @@ def solve_inverse(
         acc = accel(qq, vv, u) - wc * wc * (qq - mean) - np.sqrt(2.0) * wc * vv
         return np.concatenate([vv, acc], axis=1)
 
-    x = np.concatenate([mean, np.zeros(n)])[None]
+    if x0 is None:
+        x = np.concatenate([mean, np.zeros(n)])[None]
+    else:
+        x = np.concatenate([np.asarray(x0[0], dtype=float).reshape(n), np.asarray(x0[1], dtype=float).reshape(n)])[None]
     states = np.empty((nsamp, 2 * n))
     states[0] = x[0]
     for k in range(nsamp - 1):
@@ -475,6 +463,42 @@ def solve_inverse(
     q, qd = states[:, :n], states[:, n:]
     qdd = f(states, w)[:, n:]
     return InverseSolution(q, qd, qdd, np.zeros(n))
+
+
+def _solve_periodic(accel: Callable[[FloatArray, FloatArray, FloatArray], FloatArray], w: FloatArray, step: float,
+                    mean: FloatArray, tol: float, max_iter: int) -> InverseSolution:
+    nsamp, n = w.shape[0], mean.shape[0]
+    omega = 2.0 * np.pi * np.fft.rfftfreq(nsamp, step)
+    deriv = 1j * omega
+    if nsamp % 2 == 0:
+        deriv[-1] = 0.0  # the Nyquist bin has no odd part
+    # linearization at the mean state and the mean input (central differences)
+    q0, v0, u0 = mean[None], np.zeros((1, n)), w.mean(axis=0, keepdims=True)
+    eps = 1e-6
+    gq, gv = np.zeros((n, n)), np.zeros((n, n))
+    for i in range(n):
+        d = np.zeros((1, n))
+        d[0, i] = eps
+        gq[:, i] = (accel(q0 + d, v0, u0) - accel(q0 - d, v0, u0))[0] / (2.0 * eps)
+        gv[:, i] = (accel(q0, v0 + d, u0) - accel(q0, v0 - d, u0))[0] / (2.0 * eps)
+    lhs = -(omega**2)[:, None, None] * np.eye(n) - deriv[:, None, None] * gv - gq  # (K, n, n)
+    lhs[0] = np.eye(n)
+    q = np.tile(mean, (nsamp, 1))
+    qd = np.zeros((nsamp, n))
+    for _ in range(max_iter):
+        rhs = accel(q, qd, w) - q @ gq.T - qd @ gv.T
+        spec = np.fft.rfft(rhs, axis=0)
+        qspec = np.linalg.solve(lhs, spec[:, :, None])[:, :, 0]
+        qspec[0] = mean * nsamp
+        q_new = np.fft.irfft(qspec, nsamp, axis=0)
+        qd = np.fft.irfft(qspec * deriv[:, None], nsamp, axis=0)
+        change = float(np.max(np.abs(q_new - q)))
+        q = q_new
+        if change < tol:
+            break
+    qdd_raw = accel(q, qd, w)
+    bias = qdd_raw.mean(axis=0)
+    return InverseSolution(q, qd, qdd_raw - bias, bias)
 
 
 # --- couplings and reproduction --------------------------------------------------------------------------------

@@ -1,0 +1,430 @@
+"""Torso variants (biped_envs.robots.torso) and the torso-wrench analysis (biped_envs.torso_wrench).
+
+Reference: B. Mohamed, F. Gravez, F. B. Ouezdou, "Emulation of the Human Torso Dynamic Effects During Walking Gait"
+(IEEE RO-MAN workshop): the RPPP reduced dynamics at O (Fig. 8, Table 3), RR (Table 1), RPP (Table 2).  The
+second methods here are MuJoCo itself (inverse dynamics and its force/torque sensors), closed forms of single
+harmonic motions, and trajectories known by construction.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from biped_envs.robots import torso as T
+from biped_envs.robots.hoap3 import HOAP3_ASSET, HOAP3_JOINTS, HOAP3_SPEC, build_hoap3_model
+from biped_envs.robots.teo import TEO_ASSET, _spec_to_radians
+from biped_envs.torso_wrench import (
+    COMPONENTS,
+    GRAVITY,
+    PAPER_COMPONENT,
+    RPPParams,
+    RPPPParams,
+    fit_couplings,
+    package_to_paper,
+    paper_to_package,
+    reproduction_errors,
+    reproduction_table,
+    rppp_accelerations,
+    rppp_wrench,
+    solve_inverse,
+)
+
+
+def _wrench(data: mujoco.MjData) -> np.ndarray:
+    return np.concatenate([data.sensor(T.FORCE_SENSOR).data, data.sensor(T.TORQUE_SENSOR).data])
+
+
+def _composite(model: mujoco.MjModel, data: mujoco.MjData, root: str) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass, CoM and inertia about the root body's frame origin of the root's subtree, world axes (test oracle)."""
+    rid = model.body(root).id
+    origin = data.xpos[rid]
+    bodies = [b for b in range(model.nbody) if rid in _ancestors(model, b)]
+    mass = sum(model.body_mass[b] for b in bodies)
+    com = sum(model.body_mass[b] * (data.xipos[b] - origin) for b in bodies) / mass
+    inertia = np.zeros((3, 3))
+    for b in bodies:
+        r = data.ximat[b].reshape(3, 3)
+        d = data.xipos[b] - origin
+        inertia += r @ np.diag(model.body_inertia[b]) @ r.T + model.body_mass[b] * (d @ d * np.eye(3) - np.outer(d, d))
+    return mass, com, inertia
+
+
+def _ancestors(model: mujoco.MjModel, b: int) -> list[int]:
+    out = [b]
+    while b > 0:
+        b = model.body_parentid[b]
+        out.append(b)
+    return out
+
+
+@pytest.fixture(scope="module")
+def full() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    model = build_hoap3_model("full")
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    return model, data
+
+
+def test_rigid_lumps_the_upper_body(full):
+    fm, fd = full
+    mass, com, inertia = _composite(fm, fd, "chest")
+    assert mass == pytest.approx(fm.body_subtreemass[fm.body("chest").id], rel=1e-12)
+    np.testing.assert_allclose(com + fd.xpos[fm.body("chest").id], fd.subtree_com[fm.body("chest").id], atol=1e-12)
+    rigid = build_hoap3_model("rigid")
+    rd = mujoco.MjData(rigid)
+    mujoco.mj_resetDataKeyframe(rigid, rd, rigid.key("home").id)
+    mujoco.mj_forward(rigid, rd)
+    cid = rigid.body("chest").id
+    # ONE rigid body: no body below the chest, no upper-body joints left, no upper-body actuators
+    assert not any(rigid.body_parentid[b] == cid for b in range(rigid.nbody))
+    assert rigid.body_jntnum[cid] == 0
+    upper = set(HOAP3_JOINTS) - set(HOAP3_SPEC.nominal_pose) | {"waist_pitch", "head_pan", "right_elbow"}
+    assert all(mujoco.mj_name2id(rigid, mujoco.mjtObj.mjOBJ_JOINT, j) < 0 for j in upper)
+    assert rigid.nu == 12
+    # same mass, CoM and inertia about the waist point as the full model's subtree in the nominal pose
+    assert rigid.body_mass[cid] == pytest.approx(mass, rel=1e-12)
+    rot = rd.ximat[cid].reshape(3, 3)
+    d = rd.xipos[cid] - rd.xpos[cid]
+    np.testing.assert_allclose(d, com, atol=1e-12)
+    i_o = rot @ np.diag(rigid.body_inertia[cid]) @ rot.T + mass * (d @ d * np.eye(3) - np.outer(d, d))
+    np.testing.assert_allclose(i_o, inertia, atol=1e-12)
+    assert rigid.body_subtreemass[0] == pytest.approx(fm.body_subtreemass[0], rel=1e-12)
+    # the arms' and head's geoms ride along at their nominal places; the IMU is still on the chest
+    np.testing.assert_allclose(rd.geom("head_collision").xpos, fd.geom("head_collision").xpos, atol=1e-12)
+    np.testing.assert_allclose(rd.site("imu").xpos, fd.site("imu").xpos, atol=1e-12)
+    assert rigid.body(rigid.site("imu").bodyid[0]).name == "chest"
+    assert rigid.sensor("imu_acc").objid[0] == rigid.site("imu").id
+
+
+@pytest.mark.parametrize("torso", ["full", "rigid", "emulator"])
+def test_static_wrench_at_the_waist(torso, full):
+    """At rest (inverse dynamics, zero acceleration) every variant's sensor reads the upper body's weight
+    ``+M g z`` and its moment ``c x M g z`` about the waist: the pelvis holds the upper body up."""
+    fm, fd = full
+    mass, com, _ = _composite(fm, fd, "chest")
+    model = build_hoap3_model(torso)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    data.qvel[:] = 0.0
+    data.qacc[:] = 0.0
+    mujoco.mj_inverse(model, data)
+    weight = np.array([0.0, 0.0, mass * GRAVITY])
+    np.testing.assert_allclose(_wrench(data), np.concatenate([weight, np.cross(com, weight)]), atol=1e-9)
+    assert model.site(T.WRENCH_SITE).bodyid[0] == model.body("chest").id
+
+
+def test_emulator_sizing_and_actuators(full):
+    fm, fd = full
+    mass, com, _ = _composite(fm, fd, "chest")
+    model = build_hoap3_model("emulator")
+    names = [model.body(b).name for b in range(model.nbody)]
+    emulator = [b for b in range(model.nbody) if model.body(model.body_rootid[b]) and
+                model.body("chest").id in _ancestors(model, b)]
+    assert sum(model.body_mass[b] for b in emulator) == pytest.approx(mass, rel=1e-12)  # exactly the upper body's
+    m = {j: model.body_mass[model.body(f"{j}_slider").id] for j in T.EMULATOR_JOINTS[1:]}
+    platform = model.body_mass[model.body("torso_platform").id]
+    np.testing.assert_allclose(np.array([platform, *m.values()]) / mass, np.array([35, 7, 5, 7]) / 54, rtol=1e-12)
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_kinematics(model, data)
+    # yaw axis: vertical, over the upper body's CoM, at the CoM height a
+    jid = model.joint("torso_yaw").id
+    np.testing.assert_allclose(data.xanchor[jid] - data.xpos[model.body("chest").id], com, atol=1e-12)
+    np.testing.assert_allclose(data.xaxis[jid], [0, 0, 1], atol=1e-12)
+    for joint, axis in zip(T.EMULATOR_JOINTS[1:], ([1, 0, 0], [0, 0, 1], [0, 1, 0])):
+        assert model.jnt_type[model.joint(joint).id] == mujoco.mjtJoint.mjJNT_SLIDE
+        np.testing.assert_allclose(data.xaxis[model.joint(joint).id], axis, atol=1e-12)
+    # yaw inertia scaled from the paper's 3 kg m^2 by M a^2
+    a = com[2]
+    izz = sum(model.body_inertia[model.body(n).id][2] for n in names if n.startswith("torso_"))
+    assert izz == pytest.approx(3.0 * mass * a * a / (54 * 0.35**2), rel=1e-12)
+    # trajectory control (default): servos in group 3, ctrl in joint units; legs stay the 12 policy actuators
+    traj = [model.actuator(T.trajectory_actuator(j)) for j in T.EMULATOR_JOINTS]
+    assert all(int(act.group[0]) == T.TRAJECTORY_ACTUATOR_GROUP for act in traj)
+    assert [model.actuator(i).name for i in range(model.nu) if model.actuator_group[i] == 0] == list(HOAP3_JOINTS[:12])
+    np.testing.assert_allclose(model.actuator_ctrlrange[traj[1].id], model.jnt_range[model.joint("torso_fore_aft").id])
+    policy = build_hoap3_model("emulator", emulator_control="policy")
+    assert [policy.actuator(i).name for i in range(12, 16)] == list(T.EMULATOR_JOINTS)
+    np.testing.assert_allclose(policy.actuator_ctrlrange[12:], [[-1, 1]] * 4)
+    assert build_hoap3_model("emulator", "torque", emulator_control="policy").actuator_biastype[12] == 0
+
+
+def test_torso_option_errors():
+    with pytest.raises(ValueError, match=r"emulator_control='policy' is only allowed with torso='emulator'"):
+        build_hoap3_model("full", emulator_control="policy")
+    with pytest.raises(ValueError, match=r"emulator_control='wobble'.*'trajectory', 'policy'"):
+        build_hoap3_model("emulator", emulator_control="wobble")
+    with pytest.raises(ValueError, match=r"torso='lumped'.*'full', 'rigid', 'emulator'"):
+        build_hoap3_model("lumped")
+    with pytest.raises(ValueError, match=r"torso='half'.*'full', 'rigid', 'emulator'"):
+        T.apply_torso(mujoco.MjSpec.from_file(str(HOAP3_ASSET)), "half", "chest")
+
+
+def _fixed_base_emulator(actuation: str = "torque") -> tuple[mujoco.MjModel, T.EmulatorDesign]:
+    """HOAP-3 with its pelvis welded to the world (the free joint removed) and the emulator on the waist."""
+    spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
+    _spec_to_radians(spec)
+    spec.delete(spec.joint("root"))
+    design = T.emulator_torso(spec, "chest", control="policy", actuation=actuation)
+    return spec.compile(), design
+
+
+def _sinusoids(t: np.ndarray, amp: np.ndarray, omega: np.ndarray, phase: np.ndarray, mean: np.ndarray):
+    arg = omega * t[:, None] + phase
+    return mean + amp * np.sin(arg), amp * omega * np.cos(arg), -amp * omega**2 * np.sin(arg)
+
+
+def _emulator_indices(model: mujoco.MjModel) -> tuple[list[int], list[int]]:
+    ids = [model.joint(j).id for j in T.EMULATOR_JOINTS]
+    return [model.jnt_qposadr[i] for i in ids], [model.jnt_dofadr[i] for i in ids]
+
+
+def _printed_my(q, qd, qdd, prm: RPPPParams) -> np.ndarray:
+    """The paper's printed RPPP My (minus before the m5 term) in these axes (its My is our Mz)."""
+    w = rppp_wrench(q, qd, qdd, prm)
+    m5_term = prm.m5 * (q[:, 3] ** 2 * qdd[:, 0] + 2.0 * qd[:, 0] * q[:, 3] * qd[:, 3])
+    return w[:, 5] - 2.0 * m5_term
+
+
+def test_analytic_rppp_wrench_equals_mujoco_sensors():
+    """The key check: random smooth joint motions of the emulator on a fixed base; MuJoCo inverse dynamics gives
+    the sensor wrench, which must equal :func:`rppp_wrench` in all six components (the same sign convention:
+    force and moment of the base on the upper body)."""
+    model, design = _fixed_base_emulator()
+    data = mujoco.MjData(model)
+    qadr, dadr = _emulator_indices(model)
+    rng = np.random.default_rng(7)
+    ranges = np.array([design.ranges[j] for j in T.EMULATOR_JOINTS])
+    t = np.linspace(0.0, 3.0, 301)
+    mean = rng.uniform(-0.3, 0.3, 4) * ranges
+    mean[3] = 0.6 * ranges[3]  # the lateral slider well off the axis: its m5 q4^2 term of Mz is large
+    q, qd, qdd = _sinusoids(t, rng.uniform(0.2, 0.35, 4) * ranges, rng.uniform(3.0, 12.0, 4),
+                            rng.uniform(0, 2 * np.pi, 4), mean)
+    sim = np.empty((t.size, 6))
+    for k in range(t.size):
+        data.qpos[qadr], data.qvel[dadr], data.qacc[:] = q[k], qd[k], 0.0
+        data.qacc[dadr] = qdd[k]
+        mujoco.mj_inverse(model, data)
+        sim[k] = _wrench(data)
+    analytic = rppp_wrench(q, qd, qdd, design.params)
+    scale = np.max(np.abs(sim - sim.mean(axis=0)), axis=0)
+    assert np.all(scale > 1e-3)  # every component is exercised
+    np.testing.assert_allclose(analytic, sim, rtol=0.0, atol=1e-9 * max(1.0, float(np.abs(sim).max())))
+    # the paper's printed sign of the m5 term of its My (our Mz) disagrees with MuJoCo; the corrected one agrees
+    printed = _printed_my(q, qd, qdd, design.params)
+    assert np.max(np.abs(printed - sim[:, 5])) > 0.1 * scale[5]
+    assert np.max(np.abs(analytic[:, 5] - sim[:, 5])) < 1e-9 * scale[5] + 1e-12
+
+
+def test_analytic_wrench_in_forward_simulation():
+    """Forward dynamics too: servo-driven emulator on the fixed base, sensors vs the analytic wrench of the
+    simulated (q, qd, qacc) at each step."""
+    spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
+    _spec_to_radians(spec)
+    spec.delete(spec.joint("root"))
+    design = T.emulator_torso(spec, "chest", control="trajectory")
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    qadr, dadr = _emulator_indices(model)
+    acts = [model.actuator(T.trajectory_actuator(j)).id for j in T.EMULATOR_JOINTS]
+    ranges = np.array([design.ranges[j] for j in T.EMULATOR_JOINTS])
+    worst = 0.0
+    for k in range(400):
+        tk = k * model.opt.timestep
+        data.ctrl[acts] = 0.5 * ranges * np.sin(np.array([5.0, 7.0, 9.0, 6.0]) * tk)
+        mujoco.mj_step(model, data)
+        mujoco.mj_forward(model, data)
+        w = rppp_wrench(data.qpos[qadr][None], data.qvel[dadr][None], data.qacc[dadr][None], design.params)[0]
+        worst = max(worst, float(np.max(np.abs(w - _wrench(data)))))
+    assert worst < 1e-8
+    assert np.max(np.abs(data.qpos[qadr])) > 0.1 * ranges.min()  # the servos did move the joints
+
+
+def test_paper_axes_round_trip_and_mapping():
+    rng = np.random.default_rng(1)
+    w = rng.normal(size=(5, 6))
+    np.testing.assert_allclose(package_to_paper(paper_to_package(w)), w, atol=1e-15)
+    pkg = paper_to_package(w)
+    for i, name in enumerate(COMPONENTS):
+        paper_name, sign = PAPER_COMPONENT[name]
+        np.testing.assert_allclose(pkg[:, i], sign * w[:, "Fx Fy Fz Mx My Mz".split().index(paper_name)])
+    # the paper's printed Fx, Fz with its q4 (to the right, = -q4 here) equal ours after the change of axes
+    prm = RPPPParams()
+    q, qd, qdd = (rng.normal(size=(5, 4)) * 0.3 for _ in range(3))
+    ours = package_to_paper(rppp_wrench(q, qd, qdd, prm))
+    q1, w1, al = q[:, 0], qd[:, 0], qdd[:, 0]
+    q2, v2, a2 = q[:, 1], qd[:, 1], qdd[:, 1]
+    q4, v4, a4 = -q[:, 3], -qd[:, 3], -qdd[:, 3]
+    fx = prm.m3 * ((a2 - q2 * w1**2) * np.cos(q1) - (q2 * al + 2 * w1 * v2) * np.sin(q1)) + prm.m5 * (
+        (a4 - q4 * w1**2) * np.sin(q1) + (q4 * al + 2 * w1 * v4) * np.cos(q1))
+    fz = -prm.m3 * ((a2 - q2 * w1**2) * np.sin(q1) + (q2 * al + 2 * w1 * v2) * np.cos(q1)) + prm.m5 * (
+        (a4 - q4 * w1**2) * np.cos(q1) - (q4 * al + 2 * w1 * v4) * np.sin(q1))
+    np.testing.assert_allclose(ours[:, 0], fx, atol=1e-12)
+    np.testing.assert_allclose(ours[:, 2], fz, atol=1e-12)
+    np.testing.assert_allclose(ours[:, 1], prm.mass * GRAVITY + prm.m4 * qdd[:, 2], atol=1e-12)
+
+
+def _periodic_trajectory(period: float, n: int, prm: RPPPParams, seed: int = 3):
+    """Known periodic RPPP joint motions (two harmonics each) and their wrench."""
+    t = np.arange(n) * (period / n)
+    rng = np.random.default_rng(seed)
+    w0 = 2 * np.pi / period
+    amp = np.array([0.15, 0.08, 0.05, 0.1])
+    mean = np.array([0.05, 0.02, -0.01, 0.03])
+    q, qd, qdd = _sinusoids(t, amp, np.array([w0, 2 * w0, 2 * w0, w0]), rng.uniform(0, 6, 4), mean)
+    q2, qd2, qdd2 = _sinusoids(t, 0.3 * amp, np.array([2 * w0, 3 * w0, 4 * w0, 3 * w0]), rng.uniform(0, 6, 4), 0.0)
+    q, qd, qdd = q + q2, qd + qd2, qdd + qdd2
+    return t, q, qd, qdd, rppp_wrench(q, qd, qdd, prm), mean
+
+
+def test_gse_round_trip():
+    prm = RPPPParams(offset=(0.03, -0.02))
+    rng = np.random.default_rng(5)
+    q, qd, qdd = (rng.normal(size=(50, 4)) * 0.2 for _ in range(3))
+    w = rppp_wrench(q, qd, qdd, prm)
+    np.testing.assert_allclose(rppp_accelerations(q, qd, w, prm), qdd, atol=1e-10)
+
+
+def test_inverse_problem_recovers_known_periodic_trajectories():
+    prm = RPPPParams()
+    period = 1.2  # the paper's gait period
+    t, q, qd, qdd, w, mean = _periodic_trajectory(period, 600, prm)
+    sol = solve_inverse(w, period / 600, "RPPP", prm, drift="periodic", q_mean=mean)
+    np.testing.assert_allclose(sol.q, q, atol=1e-9)
+    np.testing.assert_allclose(sol.qd, qd, atol=1e-7)
+    np.testing.assert_allclose(sol.drift, 0.0, atol=1e-8)
+    # the forward GSE (RK4) from the true initial state follows the same trajectory over a period
+    fwd = solve_inverse(w, period / 600, "RPPP", prm, drift="none", x0=(q[0], qd[0]))
+    np.testing.assert_allclose(fwd.q, q, atol=2e-4)
+
+
+def test_drift_control_with_a_biased_input():
+    """A constant 2 N offset on Fx (a sensor bias) makes the plain double integration run away; the
+    periodicity enforcement absorbs it (its drift = the bias / m3) and the washout keeps the motion bounded."""
+    prm = RPPPParams()
+    period, n = 1.2, 300
+    _, q, _, _, w, mean = _periodic_trajectory(period, n, prm)
+    w = np.tile(w, (4, 1))  # four gait periods
+    w[:, 0] += 2.0
+    dt = period / n
+    plain = solve_inverse(w, dt, "RPPP", prm, drift="none", x0=(q[0], np.zeros(4)))
+    assert np.ptp(plain.q[:, 1]) > 1.0  # metres: out of any range
+    periodic = solve_inverse(w, dt, "RPPP", prm, drift="periodic", q_mean=mean)
+    # the bias acts along the turning platform's x1 (q1 stays within 0.25 rad): drift ~ 2 N / m3
+    assert periodic.drift[1] == pytest.approx(2.0 / prm.m3, rel=1e-2)
+    np.testing.assert_allclose(periodic.q, np.tile(q, (4, 1)), atol=5e-3)  # the bias, rotated, moves q4 a little
+    # the washout turns the constant acceleration bias b into a bounded offset b / wc^2 (no runaway)
+    wc = 2 * np.pi * 0.2
+    washout = solve_inverse(w, dt, "RPPP", prm, drift="highpass", q_mean=mean, cutoff_hz=0.2)
+    offset = washout.q[-n:, 1].mean() - mean[1]
+    assert offset == pytest.approx(periodic.drift[1] / wc**2, rel=0.1)
+    assert np.ptp(washout.q[-n:, 1]) < 1.2 * np.ptp(q[:, 1])
+    with pytest.raises(ValueError, match="cutoff_hz"):
+        solve_inverse(w, dt, "RPPP", prm, drift="highpass")
+    with pytest.raises(ValueError, match=r"drift='up'.*'periodic'"):
+        solve_inverse(w, dt, "RPPP", prm, drift="up")
+
+
+def test_fit_couplings():
+    rng = np.random.default_rng(2)
+    n = 2000
+    w = rng.normal(size=(n, 6)) * 50.0
+    fz_paper = -w[:, 1]
+    w[:, 3] = 0.6 * fz_paper + 3.0 + rng.normal(size=n) * 0.5  # Mx = k1 Fz + static
+    w[:, 4] = -(-0.4 * w[:, 0] - 1.0)  # paper Mz = -My = k2 Fx + c
+    fit = fit_couplings(w)
+    assert fit["k1"] == pytest.approx(0.6, abs=2e-3) and fit["r2_k1"] > 0.999
+    assert fit["k2"] == pytest.approx(-0.4, abs=1e-12) and fit["r2_k2"] == pytest.approx(1.0, abs=1e-12)
+    # a single-harmonic lateral slider motion at w gives the pendulum-like coupling k1 = a + g / w^2
+    prm = RPPPParams()
+    t = np.linspace(0, 1.2, 500)
+    om = 2 * np.pi / 1.2
+    z = np.zeros((t.size, 4))
+    q, qd, qdd = z.copy(), z.copy(), z.copy()
+    q[:, 3], qd[:, 3], qdd[:, 3] = 0.1 * np.sin(om * t), 0.1 * om * np.cos(om * t), -0.1 * om**2 * np.sin(om * t)
+    fit = fit_couplings(rppp_wrench(q, qd, qdd, prm))
+    assert fit["k1"] == pytest.approx(prm.a + GRAVITY / om**2, rel=1e-9)
+
+
+def test_reproduction_table_matches_the_paper():
+    """RR (inputs My, Mz) reproduces My, Mz and Fx; RPP (inputs My, Fy, Fz) reproduces My, Fy, Fz and Mx; RPPP
+    reproduces all six (paper sections 4.1-4.3; component names in the paper's axes).
+
+    The synthetic torso wrench is that of known RPPP motions: lateral sway at the stride frequency w0, fore-aft
+    and vertical motion at the step frequency 2 w0 (stride 1.2 s, the paper's gait period), a small yaw.  A
+    mechanism reproduces a coupled component only if its parameters give the wrench's coupling (the paper tunes
+    them so, its section 3).  For a single harmonic at w the moment / force ratio is ``h + g / w^2`` with
+    ``h = a`` for a slider at height a (RPP, RPPP) and ``h = a + b + I3z / (m3 b) = 0.75 m`` for the RR pendulum
+    of Table 1 (I3z: the paper's inertia about the lateral pitch axis).  With the tables as printed the two
+    differ by 0.4 m at every frequency, so the sliders' height is set to a = 0.75 m here (RPP and RPPP, the
+    other parameters from Tables 2-3): then all three share the couplings.  Table 2's RPP masses sum to 47 kg,
+    7 kg short of the 54 kg upper body whose vertical force its Fig. 7 reproduces; its platform gets the missing
+    7 kg here (m1 + m2 = 42 kg), else the weight offset shows as an Fy error (checked at the end)."""
+    h = 0.1 + 0.25 + 3.0 / (30.0 * 0.25)
+    prm = RPPPParams(a=h)
+    period, n = 1.2, 600
+    t = np.arange(n) * (period / n)
+    w0 = 2 * math.pi / period
+    amp = np.array([0.03, 60.0 / (prm.m3 * (2 * w0) ** 2), 40.0 / (prm.m4 * (2 * w0) ** 2),
+                    30.0 / (prm.m5 * w0**2)])
+    q, qd, qdd = _sinusoids(t, amp, np.array([w0, 2 * w0, 2 * w0, w0]), np.array([0.3, 0.0, 1.0, 0.5]), 0.0)
+    target = rppp_wrench(q, qd, qdd, prm)
+    rpp = RPPParams(a=h, m12=42.0)
+    table = reproduction_table(target, period / n, {"RPPP": prm, "RPP": rpp})
+    paper = {m: {PAPER_COMPONENT[c][0]: e for c, e in row.items()} for m, row in table.items()}
+    good, bad = 0.05, 0.5
+    assert all(paper["RR"][c] < good for c in ("My", "Mz", "Fx")), paper["RR"]
+    assert all(paper["RR"][c] > bad for c in ("Fy", "Fz")), paper["RR"]
+    assert all(paper["RPP"][c] < good for c in ("My", "Fy", "Fz", "Mx")), paper["RPP"]
+    assert all(paper["RPP"][c] > bad for c in ("Fx", "Mz")), paper["RPP"]
+    assert all(e < 1e-6 for e in paper["RPPP"].values()), paper["RPPP"]
+    # with Table 3's a = 0.35 m the RR's Fx comes out at (0.35 + g/w^2) / (0.75 + g/w^2) of the target's
+    low = rppp_wrench(q, qd, qdd, RPPPParams())
+    rr = reproduction_table(low, period / n)["RR"]
+    assert rr["Fx"] > 0.3
+    # Table 2 as printed (47 kg): the periodicity enforcement removes a 7 g / m3 = 9.81 m/s^2 mean acceleration
+    # of the vertical slider and the paper's Fy is off by the missing weight
+    errors, sol = reproduction_errors(target, period / n, "RPP", RPPParams(a=h))
+    assert sol.drift[1] == pytest.approx(7.0 * GRAVITY / 7.0, rel=1e-9)
+    assert errors["Fz"] > 1.0
+
+
+def test_teo_variants_on_its_asset():
+    """TEO's trunk-yaw subtree (trunk, arms, head) as rigid / emulator on a spec of TEO's asset."""
+    def spec() -> mujoco.MjSpec:
+        s = mujoco.MjSpec.from_file(str(TEO_ASSET))
+        _spec_to_radians(s)
+        return s
+
+    full = spec()
+    T.teo_torso(full, "full")
+    fm = full.compile()
+    fd = mujoco.MjData(fm)
+    mujoco.mj_kinematics(fm, fd)
+    mass, com, inertia = _composite(fm, fd, T.TEO_WAIST_BODY)
+    rigid = spec()
+    ub = T.teo_torso(rigid, "rigid")
+    rm = rigid.compile()
+    rd = mujoco.MjData(rm)
+    mujoco.mj_kinematics(rm, rd)
+    bid = rm.body(T.TEO_WAIST_BODY).id
+    assert rm.body_mass[bid] == pytest.approx(mass, rel=1e-12) and ub.mass == pytest.approx(mass, rel=1e-12)
+    np.testing.assert_allclose(rd.xipos[bid] - rd.xpos[bid], com, atol=1e-12)
+    rot = rd.ximat[bid].reshape(3, 3)
+    d = com
+    np.testing.assert_allclose(rot @ np.diag(rm.body_inertia[bid]) @ rot.T + mass * (d @ d * np.eye(3) - np.outer(d, d)),
+                               inertia, atol=1e-10)
+    assert rm.site("imu").bodyid[0] == bid
+    emu = spec()
+    design = T.teo_torso(emu, "emulator", emulator_control="policy")
+    em = emu.compile()
+    assert design.params.mass == pytest.approx(mass, rel=1e-12)
+    assert design.params.a == pytest.approx(com[2], rel=1e-12)
+    assert em.body_subtreemass[0] == pytest.approx(fm.body_subtreemass[0], rel=1e-12)
+    for j in T.EMULATOR_JOINTS:
+        em.actuator(j)
