@@ -15,7 +15,14 @@ import numpy as np
 import pytest
 
 from biped_envs.robots import torso as T
-from biped_envs.robots.hoap3 import HOAP3_ASSET, HOAP3_JOINTS, HOAP3_SPEC, build_hoap3_model
+from biped_envs.robots.hoap3 import (
+    HOAP3_ARM_JOINTS,
+    HOAP3_ASSET,
+    HOAP3_HEAD_JOINTS,
+    HOAP3_JOINTS,
+    HOAP3_TRUNK_JOINTS,
+    build_hoap3_model,
+)
 from biped_envs.robots.teo import TEO_ASSET, _spec_to_radians
 from biped_envs.torso_wrench import (
     COMPONENTS,
@@ -23,6 +30,7 @@ from biped_envs.torso_wrench import (
     PAPER_COMPONENT,
     RPPParams,
     RPPPParams,
+    RRParams,
     fit_couplings,
     package_to_paper,
     paper_to_package,
@@ -30,6 +38,7 @@ from biped_envs.torso_wrench import (
     reproduction_table,
     rppp_accelerations,
     rppp_wrench,
+    rr_wrench,
     solve_inverse,
 )
 
@@ -83,7 +92,7 @@ def test_rigid_lumps_the_upper_body(full):
     # ONE rigid body: no body below the chest, no upper-body joints left, no upper-body actuators
     assert not any(rigid.body_parentid[b] == cid for b in range(rigid.nbody))
     assert rigid.body_jntnum[cid] == 0
-    upper = set(HOAP3_JOINTS) - set(HOAP3_SPEC.nominal_pose) | {"waist_pitch", "head_pan", "right_elbow"}
+    upper = HOAP3_ARM_JOINTS + HOAP3_TRUNK_JOINTS + HOAP3_HEAD_JOINTS
     assert all(mujoco.mj_name2id(rigid, mujoco.mjtObj.mjOBJ_JOINT, j) < 0 for j in upper)
     assert rigid.nu == 12
     # same mass, CoM and inertia about the waist point as the full model's subtree in the nominal pose
@@ -123,8 +132,7 @@ def test_emulator_sizing_and_actuators(full):
     mass, com, _ = _composite(fm, fd, "chest")
     model = build_hoap3_model("emulator")
     names = [model.body(b).name for b in range(model.nbody)]
-    emulator = [b for b in range(model.nbody) if model.body(model.body_rootid[b]) and
-                model.body("chest").id in _ancestors(model, b)]
+    emulator = [b for b in range(model.nbody) if model.body("chest").id in _ancestors(model, b)]
     assert sum(model.body_mass[b] for b in emulator) == pytest.approx(mass, rel=1e-12)  # exactly the upper body's
     m = {j: model.body_mass[model.body(f"{j}_slider").id] for j in T.EMULATOR_JOINTS[1:]}
     platform = model.body_mass[model.body("torso_platform").id]
@@ -243,6 +251,33 @@ def test_analytic_wrench_in_forward_simulation():
         worst = max(worst, float(np.max(np.abs(w - _wrench(data)))))
     assert worst < 1e-8
     assert np.max(np.abs(data.qpos[qadr])) > 0.1 * ranges.min()  # the servos did move the joints
+
+
+def test_rr_wrench_equals_mujoco_sensors():
+    """The RR's Newton-Euler wrench (:func:`rr_wrench`, paper Table 1) against MuJoCo inverse dynamics of the same
+    two-link chain on a fixed base."""
+    prm = RRParams()
+    spec = mujoco.MjSpec()
+    base = spec.worldbody.add_body(name="base")
+    base.add_site(name="o")
+    yaw = base.add_body(name="yaw", pos=[0, 0, prm.a])
+    yaw.explicitinertial, yaw.mass, yaw.inertia = True, prm.m12, [0.5 * prm.i2z, 0.5 * prm.i2z, prm.i2z]
+    yaw.add_joint(name="q1", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
+    link = yaw.add_body(name="link3")
+    link.explicitinertial, link.mass, link.ipos, link.inertia = True, prm.m3, [0, 0, prm.b], list(prm.i3)
+    link.add_joint(name="q2", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
+    for name, kind in (("f", mujoco.mjtSensor.mjSENS_FORCE), ("t", mujoco.mjtSensor.mjSENS_TORQUE)):
+        spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="o")
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    t = np.linspace(0.0, 2.0, 101)
+    q, qd, qdd = _sinusoids(t, np.array([0.4, 0.6]), np.array([4.0, 7.0]), np.array([0.2, 1.1]), np.array([0.1, -0.2]))
+    sim = np.empty((t.size, 6))
+    for k in range(t.size):
+        data.qpos[:], data.qvel[:], data.qacc[:] = q[k], qd[k], qdd[k]
+        mujoco.mj_inverse(model, data)
+        sim[k] = np.concatenate([data.sensor("f").data, data.sensor("t").data])
+    np.testing.assert_allclose(rr_wrench(q, qd, qdd, prm), sim, rtol=0.0, atol=1e-9)
 
 
 def test_paper_axes_round_trip_and_mapping():
@@ -416,9 +451,8 @@ def test_teo_variants_on_its_asset():
     assert rm.body_mass[bid] == pytest.approx(mass, rel=1e-12) and ub.mass == pytest.approx(mass, rel=1e-12)
     np.testing.assert_allclose(rd.xipos[bid] - rd.xpos[bid], com, atol=1e-12)
     rot = rd.ximat[bid].reshape(3, 3)
-    d = com
-    np.testing.assert_allclose(rot @ np.diag(rm.body_inertia[bid]) @ rot.T + mass * (d @ d * np.eye(3) - np.outer(d, d)),
-                               inertia, atol=1e-10)
+    shift = mass * (com @ com * np.eye(3) - np.outer(com, com))  # parallel axes, CoM -> waist point
+    np.testing.assert_allclose(rot @ np.diag(rm.body_inertia[bid]) @ rot.T + shift, inertia, atol=1e-10)
     assert rm.site("imu").bodyid[0] == bid
     emu = spec()
     design = T.teo_torso(emu, "emulator", emulator_control="policy")

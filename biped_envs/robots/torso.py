@@ -355,7 +355,8 @@ def _add_emulator_actuators(spec: mujoco.MjSpec, design: EmulatorDesign, control
         for joint in EMULATOR_JOINTS:
             spec.add_actuator(name=joint, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         configure_actuators(spec, EMULATOR_JOINTS, actuation, [design.force_limits[j] for j in EMULATOR_JOINTS],
-                            [design.gains[j][0] for j in EMULATOR_JOINTS], [design.gains[j][1] for j in EMULATOR_JOINTS])
+                            [design.gains[j][0] for j in EMULATOR_JOINTS],
+                            [design.gains[j][1] for j in EMULATOR_JOINTS])
         return
     for joint in EMULATOR_JOINTS:
         kp, kv = design.gains[joint]
