@@ -125,6 +125,24 @@ def test_static_wrench_at_the_waist(torso, full):
     weight = np.array([0.0, 0.0, mass * GRAVITY])
     np.testing.assert_allclose(_wrench(data), np.concatenate([weight, np.cross(com, weight)]), atol=1e-9)
     assert model.site(T.WRENCH_SITE).bodyid[0] == model.body("chest").id
+    np.testing.assert_allclose(T.waist_wrench(model, data), _wrench(data), atol=1e-12)  # pelvis-aligned at home
+    model.sensor("upper_body_floor_contact")  # the fall sensor on the chest subtree survives
+
+
+def test_waist_wrench_in_the_pelvis_frame(full):
+    """Full model with the waist pitched 0.4 rad: the site turns with the chest, :func:`waist_wrench` rotates
+    its reading back into the pelvis frame: the weight is vertical there and the moment is c' x M g z with the
+    pitched CoM c'."""
+    fm = build_hoap3_model("full")
+    data = mujoco.MjData(fm)
+    mujoco.mj_resetDataKeyframe(fm, data, fm.key("home").id)
+    data.qpos[fm.jnt_qposadr[fm.joint("waist_pitch").id]] = 0.4
+    data.qvel[:], data.qacc[:] = 0.0, 0.0
+    mujoco.mj_inverse(fm, data)
+    mass, com, _ = _composite(fm, data, "chest")
+    weight = np.array([0.0, 0.0, mass * GRAVITY])
+    np.testing.assert_allclose(T.waist_wrench(fm, data), np.concatenate([weight, np.cross(com, weight)]), atol=1e-9)
+    assert abs(_wrench(data)[0]) > 0.3 * weight[2]  # the raw site-frame reading is tilted
 
 
 def test_emulator_sizing_and_actuators(full):

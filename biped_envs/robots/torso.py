@@ -20,7 +20,7 @@ Every variant carries a 6-axis wrench sensor at O: MuJoCo ``force`` :data:`FORCE
 the force and the moment about O that the pelvis exerts ON the upper body, in the site frame -- the paper's sign
 (vertical force ``+M g`` at rest).  In ``rigid`` and ``emulator`` the waist body is welded to the pelvis with the
 pelvis' orientation, so the site frame is the pelvis frame; in ``full`` the site rides on the waist body and turns
-with the waist joint (rotate with ``site_xmat`` to compare, :func:`biped_envs.physics.ft_sensor_wrench_to_world`).
+with the waist joint (:func:`waist_wrench` rotates any variant's reading into the pelvis frame).
 """
 
 from __future__ import annotations
@@ -56,6 +56,7 @@ __all__ = [
     "teo_torso",
     "trajectory_actuator",
     "upper_body_inertia",
+    "waist_wrench",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -161,6 +162,16 @@ def _add_wrench_sensor(spec: mujoco.MjSpec, body: mujoco.MjsBody, pos: FloatArra
     body.add_site(name=WRENCH_SITE, pos=list(pos), group=4, size=[0.008, 0.0, 0.0], rgba=[0.2, 0.9, 0.2, 1.0])
     for name, kind in ((FORCE_SENSOR, mujoco.mjtSensor.mjSENS_FORCE), (TORQUE_SENSOR, mujoco.mjtSensor.mjSENS_TORQUE)):
         spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=WRENCH_SITE)
+
+
+def waist_wrench(model: mujoco.MjModel, data: mujoco.MjData) -> FloatArray:
+    """``(6,)`` wrench ``[F, M]`` the pelvis exerts on the upper body at O, in the pelvis (the waist body's
+    parent) frame: the :data:`WRENCH_SITE` readings rotated by ``R_parent^T R_site`` (the moment point stays O).
+    The same quantity in every torso variant (in ``full`` the site turns with the waist joint)."""
+    site = model.site(WRENCH_SITE)
+    body = int(site.bodyid[0])
+    rot = data.xmat[model.body_parentid[body]].reshape(3, 3).T @ data.site_xmat[site.id].reshape(3, 3)
+    return np.concatenate([rot @ data.sensor(FORCE_SENSOR).data, rot @ data.sensor(TORQUE_SENSOR).data])
 
 
 def full_torso(spec: mujoco.MjSpec, waist_body: str) -> None:
@@ -394,8 +405,10 @@ def emulator_torso(
     Args:
         control: ``"trajectory"``: each joint gets a position servo ``<joint>_trajectory`` in actuator group
             :data:`TRAJECTORY_ACTUATOR_GROUP` whose ``ctrl`` is the joint target in m / rad (a prescribed
-            trajectory fed at run time, not a policy action); ``"policy"``: actuators named like the joints,
-            configured like the robot's (``actuation``: normalized position servos or motors), i.e. actions.
+            trajectory fed at run time, not a policy action; the critically damped servo lags by about
+            ``kv / kp = 2 / w``); ``"policy"``: actuators named like the joints, configured like the robot's
+            (``actuation``: normalized position servos or motors), i.e. actions.  For an exact reproduction of a
+            wrench drive the ``"policy"`` motors (``actuation="torque"``) with inverse-dynamics torques.
         actuation: ``"position"`` or ``"torque"`` (used with ``control="policy"``).
         collision: ``(contype, conaffinity)`` of the platform's collision box (default: the assets' upper-body
             collision class, floor contacts only).
