@@ -335,18 +335,13 @@ def build_hoap3_model(
             allowed ones), ``emulator_control`` without ``torso="emulator"``, or a non-positive ``torque_scale``
             (TypeError if it is not a real number).
     """
-    check_choice("torso", torso, TORSO_OPTIONS)
-    if emulator_control is not None:
-        if torso != "emulator":
-            raise ValueError(f"emulator_control={emulator_control!r} is only allowed with torso='emulator' "
-                             f"(got torso={torso!r})")
-        check_choice("emulator_control", emulator_control, EMULATOR_CONTROL_OPTIONS)
+    control = torso_variants.check_torso_options(torso, emulator_control)
     check_choice("actuation", actuation, ACTUATION_OPTIONS)
     scale = check_positive("torque_scale", torque_scale)
 
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
     _spec_to_radians(spec)
-    _TORSO_VARIANTS[torso](spec, emulator_control, actuation, scale)
+    _TORSO_VARIANTS[torso](spec, control, actuation, scale)
     joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
     for name in joints:
         rc = _joint_kind(name) in RC_SERVO_KINDS

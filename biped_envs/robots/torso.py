@@ -48,6 +48,7 @@ __all__ = [
     "EmulatorDesign",
     "UpperBodyInertia",
     "apply_torso",
+    "check_torso_options",
     "emulator_design",
     "emulator_torso",
     "full_torso",
@@ -462,6 +463,22 @@ def emulator_torso(
     return design
 
 
+def check_torso_options(torso: str, emulator_control: str | None) -> str | None:
+    """Validate a torso option pair; return the emulator control (default ``"trajectory"``) or None.
+
+    Raises:
+        ValueError: an unknown ``torso`` or ``emulator_control`` (naming the allowed values), or
+            ``emulator_control`` given without ``torso="emulator"``.
+    """
+    check_choice("torso", torso, TORSO_VARIANTS)
+    if torso != "emulator":
+        if emulator_control is not None:
+            raise ValueError(f"emulator_control={emulator_control!r} is only allowed with torso='emulator' "
+                             f"(got torso={torso!r})")
+        return None
+    return check_choice("emulator_control", emulator_control or "trajectory", EMULATOR_CONTROLS)
+
+
 def apply_torso(
     spec: mujoco.MjSpec,
     torso: str,
@@ -480,17 +497,13 @@ def apply_torso(
         ValueError: an unknown ``torso`` or ``emulator_control`` (naming the allowed values), or
             ``emulator_control`` without ``torso="emulator"``.
     """
-    check_choice("torso", torso, TORSO_VARIANTS)
-    if emulator_control is not None and torso != "emulator":
-        raise ValueError(f"emulator_control={emulator_control!r} is only allowed with torso='emulator' "
-                         f"(got torso={torso!r})")
+    control = check_torso_options(torso, emulator_control)
     if torso == "full":
         full_torso(spec, waist_body)
         return None
     if torso == "rigid":
         return rigid_torso(spec, waist_body, pose)
-    control = check_choice("emulator_control", emulator_control or "trajectory", EMULATOR_CONTROLS)
-    return emulator_torso(spec, waist_body, pose, control, actuation, torque_scale)
+    return emulator_torso(spec, waist_body, pose, control or "trajectory", actuation, torque_scale)
 
 
 def teo_torso(spec: mujoco.MjSpec, torso: str, emulator_control: str | None = None, actuation: str = "position",
