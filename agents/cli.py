@@ -47,10 +47,10 @@ def _check_env(env_id: str) -> None:
 
 def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[str, Any]]:
     """Check ``--env`` / ``--policy``; return (policy factory, env kwargs, policy kwargs)."""
-    from .policy import make_policy, policy_names
+    from .policy import is_known_policy, make_policy, policy_names
 
     _check_env(args.env)
-    if args.policy not in policy_names():
+    if not is_known_policy(args.policy):
         raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
     env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
     policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
@@ -208,6 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_reproduce)
+    from .rl.cli import add_rl_commands
+    add_rl_commands(sub)
     return parser
 
 

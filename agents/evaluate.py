@@ -8,7 +8,9 @@ Metrics (means over episodes unless said otherwise): ``return_mean``, ``return_s
 ``episode_length_mean``, ``fall_rate`` (terminated, physics errors included) with a 95 %
 Wilson interval, ``physics_error_rate``, ``tracking_rms_deg`` / ``tracking_max_deg`` (all
 joints, when the task reports ``tracking_error``), ``zmp_margin_min_mm`` (minimum over
-episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``.
+episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``, and the same two
+for the capture point's margin (``capture_margin_min_mm`` / ``_p5_mm``) where the task reports
+``capture_point_margin``.
 """
 
 from __future__ import annotations
@@ -133,6 +135,7 @@ class _EpisodeAccumulator:
         self.count = 0
         self.max_err = 0.0
         self.margins: list[float] = []
+        self.capture_margins: list[float] = []
         self.physics_error = False
         self.has_tracking = False
 
@@ -141,6 +144,8 @@ class _EpisodeAccumulator:
         self.length += 1
         self.margins.append(float(info["zmp_margin"][i]))
         self.physics_error |= bool(info["physics_error"][i])
+        if "capture_point_margin" in info:
+            self.capture_margins.append(float(info["capture_point_margin"][i]))
         if "tracking_error" in info:
             e = np.degrees(np.asarray(info["tracking_error"][i], dtype=float))
             self.has_tracking = True
@@ -153,6 +158,10 @@ class _EpisodeAccumulator:
         out = {"seed": self.seed, "return": self.ret, "length": self.length, "fell": terminated,
                "physics_error": self.physics_error,
                "zmp_margin_min_mm": 1000.0 * float(m.min()), "zmp_margin_p5_mm": 1000.0 * float(np.percentile(m, 5))}
+        if self.capture_margins:
+            c = np.asarray(self.capture_margins)
+            out["capture_margin_min_mm"] = 1000.0 * float(c.min())
+            out["capture_margin_p5_mm"] = 1000.0 * float(np.percentile(c, 5))
         if self.has_tracking:
             out["tracking_rms_deg"] = math.sqrt(self.sq / max(1, self.count))
             out["tracking_max_deg"] = self.max_err
@@ -173,6 +182,9 @@ def summarize(per_episode: list[dict[str, Any]]) -> dict[str, Any]:
         "zmp_margin_min_mm": float(min(e["zmp_margin_min_mm"] for e in per_episode)),
         "zmp_margin_p5_mm": float(np.mean([e["zmp_margin_p5_mm"] for e in per_episode])),
     }
+    if "capture_margin_min_mm" in per_episode[0]:
+        metrics["capture_margin_min_mm"] = float(min(e["capture_margin_min_mm"] for e in per_episode))
+        metrics["capture_margin_p5_mm"] = float(np.mean([e["capture_margin_p5_mm"] for e in per_episode]))
     if "tracking_rms_deg" in per_episode[0]:
         metrics["tracking_rms_deg"] = float(np.mean([e["tracking_rms_deg"] for e in per_episode]))
         metrics["tracking_max_deg"] = float(max(e["tracking_max_deg"] for e in per_episode))

@@ -67,12 +67,26 @@ def policy_names(env_id: str | None = None) -> list[str]:
     return sorted(n for n, (_, envs) in POLICIES.items() if env_id is None or not envs or env_id in envs)
 
 
+def is_known_policy(name: str) -> bool:
+    """A registered controller, ``sb3:RUN_DIR`` or a shipped agent (agents.rl.artifact.ZOO)."""
+    from .rl.artifact import is_artifact_spec
+    return name in POLICIES or is_artifact_spec(name)
+
+
 def make_policy(name: str, env: Any, **kwargs: Any) -> Policy:
-    """Build the policy ``name`` for ``env`` (single or vector). Unknown names list the allowed ones."""
+    """Build the policy ``name`` for ``env`` (single or vector): a registered controller, a training
+    run ``sb3:RUN_DIR`` or a shipped agent's name. Unknown names list the allowed ones."""
     import importlib
 
+    from .rl.artifact import ZOO, artifact_dir, is_artifact_spec
+    if is_artifact_spec(name):
+        if kwargs:
+            raise ValueError(f"policy {name!r} (a trained agent) takes no policy kwargs; got {sorted(kwargs)}")
+        from .rl.artifact import SB3Policy
+        return SB3Policy(env, artifact_dir(name))
     if name not in POLICIES:
-        raise ValueError(f"policy={name!r} is not known; choose one of {', '.join(sorted(POLICIES))}")
+        raise ValueError(f"policy={name!r} is not known; choose one of {', '.join(sorted(POLICIES))}, "
+                         f"sb3:RUN_DIR or a shipped agent ({', '.join(ZOO)})")
     path, envs = POLICIES[name]
     spec = getattr(env.unwrapped, "spec", None)
     env_id = getattr(spec, "id", None)

@@ -1,0 +1,123 @@
+"""``biped train`` and ``biped compare``, registered on the ``biped`` parser by :func:`add_rl_commands`.
+
+    biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle
+    biped train --resume runs/ppo-ankle
+    biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2
+    biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" \\
+        --episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+
+def _error(exc: Exception) -> SystemExit:
+    return SystemExit(f"error: {exc}")
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from biped_envs.config import ConfigError
+
+    from ..cli import parse_pairs
+    from . import config as rlconfig
+    from .train import RunError, learn, open_run, prepare
+
+    command = ["biped", *sys.argv[1:]] if args.command_line is None else args.command_line
+    try:
+        if args.resume:
+            if args.set or args.config or args.residual or args.num_envs or args.vec_env:
+                raise RunError("--resume continues the recorded configuration; only --timesteps may change it")
+            run = open_run(args.resume, args.env, args.algo, args.timesteps, command)
+            resume = True
+        else:
+            if args.env is None or args.algo is None:
+                raise RunError("--env and --algo are required (unless --resume DIR)")
+            rlconfig.check_algo(args.algo)
+            overrides = rlconfig.parse_overrides(args.set)
+            for key, value in (("total_timesteps", args.timesteps), ("num_envs", args.num_envs),
+                               ("vec_env", args.vec_env)):
+                if value is not None:
+                    overrides[key] = value
+            run = prepare(args.env, args.algo, args.config, overrides, seed=args.seed, run_dir=args.run_dir,
+                          residual=args.residual, residual_kwargs=parse_pairs(args.residual_kwargs, "--residual-kwargs"),
+                          command=command)
+            resume = False
+    except (ConfigError, RunError, ValueError, TypeError) as exc:
+        raise _error(exc)
+    print(f"run directory {run.path}")
+    try:
+        learn(run, resume=resume, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"interrupted: the last checkpoint is kept; continue with: biped train --resume {run.path}")
+        return 130
+    print(f"finished: {run.path / 'model.zip'} (evaluate with: biped eval --env {run.meta['env']} --policy sb3:{run.path})")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from ..cli import _check_env, _write_json, parse_pairs
+    from ..compare import compare, markdown_table, parse_policy_specs, plot_overlay
+
+    _check_env(args.env)
+    try:
+        specs = parse_policy_specs(args.policies)
+        push_kwargs: dict[str, Any] = {"trials": args.trials}
+        result, traces = compare(args.env, specs, args.episodes, seed=args.seed, num_envs=args.num_envs,
+                                 env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"), push=args.push_sweep,
+                                 push_kwargs=push_kwargs, progress=not args.quiet)
+    except (TypeError, ValueError) as exc:
+        raise _error(exc)
+    table = markdown_table(result)
+    print(table)
+    _write_json(args.json, result)
+    if args.markdown:
+        Path(args.markdown).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.markdown).write_text(table)
+        print(f"wrote {args.markdown}")
+    if args.plot and traces:
+        path = plot_overlay(traces, args.plot, title=f"{args.env}, first episode (seed {args.seed})")
+        print(f"wrote {path}")
+    return 0
+
+
+def add_rl_commands(sub: Any) -> None:
+    """Add ``train`` and ``compare`` to the ``biped`` subparsers ``sub``."""
+    p = sub.add_parser("train", help="train an SB3 agent (PPO/SAC); the run directory is the artifact",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--env", default=None, help="env id (required unless --resume)")
+    p.add_argument("--algo", default=None, help="ppo or sac (required unless --resume)")
+    p.add_argument("--config", default=None, help="hyperparameter file (default: configs/rl/<algo>.yaml)")
+    p.add_argument("--timesteps", type=int, default=None, help="total env steps (all envs together)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--num-envs", type=int, default=None)
+    p.add_argument("--vec-env", default=None, help="native (default), dummy or subproc")
+    p.add_argument("--run-dir", default=None, help="default runs/<env>-<algo>-seed<seed>")
+    p.add_argument("--resume", default=None, metavar="DIR", help="continue this run from its last checkpoint")
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="override config keys (dotted for nested, YAML literal values)")
+    p.add_argument("--residual", default=None, metavar="POLICY",
+                   help="learn a residual on top of this controller (e.g. balance, pid)")
+    p.add_argument("--residual-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_train, command_line=None)
+
+    p = sub.add_parser("compare", help="several policies on the same seeds: JSON, markdown table, overlay plot")
+    p.add_argument("--env", default="biped_envs/AnklePrototype-v0")
+    p.add_argument("--policies", required=True,
+                   help="comma-separated specs: controller[key=value,...], sb3:RUN_DIR or a shipped agent")
+    p.add_argument("--episodes", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--num-envs", type=int, default=1)
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--json")
+    p.add_argument("--markdown")
+    p.add_argument("--plot", help="overlay of the first episode (PNG)")
+    p.add_argument("--push-sweep", action="store_true", help="add the largest recoverable push per direction")
+    p.add_argument("--trials", type=int, default=3, help="push-sweep trials per impulse")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_compare)

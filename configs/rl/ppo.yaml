@@ -1,0 +1,35 @@
+# PPO (Schulman et al. 2017, arXiv:1707.06347) hyperparameters for `biped train --algo ppo`.
+# `default` applies to every env; an entry keyed by env id is merged over it. Literal values only;
+# schedules as data over the configured total_timesteps. Override any key: --set key=value (dotted for nested).
+default:
+  total_timesteps: 1000000
+  num_envs: 8
+  vec_env: native            # native | dummy | subproc
+  policy: MlpPolicy
+  torch_threads: 1           # deterministic CPU runs: same seed and num_envs -> same curve
+  env_kwargs: {}
+  residual_scale: 0.3        # --residual: action = clip(base + residual_scale * a, -1, 1)
+  normalize: {obs: true, reward: true, clip_obs: 10.0, clip_reward: 10.0, gamma: 0.99}
+  eval: {freq: 50000, episodes: 4, seed: 10000}   # freq in env steps (all rows together)
+  checkpoint: {freq: 50000, keep: 2}
+  learning_rate: {schedule: linear, start: 3.0e-4, end: 0.0}
+  n_steps: 256               # per env and rollout
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+
+biped_envs/AnklePrototype-v0:
+  total_timesteps: 600000
+  num_envs: 16
+  n_steps: 256
+  batch_size: 1024
+  gamma: 0.98
+  learning_rate: {schedule: linear, start: 1.0e-3, end: 0.0}
+  normalize: {gamma: 0.98}
+  eval: {freq: 50000, episodes: 4, seed: 10000}
