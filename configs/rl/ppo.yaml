@@ -24,12 +24,16 @@ default:
   max_grad_norm: 0.5
   policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
 
+# Shipped agent ppo-ankle: a residual on the PID (`--residual pid`); plain PPO from scratch did not keep
+# the 10 kg / 1 m pendulum upright within 150k steps (the tracking kernel gives no signal once it has fallen).
 biped_envs/AnklePrototype-v0:
-  total_timesteps: 600000
+  total_timesteps: 300000
   num_envs: 16
   n_steps: 256
   batch_size: 1024
   gamma: 0.98
-  learning_rate: {schedule: linear, start: 1.0e-3, end: 0.0}
+  learning_rate: {schedule: linear, start: 5.0e-4, end: 0.0}
   normalize: {gamma: 0.98}
-  eval: {freq: 50000, episodes: 4, seed: 10000}
+  eval: {freq: 25000, episodes: 4, seed: 10000}
+  checkpoint: {freq: 25000, keep: 2}
+  residual_scale: 0.3

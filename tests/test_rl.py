@@ -1,0 +1,318 @@
+"""RL infrastructure: the SB3 VecEnv adapter, run directories (save/load, resume, interrupt,
+determinism), configuration errors, residual RL and ``biped compare``. Tiny PPO runs only."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+pytest.importorskip("stable_baselines3")
+
+from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+from stable_baselines3.common.env_checker import check_env  # noqa: E402
+from stable_baselines3.common.vec_env import VecCheckNan  # noqa: E402
+
+from agents.cli import main  # noqa: E402
+from agents.policy import make_policy  # noqa: E402
+from agents.rl import config as rlconfig  # noqa: E402
+from agents.rl.artifact import SB3Policy, latest_checkpoint  # noqa: E402
+from agents.rl.residual import ResidualVectorEnv  # noqa: E402
+from agents.rl.train import RunError, learn, open_run, prepare  # noqa: E402
+from agents.rl.vec_env import NativeVecEnv, make_vec_env  # noqa: E402
+from biped_envs.config import ConfigError  # noqa: E402
+
+ANKLE = "biped_envs/AnklePrototype-v0"
+SHORT = {"episode_seconds": 0.3}
+TINY = ["num_envs=2", "n_steps=64", "batch_size=64", "n_epochs=2", "total_timesteps=256", "eval.freq=128",
+        "eval.episodes=2", "checkpoint.freq=128", "env_kwargs.episode_seconds=0.5"]
+
+
+def tiny_run(path: Path, extra: list[str] = (), **kwargs):
+    run = prepare(ANKLE, "ppo", overrides=rlconfig.parse_overrides([*TINY, *extra]), seed=3, run_dir=path,
+                  command=["test"], **kwargs)
+    return run
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    path = tmp_path_factory.mktemp("rl") / "run"
+    run = tiny_run(path)
+    model = learn(run, progress=False)
+    return run, model
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# --- the VecEnv adapter ---------------------------------------------------------------------------
+
+def test_adapter_matches_dummy_vec_env_bit_for_bit():
+    native = make_vec_env(ANKLE, 3, "native", SHORT)
+    dummy = make_vec_env(ANKLE, 3, "dummy", SHORT)
+    assert native.observation_space == dummy.observation_space and native.action_space == dummy.action_space
+    native.seed(5)
+    dummy.seed(5)
+    assert np.array_equal(native.reset(), dummy.reset())
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(100):   # 30-step episodes: three rounds of resets
+        action = rng.uniform(-1, 1, (3, 2)).astype(np.float32)
+        oa, ra, da, ia = native.step(action)
+        ob, rb, db, ib = dummy.step(action)
+        assert np.array_equal(oa, ob) and np.array_equal(ra, rb) and np.array_equal(da, db)
+        assert ra.dtype == rb.dtype == np.float32
+        for x, y in zip(ia, ib):
+            assert x["TimeLimit.truncated"] == y["TimeLimit.truncated"]
+            assert {k: v for k, v in x.items() if k.startswith("reward/")} == \
+                   {k: v for k, v in y.items() if k.startswith("reward/")}
+            assert ("terminal_observation" in x) == ("terminal_observation" in y)
+            if "terminal_observation" in y:
+                ended += 1
+                assert np.array_equal(x["terminal_observation"], y["terminal_observation"])
+                assert (x["episode"]["r"], x["episode"]["l"]) == (y["episode"]["r"], y["episode"]["l"])
+                assert x["TimeLimit.truncated"]   # these episodes end at the time limit
+    assert ended == 9
+    native.close()
+    dummy.close()
+
+
+def test_sb3_checks():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(gym.make(ANKLE, **SHORT))       # SB3's checker on the single env the adapter batches
+    venv = VecCheckNan(make_vec_env(ANKLE, 2, "native", SHORT), raise_exception=True)
+    venv.seed(0)
+    venv.reset()
+    for _ in range(40):
+        venv.step(np.ones((2, 2), np.float32))
+    assert venv.get_attr("render_mode") == [None, None] and venv.env_is_wrapped(gym.Wrapper) == [False, False]
+    with pytest.raises(ValueError, match="SAME_STEP"):
+        NativeVecEnv(gym.make_vec(ANKLE, num_envs=2))
+    with pytest.raises(ValueError, match="vec_env='bogus'"):
+        make_vec_env(ANKLE, 2, "bogus")
+
+
+# --- run directory ---------------------------------------------------------------------------------
+
+def test_run_directory_contents(trained):
+    run, model = trained
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "command.txt", "versions.json", "progress.csv",
+                 "eval.csv", "status.json"):
+        assert (run.path / name).is_file(), name
+    assert list(run.path.glob("events.out.tfevents.*"))
+    header = (run.path / "progress.csv").read_text().splitlines()[0].split(",")
+    for term in ("tracking", "zmp_margin", "zmp_outside", "control", "alive"):
+        assert f"reward_terms/{term}" in header
+    assert [int(r["timesteps"]) for r in _rows(run.eval_csv)] == [128, 256]
+    assert json.loads((run.path / "status.json").read_text())["status"] == "finished"
+    assert model.num_timesteps == 256
+    assert latest_checkpoint(run.path).name == "step_0000000256"
+
+
+def test_save_load_reproduces_actions_with_normalization(trained):
+    run, model = trained
+    norm = model.get_env()
+    env = gym.make_vec(ANKLE, num_envs=4, **SHORT)
+    obs, _ = env.reset(seed=11)
+    policy = SB3Policy(env, run.path)
+    want, _ = model.predict(norm.normalize_obs(obs), deterministic=True)
+    got, _ = policy.predict(obs)
+    assert np.array_equal(got, want.astype(np.float32))
+    raw, _ = model.predict(obs, deterministic=True)
+    assert not np.array_equal(raw, want)          # the normalization matters, so it was applied
+    single, _ = policy.predict(obs[0])   # one observation = a batch of one (batched matmuls may differ in the last bit)
+    assert np.array_equal(single, policy.predict(obs[:1])[0][0])
+    assert np.array_equal(make_policy(f"sb3:{run.path}", env).predict(obs)[0], got)
+
+
+def test_resume_continues_step_count_and_schedule(trained, tmp_path):
+    run, _ = trained
+    path = tmp_path / "resumed"
+    shutil.copytree(run.path, path)
+    resumed = open_run(path, ANKLE, "ppo", total_timesteps=512, command=["test"])
+    model = learn(resumed, resume=True, progress=False)
+    assert model.num_timesteps == 512
+    assert [int(r["timesteps"]) for r in _rows(path / "eval.csv")] == [128, 256, 384, 512]
+    steps = [int(r["time/total_timesteps"]) for r in _rows(path / "progress.csv")]
+    assert steps == [128, 256, 384, 512]
+    # the linear learning rate continues over the new total T = 512: the update after the rollout
+    # ending at t = 384 (logged in the next row) used start * (1 - 384 / 512)
+    rates = {int(r["time/total_timesteps"]): r["train/learning_rate"] for r in _rows(path / "progress.csv")}
+    start = rlconfig.resolve("ppo", ANKLE)["learning_rate"]["start"]
+    assert float(rates[512]) == pytest.approx(start * (1 - 384 / 512), rel=1e-6)
+    assert (path / "command.txt").read_text().count("test") == 2
+
+
+class _Interrupt(BaseCallback):
+    def _on_step(self) -> bool:
+        if self.model.num_timesteps >= 200:
+            raise KeyboardInterrupt
+        return True
+
+
+def test_interrupted_run_leaves_loadable_checkpoint(tmp_path):
+    run = tiny_run(tmp_path / "run")
+    with pytest.raises(KeyboardInterrupt):
+        learn(run, progress=False, callbacks=[_Interrupt()])
+    status = json.loads((run.path / "status.json").read_text())
+    assert status == {**status, "status": "interrupted", "num_timesteps": 128}
+    env = gym.make_vec(ANKLE, num_envs=2, **SHORT)
+    policy = SB3Policy(env, run.path)
+    assert policy.num_timesteps == 128
+    obs, _ = env.reset(seed=0)
+    assert policy.predict(obs)[0].shape == (2, 2)
+    model = learn(open_run(run.path, command=["test"]), resume=True, progress=False)
+    assert model.num_timesteps == 256
+
+
+def test_same_seed_same_curve(trained, tmp_path):
+    run, _ = trained
+    again = tiny_run(tmp_path / "again")
+    learn(again, progress=False)
+    for name in ("progress.csv", "eval.csv"):
+        a, b = _rows(run.path / name), _rows(again.path / name)
+        strip = [{k: v for k, v in r.items() if not k.startswith("time/time") and k != "time/fps"} for r in a]
+        assert strip == [{k: v for k, v in r.items() if not k.startswith("time/time") and k != "time/fps"}
+                         for r in b]
+    assert len(_rows(run.path / "progress.csv")) == 2
+
+
+# --- configuration errors ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("sets, match", [
+    (["bogus=1"], "unknown key 'bogus'; allowed keys: batch_size"),
+    (["normalize.bogus=1"], "unknown key 'normalize.bogus'; allowed keys under normalize: clip_obs"),
+    (["n_steps=many"], "n_steps='many' has type str; expected int"),
+    (["gamma=[1]"], "gamma=\\[1\\] has type list; expected int or float"),
+    (["learning_rate={schedule: cosine}"], "learning_rate.schedule='cosine' is not known"),
+    (["learning_rate={schedule: linear, start: 1}"], "needs exactly the keys end, schedule, start"),
+    (["vec_env=gpu"], "vec_env='gpu' is not known"),
+    (["num_envs=0"], "num_envs=0 must be >= 1"),
+])
+def test_bad_config_values(sets, match):
+    with pytest.raises(ConfigError, match=match):
+        rlconfig.resolve("ppo", ANKLE, overrides=rlconfig.parse_overrides(sets))
+
+
+def test_bad_config_files_and_run_dirs(tmp_path, trained):
+    with pytest.raises(ConfigError, match="algo='dqn' is not known; choose one of ppo, sac"):
+        rlconfig.resolve("dqn", ANKLE)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("default: {n_steps: 8}\nbiped_envs/Nope-v0: {}\n")
+    with pytest.raises(ConfigError, match="'biped_envs/Nope-v0' is neither 'default' nor a registered env id"):
+        rlconfig.resolve("ppo", ANKLE, bad)
+    bad.write_text("n_steps: 8\n")
+    with pytest.raises(ConfigError, match="needs a 'default' entry"):
+        rlconfig.resolve("ppo", ANKLE, bad)
+    with pytest.raises(ConfigError, match="--set expects key=value"):
+        rlconfig.parse_overrides(["n_steps"])
+    with pytest.raises(RunError, match="no such run directory"):
+        open_run(tmp_path / "missing")
+    run, _ = trained
+    with pytest.raises(RunError, match="was made for env 'biped_envs/AnklePrototype-v0', not 'biped_envs/TEOBalance-v0'"):
+        open_run(run.path, "biped_envs/TEOBalance-v0")
+    with pytest.raises(RunError, match="already holds a run"):
+        tiny_run(run.path)
+    with pytest.raises(ValueError, match="trained on 'biped_envs/AnklePrototype-v0'; got env 'biped_envs/DoublePendulum-v0'"):
+        SB3Policy(gym.make("biped_envs/DoublePendulum-v0"), run.path)
+    with pytest.raises(ValueError, match="does not exist"):
+        make_policy(f"sb3:{tmp_path / 'nowhere'}", gym.make(ANKLE))
+
+
+def test_cli_train_errors(tmp_path, capsys):
+    with pytest.raises(SystemExit, match="algo='dqn' is not known"):
+        main(["train", "--env", ANKLE, "--algo", "dqn", "--run-dir", str(tmp_path / "a")])
+    with pytest.raises(SystemExit, match="unknown key 'n_step'"):
+        main(["train", "--env", ANKLE, "--algo", "ppo", "--run-dir", str(tmp_path / "b"), "--set", "n_step=64"])
+    with pytest.raises(SystemExit, match="no such run directory"):
+        main(["train", "--resume", str(tmp_path / "missing")])
+    with pytest.raises(SystemExit, match="--env and --algo are required"):
+        main(["train", "--algo", "ppo"])
+    with pytest.raises(SystemExit, match="residual='nope' is not a registered controller"):
+        main(["train", "--env", ANKLE, "--algo", "ppo", "--residual", "nope", "--run-dir", str(tmp_path / "c")])
+
+
+# --- residual RL ---------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_zero_residual_is_the_baseline_bit_for_bit(mode):
+    """PID (its integrator is recurrent state) alone vs PID + zero residual, over resets of 3 rows."""
+    base_env = gym.make_vec(ANKLE, num_envs=3, autoreset_mode=mode, **SHORT)
+    res_env = ResidualVectorEnv(gym.make_vec(ANKLE, num_envs=3, autoreset_mode=mode, **SHORT), "pid", 0.7)
+    pid = make_policy("pid", base_env)
+    obs_a, _ = base_env.reset(seed=4)
+    obs_b, _ = res_env.reset(seed=4)
+    state, starts, pending = None, np.ones(3, bool), np.zeros(3, bool)
+    zero = np.zeros((3, 2), np.float32)
+    for _ in range(80):
+        action, state = pid.predict(obs_a, state, starts)
+        obs_a, ra, ta, tra, _ = base_env.step(action)
+        obs_b, rb, tb, trb, _ = res_env.step(zero)
+        assert np.array_equal(obs_a, obs_b) and np.array_equal(ra, rb)
+        assert np.array_equal(ta, tb) and np.array_equal(tra, trb)
+        done = ta | tra
+        if mode == AutoresetMode.SAME_STEP:   # ended rows were reset within this call
+            starts = done
+        else:                                 # rows that ended last call are reset by this one
+            starts, pending = pending, done
+    assert np.abs(res_env.base.kp).sum() > 0
+
+
+def test_residual_run_records_its_base(tmp_path):
+    run = tiny_run(tmp_path / "res", ["total_timesteps=128", "eval.freq=0", "residual_scale=0.5"], residual="pid")
+    learn(run, progress=False)
+    assert run.meta["residual"] == {"policy": "pid", "policy_kwargs": {}}
+    env = gym.make_vec(ANKLE, num_envs=2, **SHORT)
+    policy = SB3Policy(env, run.path)
+    assert type(policy.base).__name__ == "PIDPolicy" and policy.residual_scale == 0.5
+    obs, _ = env.reset(seed=1)
+    action, state = policy.predict(obs, None, np.ones(2, bool))
+    base, _ = make_policy("pid", env).predict(obs, None, np.ones(2, bool))
+    model_action, _ = policy.model.predict(policy.normalize(obs), deterministic=True)
+    assert np.array_equal(action, np.clip(base.astype(np.float64) + 0.5 * model_action, -1, 1).astype(np.float32))
+    assert state is not None     # the PID integrator is carried as the policy state
+
+
+# --- compare -------------------------------------------------------------------------------------------
+
+def test_compare_writes_json_markdown_and_plot(tmp_path, trained, capsys):
+    run, _ = trained
+    js, md, png = tmp_path / "c.json", tmp_path / "c.md", tmp_path / "c.png"
+    assert main(["compare", "--env", ANKLE, "--policies", f"pid,model-matching[variant=thesis],sb3:{run.path}",
+                 "--episodes", "2", "--num-envs", "2", "--env-kwargs", "episode_seconds=0.5", "--json", str(js),
+                 "--markdown", str(md), "--plot", str(png), "--quiet"]) == 0
+    data = json.loads(js.read_text())
+    assert set(data) >= {"env", "seed", "episodes", "rows"} and data["episodes"] == 2
+    assert [r["policy"] for r in data["rows"]] == ["pid", "model-matching[variant=thesis]", f"sb3:{run.path}"]
+    for row in data["rows"]:
+        assert {"return_mean", "fall_rate", "fall_rate_ci95", "tracking_rms_deg", "zmp_margin_min_mm",
+                "zmp_margin_p5_mm"} <= set(row["metrics"])
+    # the same seeds as a single `evaluate` of one policy
+    from agents.evaluate import evaluate
+    alone = evaluate(ANKLE, lambda env: make_policy("pid", env), 2, env_kwargs={"episode_seconds": 0.5},
+                     progress=False)["result"]["metrics"]
+    assert data["rows"][0]["metrics"]["return_mean"] == alone["return_mean"]
+    text = md.read_text()
+    assert "| `pid` |" in text and "tracking RMS (deg)" in text and "fall rate [95 % CI]" in text
+    assert png.stat().st_size > 10_000
+
+
+def test_policy_spec_parsing():
+    from agents.compare import parse_policy_specs
+    assert parse_policy_specs("pid,model-matching[variant=thesis,a=0.8],zero") == [
+        ("pid", "pid", {}), ("model-matching[variant=thesis,a=0.8]", "model-matching", {"variant": "thesis", "a": 0.8}),
+        ("zero", "zero", {})]
+    with pytest.raises(ValueError, match="'nope' is not known"):
+        parse_policy_specs("pid,nope")
+    with pytest.raises(ValueError, match="twice"):
+        parse_policy_specs("pid,pid")
