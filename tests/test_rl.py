@@ -316,3 +316,17 @@ def test_policy_spec_parsing():
         parse_policy_specs("pid,nope")
     with pytest.raises(ValueError, match="twice"):
         parse_policy_specs("pid,pid")
+
+
+@pytest.mark.slow
+def test_sac_tiny_run_and_resume(tmp_path):
+    sets = ["num_envs=2", "total_timesteps=200", "learning_starts=50", "batch_size=32", "eval.freq=100",
+            "eval.episodes=2", "checkpoint.freq=100", "env_kwargs.episode_seconds=0.5", "buffer_size=1000"]
+    run = prepare(ANKLE, "sac", overrides=rlconfig.parse_overrides(sets), seed=0, run_dir=tmp_path / "sac",
+                  command=["test"])
+    assert learn(run, progress=False).num_timesteps == 200
+    assert (latest_checkpoint(run.path) / "replay_buffer.pkl").is_file()
+    model = learn(open_run(run.path, total_timesteps=300, command=["test"]), resume=True, progress=False)
+    assert model.num_timesteps == 300 and model.replay_buffer.size() > 0
+    env = gym.make_vec(ANKLE, num_envs=2, **SHORT)
+    assert SB3Policy(env, run.path).predict(env.reset(seed=0)[0])[0].shape == (2, 2)

@@ -208,6 +208,8 @@ class EvalCallback(BaseCallback):
 
         out = evaluate(meta["env"], factory, self.episodes, seed=self.seed, num_envs=self.episodes,
                        env_kwargs=self.run.cfg.get("env_kwargs", {}), progress=False)
+        if out["result"].get("interrupted"):   # evaluate keeps Ctrl-C to itself; training must stop too
+            raise KeyboardInterrupt
         metrics = out["result"]["metrics"]
         row = {"timesteps": int(self.model.num_timesteps), **{k: metrics.get(k, "") for k in EVAL_FIELDS[1:]}}
         new = not self.run.eval_csv.exists()

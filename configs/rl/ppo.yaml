@@ -24,9 +24,11 @@ default:
   max_grad_norm: 0.5
   policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
 
-# Shipped agent ppo-ankle: a residual on the PID (`--residual pid`); plain PPO from scratch did not keep
-# the 10 kg / 1 m pendulum upright within 150k steps (the tracking kernel gives no signal once it has fallen).
+# Shipped agent ppo-ankle: a residual on the PID (`--residual pid`), trained on a tracking-only reward
+# (rl/ankle_tracking_env.yaml; the default reward's ZMP terms penalize the torque that holds the lean).
+# Plain PPO from scratch with the default reward did not keep the 10 kg / 1 m pendulum upright in 150k steps.
 biped_envs/AnklePrototype-v0:
+  env_kwargs: {config: rl/ankle_tracking_env.yaml}
   total_timesteps: 300000
   num_envs: 16
   n_steps: 256
