@@ -330,3 +330,16 @@ def test_sac_tiny_run_and_resume(tmp_path):
     assert model.num_timesteps == 300 and model.replay_buffer.size() > 0
     env = gym.make_vec(ANKLE, num_envs=2, **SHORT)
     assert SB3Policy(env, run.path).predict(env.reset(seed=0)[0])[0].shape == (2, 2)
+
+
+def test_shipped_agent_tracks_better_than_the_pid():
+    """ppo-ankle (a PPO residual on the PID) loads by name; on the thesis steps it tracks closer than the PID."""
+    from agents.evaluate import evaluate
+    from agents.rl.artifact import ZOO, ZOO_DIR, model_files
+
+    path, norm = model_files(ZOO_DIR / ZOO["ppo-ankle"][0])
+    assert norm is not None and path.stat().st_size < 2_000_000
+    kw = {"episode_seconds": 4.0}
+    rms = {name: evaluate(ANKLE, lambda env, name=name: make_policy(name, env), 2, num_envs=2, env_kwargs=kw,
+                          progress=False)["result"]["metrics"]["tracking_rms_deg"] for name in ("pid", "ppo-ankle")}
+    assert rms["ppo-ankle"] < 0.6 * rms["pid"]

@@ -1,0 +1,46 @@
+env: biped_envs/AnklePrototype-v0
+algo: ppo
+seed: 0
+residual:
+  policy: pid
+  policy_kwargs: {}
+config:
+  total_timesteps: 300000
+  num_envs: 16
+  vec_env: native
+  policy: MlpPolicy
+  torch_threads: 1
+  env_kwargs:
+    config: rl/ankle_tracking_env.yaml
+  residual_scale: 0.3
+  normalize:
+    obs: true
+    reward: true
+    clip_obs: 10.0
+    clip_reward: 10.0
+    gamma: 0.98
+  eval:
+    freq: 25000
+    episodes: 4
+    seed: 10000
+  checkpoint:
+    freq: 25000
+    keep: 2
+  learning_rate:
+    schedule: linear
+    start: 0.0005
+    end: 0.0
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -1.0
