@@ -2,7 +2,8 @@
 
 Each policy is scored by :func:`agents.evaluate.evaluate` (episode i from ``reset(seed=seed + i)``),
 so the rows differ only by the policy. Optionally :func:`agents.push_sweep.push_sweep` adds the
-largest recoverable pelvis impulse per direction. Policy specs: a registered controller, with
+largest recoverable pelvis impulse per direction (its trials have their own length and push schedule:
+the env kwargs ``episode_seconds`` / ``pushes`` / ``push_schedule`` apply to the evaluation only). Policy specs: a registered controller, with
 kwargs in brackets (``model-matching[variant=thesis]``), ``sb3:RUN_DIR`` or a shipped agent's name.
 
 JSON: ``{"env", "seed", "episodes", "rows": [{"policy", "metrics": {...}}], "versions"}``.
@@ -19,6 +20,9 @@ import yaml
 
 from .evaluate import evaluate, versions
 from .policy import is_known_policy, make_policy
+
+#: env kwargs the push sweep sets itself
+SWEEP_KWARGS = ("episode_seconds", "pushes", "push_schedule")
 
 
 def parse_policy_specs(text: str) -> list[tuple[str, str, dict[str, Any]]]:
@@ -73,7 +77,8 @@ def compare(env_id: str, policies: Sequence[tuple[str, str, dict[str, Any]]], ep
             row["interrupted"] = True
         if push:
             from .push_sweep import push_sweep
-            sweep = push_sweep(env_id, factory, seed=seed, env_kwargs=env_kwargs, progress=progress,
+            own = {k: v for k, v in dict(env_kwargs or {}).items() if k not in SWEEP_KWARGS}
+            sweep = push_sweep(env_id, factory, seed=seed, env_kwargs=own, progress=progress,
                                **dict(push_kwargs or {}))
             row["push_sweep"] = {r["direction"]: {"max_recoverable_impulse": r["max_recoverable_impulse"],
                                                   "bracketed": r["bracketed"], "ankle_only_bound": r["ankle_only_bound"]}

@@ -343,3 +343,15 @@ def test_shipped_agent_tracks_better_than_the_pid():
     rms = {name: evaluate(ANKLE, lambda env, name=name: make_policy(name, env), 2, num_envs=2, env_kwargs=kw,
                           progress=False)["result"]["metrics"]["tracking_rms_deg"] for name in ("pid", "ppo-ankle")}
     assert rms["ppo-ankle"] < 0.6 * rms["pid"]
+
+
+@pytest.mark.slow
+def test_compare_push_sweep_and_capture_point_on_teo():
+    from agents.compare import compare, markdown_table, parse_policy_specs
+    result, _ = compare("biped_envs/TEOBalance-v0", parse_policy_specs("balance"), 1,
+                        env_kwargs={"episode_seconds": 0.5}, push=True, push_kwargs={"trials": 1}, progress=False)
+    row = result["rows"][0]
+    assert set(row["push_sweep"]) == {"+x", "-x", "+y", "-y"}
+    assert all(v["max_recoverable_impulse"] > 0 for v in row["push_sweep"].values())
+    assert row["metrics"]["capture_margin_min_mm"] <= row["metrics"]["capture_margin_p5_mm"]
+    assert "push +x (N s)" in markdown_table(result) and "CP margin min (mm)" in markdown_table(result)
