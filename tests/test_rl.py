@@ -175,9 +175,11 @@ def test_interrupted_run_leaves_loadable_checkpoint(tmp_path):
     assert model.num_timesteps == 256
 
 
-def test_same_seed_same_curve(trained, tmp_path):
+@pytest.mark.parametrize("vec_env", ["native", "dummy"])
+def test_same_seed_same_curve(trained, tmp_path, vec_env):
+    """A second run (native adapter, or SB3's DummyVecEnv over single envs) learns the same curve."""
     run, _ = trained
-    again = tiny_run(tmp_path / "again")
+    again = tiny_run(tmp_path / "again", [f"vec_env={vec_env}"])
     learn(again, progress=False)
     for name in ("progress.csv", "eval.csv"):
         a, b = _rows(run.path / name), _rows(again.path / name)

@@ -40,7 +40,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from biped_envs.config import ConfigError
 
 from . import config as rlconfig
-from .artifact import ModelPolicy, algo_class, build_base, latest_checkpoint, load_normalizer, read_run_config
+from .artifact import ModelPolicy, algo_class, build_base, latest_checkpoint, read_run_config
 from .residual import ResidualVectorEnv, check_scale
 from .vec_env import make_vec_env
 
