@@ -1,12 +1,12 @@
 """``biped reproduce NAME --out DIR``: rerun the source documents' experiments.
 
-* ``thesis-sip`` (thesis §3.3.2.3 and §4.3, SPEC §2): the ankle prototype, m = 10 kg, l = 1 m,
+* ``thesis-sip`` (thesis §3.3.2.3 and §4.3, docs/sources.md#ankle-prototype): the ankle prototype, m = 10 kg, l = 1 m,
   g = 9.8, k = 0.1, a = 0.8; steps between +10 and -10 deg over 10 s. Thesis model-matching
   law vs the corrected computed-torque law vs PID vs LQR: tracking RMS and delay, figures.
-* ``thesis-dip`` (thesis §5.3, SPEC §3): the double pendulum, m1 = 50, l1 = 1, m2 = 20,
+* ``thesis-dip`` (thesis §5.3, docs/sources.md#double-pendulum): the double pendulum, m1 = 50, l1 = 1, m2 = 20,
   l2 = 0.2, k = 0.1; smooth references, ankle -27..-10 deg, hip -17..-10 deg, 8 s, dt = 0.002.
   The same four controllers, the open-loop eigenvalue check (±8.55, ±3.03 1/s) of the MuJoCo
-  model's linearization against SPEC §3's A, and LQR balance from a 5 deg tilt.
+  model's linearization against the A of thesis eq. 2.18, and LQR balance from a 5 deg tilt.
 
 Each writes ``DIR/report.md``, ``DIR/results.json`` (with a ``metrics`` object) and figures.
 """
@@ -94,7 +94,7 @@ def thesis_sip(out: Path, progress: bool = True) -> Path:
     joints = ("ankle_pitch", "ankle_roll")
     metrics, rows = _run_controllers(env_id, env_kwargs, joints, out, progress, "sip")
     body = [
-        "Thesis §3.3.2.3 / §4.3 (SPEC §2): the ankle prototype as a 10 kg point mass at 1 m, g = 9.8, k = 0.1,",
+        "Thesis §3.3.2.3 / §4.3 (docs/sources.md#ankle-prototype): the ankle prototype as a 10 kg point mass at 1 m, g = 9.8, k = 0.1,",
         "a = 0.8; reference = steps between +10 and -10 deg over 10 s, seen through the motor model M(s)",
         "(critically damped, bandwidth from configs/envs/ankle_prototype.yaml: the identified model is not published).",
         "Both planes are tested; the roll schedule lags the pitch schedule by 1 s.",
@@ -104,7 +104,7 @@ def thesis_sip(out: Path, progress: bool = True) -> Path:
         *rows,
         "",
         "The thesis law closes the loop as ÿ + a y = a θr + θ̇r: undamped, so the error oscillates and never decays",
-        "(SPEC §2's known flaw) — its RMS is large and its delay long. The corrected computed-torque law",
+        "(docs/sources.md#model-matching) — its RMS is large and its delay long. The corrected computed-torque law",
         "(v = θ̈r + kd(θ̇r − ẏ) + kp(θr − y)) tracks the filtered steps closely. The clamped foot holds the rig: a",
         "negative ZMP margin means the ground reaction would leave the 0.245 × 0.14 m sole (a free foot would tip),",
         "which the ±10° test with a 10 kg mass at 1 m does whenever the pendulum leans back more than about 5°.",
@@ -123,7 +123,7 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
                   "gravity": 9.8}
     joints = ("ankle", "hip")
     metrics, rows = _run_controllers(env_id, env_kwargs, joints, out, progress, "dip")
-    # eigenvalue check: MuJoCo linearization (no damping, as eq. 2.18) in absolute coordinates vs SPEC's A
+    # eigenvalue check: MuJoCo linearization (no damping, as eq. 2.18) in absolute coordinates vs the A of thesis eq. 2.18
     params = DIPParams(friction=0.0)
     model = build_dip_model(params)
     a_rel, b_rel = linearize(model, np.zeros(2))
@@ -150,7 +150,7 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
     metrics["lqr_balance_5deg"] = {"fall_rate": bal_m["fall_rate"], "episodes": bal["result"]["episodes"],
                                    "zmp_margin_min_mm": bal_m["zmp_margin_min_mm"]}
     body = [
-        "Thesis §5.3 (SPEC §3): m1 = 50 kg at l1 = 1 m, m2 = 20 kg at l2 = 0.2 m, k = 0.1, g = 9.8, dt = 0.002 s.",
+        "Thesis §5.3 (docs/sources.md#double-pendulum): m1 = 50 kg at l1 = 1 m, m2 = 20 kg at l2 = 0.2 m, k = 0.1, g = 9.8, dt = 0.002 s.",
         "References: the published curves are not given, so minimum-jerk transitions between set points in the",
         "thesis's ranges (ankle −27…−10°, hip −17…−10°) over 8 s (configs/envs/double_pendulum.yaml).",
         "",
@@ -161,7 +161,7 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
         "## Open-loop eigenvalues at upright",
         "",
         "MuJoCo model linearized (central differences, damping off as in eq. 2.18), mapped to absolute angles:",
-        f"{np.round(eig_mj, 3).tolist()} 1/s; SPEC §3's A: {np.round(eig_spec, 3).tolist()}; published ±8.55, ±3.03.",
+        f"{np.round(eig_mj, 3).tolist()} 1/s; the A of thesis eq. 2.18: {np.round(eig_spec, 3).tolist()}; published ±8.55, ±3.03.",
         f"Max relative error vs published: {100 * rel_err:.2f} %; ‖A_mujoco − A_spec‖max / ‖A_spec‖max = {a_err:.2e};",
         f"same for B: {b_err:.2e}.",
         "",
@@ -357,7 +357,7 @@ def thesis_teo_squat(out: Path, progress: bool = True) -> Path:
     times = ", ".join(f"{v:.2f}" for v in ep["times"])
     jrows = [f"| {j} | {r['min_deg']:.1f} | {r['max_deg']:.1f} | {r['range_deg']:.1f} |" for j, r in ranges.items()]
     body = [
-        "Thesis §6.4.1 (SPEC §4 end): \"the robot bends its knees twice. The simulation time, in this case, is",
+        "Thesis §6.4.1: \"the robot bends its knees twice. The simulation time, in this case, is",
         "8 seconds\" (joint curves only in Fig. 6.6, no numbers). Here the bend is defined by the CoM: its height",
         f"goes down by {1000 * depth:.0f} mm and back up twice in minimum-jerk transitions of "
         f"{float(ep['transition']):.1f} s starting at {times} s,",

@@ -4,7 +4,7 @@ Every function is pure numpy and works on a leading batch axis ``N`` (one row pe
 environment); callers pass arrays they copied out of ``MjData`` (``sensordata``,
 ``site_xpos``, ``site_xmat``, ``subtree_com`` ...). Nothing here touches a MuJoCo object.
 
-Conventions (SPEC §5):
+Conventions (docs/sources.md#zmp):
 
 * World frame, z up, x forward, y left; the ground is the plane z = 0.
 * A *ground wrench* ``(f, tau_O)`` is the force the ground applies **to the robot**
@@ -107,7 +107,7 @@ def zmp_from_wrench(
 
     The ground applies ``f`` (world frame) to the robot and the moment ``tau_O`` about
     ``O = point``. The moment about ``P = (p_x, p_y, 0)`` is ``tau_P = tau_O + (O - P) x f``;
-    requiring ``tau_P,x = tau_P,y = 0`` gives (SPEC §5; Vukobratović & Borovac 2004;
+    requiring ``tau_P,x = tau_P,y = 0`` gives (docs/sources.md#zmp; Vukobratović & Borovac 2004;
     Kajita et al. 2003)::
 
         p_x = O_x - (tau_y + O_z f_x) / f_z
@@ -115,7 +115,7 @@ def zmp_from_wrench(
 
     ``O`` may sit slightly off the plane (e.g. MuJoCo contact points at half the
     penetration depth); the ``O_z`` terms move the result onto z = 0. With ``O`` on the
-    ground this is SPEC's ``p_x = -tau_y / f_z, p_y = tau_x / f_z`` relative to ``O``.
+    ground this is the flat-ground formula (docs/sources.md#zmp) ``p_x = -tau_y / f_z, p_y = tau_x / f_z`` relative to ``O``.
 
     Args:
         point: ``(N, 3)`` reference point ``O`` (world).
@@ -220,7 +220,7 @@ def cop_from_ft(
     ``force``/``torque`` must be the **ground reaction on the foot**, about the sensor
     point (world frame) -- i.e. the output of :func:`compensate_foot_mass`. This is
     :func:`zmp_from_wrench` with ``O = sensor_pos``; for a sensor at height ``d`` above
-    the sole it reads (SPEC §5; Kajita et al., *Introduction to Humanoid Robotics*)::
+    the sole it reads (docs/sources.md#zmp; Kajita et al., *Introduction to Humanoid Robotics*)::
 
         p_x = O_x + (-tau_y - f_x d) / f_z
         p_y = O_y + ( tau_x - f_y d) / f_z
@@ -237,7 +237,7 @@ def combine_cops(
     valid: ArrayLike,
     min_normal_force: float | ArrayLike,
 ) -> tuple[FloatArray, BoolArray]:
-    """Net ZMP of several feet (SPEC §5, double support).
+    """Net ZMP of several feet (docs/sources.md#zmp, double support).
 
     ``p = sum_i p_i f_iz / sum_i f_iz`` over the valid feet (exact for flat ground: the
     moments of the foot wrenches about the net ZMP cancel).
@@ -297,7 +297,7 @@ def sole_corners(
 def support_polygon(
     corners: ArrayLike, loaded: ArrayLike
 ) -> tuple[FloatArray, NDArray[np.int64]]:
-    """Convex hull of the sole corners of the loaded feet (SPEC §5), batched.
+    """Convex hull of the sole corners of the loaded feet (docs/sources.md#support-polygon), batched.
 
     Vectorised over ``N`` (batch axis kept innermost; the only Python loop walks the at
     most ``M = 4F`` hull vertices). Unloaded corners are replaced by the start vertex (so
@@ -473,7 +473,7 @@ def capture_point(
     """Instantaneous capture point (divergent component of motion) of the LIPM.
 
     ``xi = c + c_dot / omega``, ``omega = sqrt(g / z_c)`` (Pratt et al. 2006;
-    Englsberger et al. 2011; SPEC §5), evaluated as ``c + c_dot sqrt(z_c / g)`` so that
+    Englsberger et al. 2011; docs/sources.md#capture-point), evaluated as ``c + c_dot sqrt(z_c / g)`` so that
     ``z_c -> 0`` is finite (``z_c`` is clipped at 0).
 
     Args:
@@ -507,7 +507,7 @@ def model_zmp(
     """Multibody ZMP from CoM motion and the rate of centroidal angular momentum.
 
     Newton: ``f = m (c_ddot + g e_z)``. Euler about the CoM: ``L_dot = (P - c) x f + tau_P``
-    with ``tau_P`` vertical at the ZMP ``P`` on z = 0. Its x and y rows give (SPEC §5;
+    with ``tau_P`` vertical at the ZMP ``P`` on z = 0. Its x and y rows give (docs/sources.md#zmp;
     Kajita et al. 2003 §3.4, Vukobratović)::
 
         p_x = x_G - z_G x_G'' / (z_G'' + g) - L_y' / (m (z_G'' + g))
@@ -539,7 +539,7 @@ def model_zmp(
 def cart_table_zmp(
     com_xy: ArrayLike, com_acc_xy: ArrayLike, z_c: float | ArrayLike, g: float = 9.81
 ) -> FloatArray:
-    """Cart-table ZMP (SPEC §4, thesis eq. 2.29-2.31; Kajita et al. 2003).
+    """Cart-table ZMP (docs/sources.md#cart-table, thesis eq. 2.29-2.31; Kajita et al. 2003).
 
     ``p = c - (z_c / g) c_ddot`` per horizontal axis.
 

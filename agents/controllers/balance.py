@@ -1,6 +1,6 @@
 """Standing balance for TEO: posture servos + capture-point (DCM) feedback with the ankle strategy.
 
-Law (per control step, on a batch of observations; SPEC §5):
+Law (per control step, on a batch of observations; docs/sources.md#capture-point):
 
 1. Posture: the position servos hold the nominal pose (``task.nominal_q``; the servo itself is the PD,
    tau = kp (q* - q) - kv qdot), and the balance terms below are offsets on the servo targets q*.

@@ -66,7 +66,7 @@ class PendulumView:
         """Ankle torques that keep the ZMP inside the free foot's sole (``base="foot"``), else None.
 
         Quasi-statically the ankle torque tau passes to the ground: the CoP moves by -tau_pitch / W
-        along x and +tau_roll / W along y (W = total weight, SPEC §5 with the foot at rest), so
+        along x and +tau_roll / W along y (W = total weight, docs/sources.md#zmp with the foot at rest), so
         tau_pitch in [-toe W, heel W] and |tau_roll| <= (width/2) W, shrunk by ``margin`` (m)."""
         if self.platform != "AnklePrototype-v0" or getattr(self.params, "base", "fixed") != "foot":
             return None

@@ -1,6 +1,6 @@
 """Analytic rigid-body models the classical controllers use (batched, closed form).
 
-Both pendulum platforms as point masses, written from SPEC §2-3 (not read from MuJoCo; tests
+Both pendulum platforms as point masses, written from docs/sources.md#single-pendulum, #double-pendulum (not read from MuJoCo; tests
 check them against MuJoCo's mass matrix and bias forces). Equations of motion
 ``M(q) qdd + h(q, qd) = tau`` in joint coordinates, h = Coriolis + gravity + damping.
 
@@ -13,7 +13,7 @@ Double pendulum (relative joints q = [ankle, hip], absolute theta = T q, T = [[1
 M_abs = [[(m1+m2) l1^2, m2 l1 l2 cos(t1-t2)], [., m2 l2^2]],
 h_abs = [m2 l1 l2 sin(t1-t2) t2d^2 - (m1+m2) g l1 sin t1, -m2 l1 l2 sin(t1-t2) t1d^2 - m2 g l2 sin t2];
 in joint coordinates M = T^T M_abs T, h = T^T h_abs + k qd (T^T maps generalized forces on
-theta to joint torques: tau_ankle = u1 + u2, tau_hip = u2, SPEC §3).
+theta to joint torques: tau_ankle = u1 + u2, tau_hip = u2, docs/sources.md#double-pendulum).
 """
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ def dip_dynamics(q: np.ndarray, qd: np.ndarray, m1: float, l1: float, m2: float,
 
 
 def sip_linearization(mass: float, length: float, gravity: float, damping: float) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of one plane of the inverted pendulum, x = [theta, thetadot], u = torque (SPEC §2):
+    """(A, B) of one plane of the inverted pendulum, x = [theta, thetadot], u = torque (docs/sources.md#single-pendulum):
     xdot2 = (g/l) x1 - (k/m) x2 + T/(m l^2), with damping = k l^2."""
     ml2 = mass * length ** 2
     a = np.array([[0.0, 1.0], [gravity / length, -damping / ml2]])

@@ -1,8 +1,8 @@
 """LQR on the linearized pendulum models, with the nonlinear model as feed-forward.
 
-Double pendulum: (A, B) of SPEC §3 (thesis eq. 2.18) in absolute angles x = [t1, t1d, t2, t2d]
+Double pendulum: (A, B) of thesis eq. 2.18 (docs/sources.md#double-pendulum) in absolute angles x = [t1, t1d, t2, t2d]
 and generalized forces u (tau = T^T u). Ankle prototype: one SIP per plane,
-A = [[0, 1], [g/l, -k/m]], B = [0, 1/(m l^2)] (SPEC §2). K = R^-1 B^T P with P from the
+A = [[0, 1], [g/l, -k/m]], B = [0, 1/(m l^2)] (docs/sources.md#single-pendulum). K = R^-1 B^T P with P from the
 continuous algebraic Riccati equation (``scipy.linalg.solve_continuous_are``).
 Law: tau = M(r) r'' + h(r, r') - K (x - x_r): the feed-forward holds the reference, LQR
 rejects the deviation; with r = 0 (balance) it is the plain regulator u = -K x.

@@ -1,9 +1,9 @@
 """Model matching (input-output linearization) for the pendulum platforms.
 
-Thesis (ch. 2.3, eq. 2.5-2.12; SPEC §2), per joint treated as one inverted pendulum:
+Thesis (ch. 2.3, eq. 2.5-2.12; docs/sources.md#model-matching), per joint treated as one inverted pendulum:
 u = m l^2 [ -(g/l) sin x1 + (k/m) x2 + v ]  (gravity sign for theta from the upward vertical),
 so that ydd = v, with the published outer law v = r' + a (r - y), a = 0.8. That closed loop
-is ydd + a y = a r + r': undamped, so errors never decay (SPEC §2's "known flaw").
+is ydd + a y = a r + r': undamped, so errors never decay (docs/sources.md#model-matching).
 
 Corrected (default): computed torque through the full model of the platform,
 tau = M(q) v + h(q, qd), v = r'' + kd (r' - y') + kp (r - y)  => e'' + kd e' + kp e = 0.

@@ -1,7 +1,7 @@
 <!--
   TEO ankle prototype (thesis ch. 2.3 and 4): a 2-DOF inverted pendulum on TEO's ankle.
-  Authored from ../shared/robots.md §2 (all figures there are EST built from TEO's ankle, §1.3-1.6)
-  and SPEC §2 (point mass m = 10 kg at l = 1 m above the ankle axes, joint damping k l^2).
+  Authored from docs/sources.md#ankle-prototype (all figures there are EST built from TEO's ankle: docs/sources.md#teo-leg-joints to #teo-foot)
+  and docs/sources.md#ankle-prototype (point mass m = 10 kg at l = 1 m above the ankle axes, joint damping k l^2).
   Joint order and height as TEO's ankle: pitch (+y) then roll (+x), intersecting 0.123 m above the sole.
   The foot is TEO's: sole 0.245 x 0.14 m, ankle axis 0.070 m from the heel, foot mass 3.13 kg.
   Lengths, masses, damping and actuator limits are overwritten at build time from the env kwargs

@@ -1,8 +1,8 @@
 <!--
-  The lower body as a double inverted pendulum in the sagittal plane (thesis ch. 2.4 and 5, SPEC §3).
+  The lower body as a double inverted pendulum in the sagittal plane (thesis ch. 2.4 and 5, docs/sources.md#double-pendulum).
   Ankle and hip hinges about +y; point masses m1 = 50 kg at l1 = 1 m (the hip) and m2 = 20 kg at
   l2 = 0.2 m above the hip; joint damping k = 0.1 N m s; g = 9.8. The hip joint is relative
-  (theta2_abs = ankle + hip). The foot is TEO's (robots.md §1.6: sole 0.245 x 0.14 m, ankle axis
+  (theta2_abs = ankle + hip). The foot is TEO's (docs/sources.md#teo-foot: sole 0.245 x 0.14 m, ankle axis
   0.070 m from the heel, 0.123 m above the sole), clamped to the ground with a force plate under it.
   Masses, lengths, damping, gravity and actuators are overwritten at build time from env kwargs
   (biped_envs/robots/dip.py); the values here are the defaults.

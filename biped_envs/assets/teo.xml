@@ -1,23 +1,23 @@
 <!--
   TEO (UC3M RoboticsLab) lower body on a floating pelvis, with the trunk (2 DOF) and a rigid
-  arms-and-head load.  Authored from the data sheet in shared/robots.md section 1 (sources DM, OR,
+  arms-and-head load.  Authored from the data sheet in docs/sources.md#teo-repositories (sources DM, OR,
   GZ, CF, GE cited there); no third-party model file was used.
 
-  Conventions (robots.md 1.1): x forward, y left, z up; every body frame sits on its joint with
+  Conventions (docs/sources.md#teo-structure): x forward, y left, z up; every body frame sits on its joint with
   world-aligned axes in the zero pose (robot standing straight, feet flat, arms hanging); the
   root frame is the pelvis centre on the level of the hip-yaw axes, 0.845 m above the floor.
 
-  * Offsets:            robots.md 1.3 (legs, trunk) and 1.7 (arms, head).
-  * Masses, CoMs and full inertia tensors: robots.md 1.5 / 1.7 (DM dynamic_info_relative.csv),
+  * Offsets:            docs/sources.md#teo-leg-joints (legs, trunk) and #teo-upper-body (arms, head).
+  * Masses, CoMs and full inertia tensors: docs/sources.md#teo-inertia, #teo-upper-body (DM dynamic_info_relative.csv),
     already with the product-of-inertia sign rule I_xy = -Lxy applied (fullinertia order
     Ixx Iyy Izz Ixy Ixz Iyz).
   * Joint ranges:       CF soft limits, in degrees (compiler angle="degree").
-  * Collision primitives: bounding boxes of robots.md 1.8; the sole boxes of 1.6.
-  * The JR3 ankle F/T sensor (robots.md 1.6, GZ placement, EST) sits 0.113 m below the ankle axes
+  * Collision primitives: bounding boxes of docs/sources.md#teo-upper-body; the sole boxes of docs/sources.md#teo-foot.
+  * The JR3 ankle F/T sensor (docs/sources.md#teo-foot, GZ placement, EST) sits 0.113 m below the ankle axes
     (0.010 m above the sole).  The whole published foot mass (3.1334 kg, "foot + JR3") is put in the
     ankle-roll body above the sensor; the sole plate below it is a massless body `*_foot` that carries
     the sole box, so that the force sensor reads the full ground reaction (EST).
-  * The arms and the head carry no joints here: they hang rigidly from the torso (robots.md 1.7).
+  * The arms and the head carry no joints here: they hang rigidly from the torso (docs/sources.md#teo-upper-body).
 
   Drive-train parameters (armature, damping) and the actuators' gains, force and control ranges are
   set by biped_envs.robots.teo.build_teo_model from the tables in teo.py; this file only names the

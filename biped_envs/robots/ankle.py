@@ -1,9 +1,9 @@
 """TEO ankle prototype: a 2-DOF inverted pendulum on TEO's ankle and foot.
 
-Figures: SPEC §2 (the thesis's pendulum: point mass m = 10 kg at l = 1 m, friction k = 0.1 as a
-joint damping k l^2, g = 9.8) and robots.md §2 (EST from TEO's ankle: pitch then roll joints
+Figures: docs/sources.md#ankle-prototype (the thesis's pendulum: point mass m = 10 kg at l = 1 m, friction k = 0.1 as a
+joint damping k l^2, g = 9.8) and docs/sources.md#ankle-prototype (EST from TEO's ankle: pitch then roll joints
 0.123 m above a 0.245 x 0.14 m sole, ankle 0.070 m from the heel, foot 3.13 kg; torque limits =
-TEO's ankle design maxima 59.43 / 49.70 N m, robots.md §1.4; ranges = TEO's soft limits).
+TEO's ankle design maxima 59.43 / 49.70 N m, docs/sources.md#teo-actuators; ranges = TEO's soft limits).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ ANKLE_SPEC = RobotSpec(
                "sole_length": 0.245, "sole_width": 0.14, "ankle_to_heel": 0.070,
                "pitch_torque_limit": 59.43, "roll_torque_limit": 49.70},
     nominal_pose={"ankle_pitch": 0.0, "ankle_roll": 0.0},
-    sources="SPEC §2; robots.md §2 (EST from TEO's ankle, §1.3-1.6)",
+    sources="docs/sources.md#ankle-prototype (EST from TEO's ankle: #teo-leg-joints to #teo-foot)",
 )
 
 
@@ -39,10 +39,10 @@ ANKLE_SPEC = RobotSpec(
 class AnkleParams:
     """Physical parameters of the ankle prototype (env kwargs of the same names)."""
 
-    mass: float = 10.0          # pendulum point mass (kg), SPEC §2
-    length: float = 1.0         # ankle axes to the point mass (m), SPEC §2
+    mass: float = 10.0          # pendulum point mass (kg), docs/sources.md#ankle-prototype
+    length: float = 1.0         # ankle axes to the point mass (m), docs/sources.md#ankle-prototype
     friction: float = 0.1       # k of the thesis: tip friction force k l thetadot -> damping k l^2
-    gravity: float = 9.8        # m/s^2, SPEC §2
+    gravity: float = 9.8        # m/s^2, docs/sources.md#ankle-prototype
     base: str = "fixed"         # "fixed": clamped test bench; "foot": the foot stands on the floor
     actuation: str = "torque"   # "torque" motors or "position" servos
     pitch_torque_limit: float = 59.43
@@ -61,7 +61,7 @@ class AnkleParams:
 
     @property
     def damping(self) -> float:
-        """Joint damping k l^2 (N m s/rad): the friction force k l thetadot at the tip, SPEC §2."""
+        """Joint damping k l^2 (N m s/rad): the friction force k l thetadot at the tip, docs/sources.md#ankle-prototype."""
         return self.friction * self.length ** 2
 
     @property

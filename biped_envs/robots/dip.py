@@ -1,8 +1,8 @@
-"""The lower body as a sagittal double inverted pendulum (thesis ch. 2.4 and 5, SPEC §3).
+"""The lower body as a sagittal double inverted pendulum (thesis ch. 2.4 and 5, docs/sources.md#double-pendulum).
 
-Point masses m1 at l1 (ankle to hip) and m2 at l2 above the hip; joint damping k (SPEC §3:
-"a damping of 0.1 N m s at each joint"); TEO's foot clamped on a force plate (robots.md §1.6).
-The hip joint is relative: theta2 (absolute, SPEC §3) = ankle + hip. Torque limits are EST
+Point masses m1 at l1 (ankle to hip) and m2 at l2 above the hip; joint damping k (docs/sources.md#double-pendulum:
+"a damping of 0.1 N m s at each joint"); TEO's foot clamped on a force plate (docs/sources.md#teo-foot).
+The hip joint is relative: theta2 (absolute, docs/sources.md#double-pendulum) = ankle + hip. Torque limits are EST
 (not published): 800 N m at the ankle, 300 N m at the hip, enough for the thesis's ranges.
 """
 
@@ -28,7 +28,7 @@ DIP_SPEC = RobotSpec(
     published={"m1": 50.0, "l1": 1.0, "m2": 20.0, "l2": 0.2, "friction": 0.1, "gravity": 9.8,
                "eig_fast": 8.55, "eig_slow": 3.03},
     nominal_pose={"ankle": 0.0, "hip": 0.0},
-    sources="SPEC §3 (thesis eq. 2.18); robots.md §1.6 (foot)",
+    sources="thesis eq. 2.18 (docs/sources.md#double-pendulum); docs/sources.md#teo-foot (foot)",
 )
 
 
@@ -61,7 +61,7 @@ class DIPParams:
 
 
 def linear_model(p: DIPParams) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of SPEC §3 (thesis eq. 2.18), x = [th1, th1dot, th2, th2dot] absolute angles,
+    """(A, B) of thesis eq. 2.18 (docs/sources.md#double-pendulum), x = [th1, th1dot, th2, th2dot] absolute angles,
     u = generalized forces on (th1, th2). Physical joint torques map as u = [tau_a - tau_h, tau_h]."""
     m1, l1, m2, l2, g = p.m1, p.l1, p.m2, p.l2, p.gravity
     a = np.array([

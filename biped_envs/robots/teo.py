@@ -1,19 +1,19 @@
 """TEO (UC3M RoboticsLab) lower body: data sheet, RobotSpec and MuJoCo model builder.
 
-Every figure comes from ``shared/robots.md`` section 1 (the TEO data sheet; source keys DM = teo-developer-manual,
+Every figure comes from docs/sources.md#teo-repositories (the TEO data sheet; source keys DM = teo-developer-manual,
 OR = teo-openrave-models, GZ = teo-gazebo-models, CF = teo-configuration-files, GE = gait-experiments, as listed
 there).  The MJCF asset ``assets/teo.xml`` holds the geometry, inertial data, joint ranges, sites and sensors; this
 module holds the drive-train tables (gear ratios, torques, armature, damping, servo gains) and derives the model
 variants from that one asset with :class:`mujoco.MjSpec`.
 
-Joint naming (robots.md 1.1): TEO names a joint after the plane it moves in (Axial = yaw about z, Sagittal = roll
+Joint naming (docs/sources.md#teo-structure): TEO names a joint after the plane it moves in (Axial = yaw about z, Sagittal = roll
 about x, Frontal = pitch about y); every axis is positive about +x, +y or +z on both legs.  Signs in the zero pose:
 knee + = flexion, hip pitch + = the leg swings backward, ankle pitch + = toes down, trunk pitch + = lean forward.
 
-Estimates (EST, none of them is published; robots.md 1.4 notes (a) and (e)):
+Estimates (EST, none of them is published; docs/sources.md#teo-actuators notes (a) and (e)):
 
 * force ranges: 1.5 x the DM design-max joint torques (``TEO_DESIGN_MAX_TORQUE``); the trunk has no published
-  design torque, so its range is 1.5 x the EST continuous torque of robots.md 1.4 (``TEO_TRUNK_EST_TORQUE``);
+  design torque, so its range is 1.5 x the EST continuous torque of docs/sources.md#teo-actuators (``TEO_TRUNK_EST_TORQUE``);
 * armature: J_rotor * N**2 with J_rotor = 1e-5 kg m^2 (EC45 flat order of magnitude) and N the total ratio;
 * joint damping: 1.0 N m s/rad on every joint (GZ's 0.001 is a simulator tuning value, not a measurement);
   no Coulomb friction (frictionloss 0);
@@ -21,7 +21,7 @@ Estimates (EST, none of them is published; robots.md 1.4 notes (a) and (e)):
   stance sags by under 0.5 deg, kv near critical damping of the armature plus the link inertia (zeta ~ 0.7-1);
 * the whole published foot mass (3.1334 kg) sits above the JR3 ankle sensor (GZ places the sensor 0.113 m below the
   ankle axes); the sole plate below it is massless, so the sensor reads the full ground reaction;
-* the arms and the head are rigid (hanging, robots.md 1.7) in every variant that keeps the upper body;
+* the arms and the head are rigid (hanging, docs/sources.md#teo-upper-body) in every variant that keeps the upper body;
 * the IMU site is GZ's ``waist_imu`` position (0.05 m above the trunk-pitch joint, on the torso) but aligned with
   the torso frame (GZ's 180 deg flip about y is not adopted: the real mounting is unknown).
 
@@ -29,11 +29,11 @@ Actuators follow :mod:`biped_envs.robots.actuation`: the control is normalized t
 target maps affinely onto the joint's soft range; a motor gives ``ctrl x limit``).
 
 Mass and CoM of the compiled model (zero pose): 55.900 kg, CoM (7.2, -2.1, 15.8) mm from the root, i.e. 0.8608 m
-above the floor (robots.md 1.9 quotes 16.6 mm with OR's 0.202 m forearm; this model uses DM's l7 = 0.215 m).
+above the floor (docs/sources.md#teo-inertia quotes 16.6 mm with OR's 0.202 m forearm; this model uses DM's l7 = 0.215 m).
 
 Force-sensor convention: a MuJoCo ``force``/``torque`` sensor reads the wrench that the parent (the ankle) exerts on
 the sole plate, in the ``*_ft`` site frame (foot-aligned, z up).  In stance that is minus the ground reaction, so the
-vertical force is negative; the CoP formulas of SPEC section 5 are invariant to that overall sign.
+vertical force is negative; the CoP formulas of docs/sources.md#zmp are invariant to that overall sign.
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ _TEO_KIND_NAMES = {
     "ankle_roll": "Sagittal{}Ankle",
 }
 
-#: model joint name -> TEO's joint name (robots.md 1.3 and 1.1).
+#: model joint name -> TEO's joint name (docs/sources.md#teo-leg-joints, #teo-structure).
 TEO_JOINT_NAMES: dict[str, str] = {
     **{
         f"{side}_{kind}": _TEO_KIND_NAMES[kind].format(side.capitalize())
@@ -97,7 +97,7 @@ TEO_JOINT_NAMES: dict[str, str] = {
     "trunk_pitch": "FrontalTrunk",
 }
 
-#: model joint name -> CAN id of its iPOS driver (robots.md 1.3 "CAN id R/L").
+#: model joint name -> CAN id of its iPOS driver (docs/sources.md#teo-leg-joints "CAN id R/L").
 TEO_CAN_IDS: dict[str, int] = {
     **{f"right_{kind}": can for kind, can in zip(LEG_JOINT_KINDS, (6, 5, 4, 3, 2, 1))},
     **{f"left_{kind}": can for kind, can in zip(LEG_JOINT_KINDS, (7, 8, 9, 10, 11, 12))},
@@ -124,7 +124,7 @@ TEO_BODY_NAMES: dict[str, str] = {
     },
 }
 
-# --- drive train (robots.md 1.4) -------------------------------------------------------------------------------
+# --- drive train (docs/sources.md#teo-actuators) -------------------------------------------------------------------------------
 #: total transmission ratio N = Harmonic Drive 160:1 x belt ratio (CF).
 TEO_GEAR_RATIO: dict[str, float] = {
     "hip_yaw": 160 * 2.5,
@@ -145,10 +145,10 @@ TEO_DESIGN_MAX_TORQUE: dict[str, float] = {
     "ankle_pitch": 59.43,
     "ankle_roll": 49.70,
 }
-#: EST continuous torque Tnom * N of the trunk joints (robots.md 1.4 table), N m.
+#: EST continuous torque Tnom * N of the trunk joints (docs/sources.md#teo-actuators table), N m.
 TEO_TRUNK_EST_TORQUE: dict[str, float] = {"trunk_yaw": 17.0, "trunk_pitch": 45.0}
-FORCE_RANGE_FACTOR: float = 1.5  # EST, robots.md 1.4 note (a)
-ROTOR_INERTIA_EST: float = 1e-5  # kg m^2, EST, robots.md 1.4 note (e)
+FORCE_RANGE_FACTOR: float = 1.5  # EST, docs/sources.md#teo-actuators note (a)
+ROTOR_INERTIA_EST: float = 1e-5  # kg m^2, EST, docs/sources.md#teo-actuators note (e)
 JOINT_DAMPING_EST: float = 1.0  # N m s / rad, EST
 #: position-servo gains (kp N m/rad, kv N m s/rad), EST.
 TEO_SERVO_GAINS: dict[str, tuple[float, float]] = {
@@ -199,12 +199,12 @@ def joint_speed_limit(joint: str, source: str = "motor") -> float:
 UPPER_BODY_OPTIONS: tuple[str, ...] = ("rigid", "trunk_joints", "none")
 ACTUATION_OPTIONS: tuple[str, ...] = tuple(ACTUATION_MODES)
 
-# --- published figures (robots.md 1.1, 1.2, 1.6, 1.9) -----------------------------------------------------------
+# --- published figures (docs/sources.md#teo-structure, #teo-link-lengths, #teo-foot, #teo-inertia) -----------------------------------------------------------
 _PUBLISHED: dict[str, float] = {
-    "mass": 55.9,  # 1.9: sum of the DM link masses
-    "lower_body_mass": 24.06158,  # 1.5: RootWaist + both legs' links (DM), the upper_body="none" model
-    "pelvis_height": 0.845,  # 1.1: root above the floor in the zero pose (GZ)
-    "com_height": 0.862,  # 1.9: FK of the relative table (approx.)
+    "mass": 55.9,  # docs/sources.md#teo-inertia: sum of the DM link masses
+    "lower_body_mass": 24.06158,  # docs/sources.md#teo-inertia: RootWaist + both legs' links (DM), the upper_body="none" model
+    "pelvis_height": 0.845,  # docs/sources.md#teo-structure: root above the floor in the zero pose (GZ)
+    "com_height": 0.862,  # docs/sources.md#teo-inertia: FK of the relative table (approx.)
     "hip_yaw_to_roll": 0.092,  # l9
     "thigh": 0.330,  # l10
     "shank": 0.300,  # l11
@@ -258,7 +258,7 @@ TEO_SPEC: RobotSpec = RobotSpec(
     feet=(_foot("right"), _foot("left")),
     published=_PUBLISHED,
     nominal_pose=_nominal_pose(_NOMINAL_KNEE_BEND),
-    sources="shared/robots.md section 1 (DM, OR, GZ, CF, GE)",
+    sources="docs/sources.md#teo-repositories (DM, OR, GZ, CF, GE)",
 )
 
 # Sensors that only exist with a given upper body.
@@ -301,7 +301,7 @@ def build_teo_model(
             onto the joint's soft range, a motor torque is ``ctrl x limit``.
         torque_scale: factor (> 0) on every actuator torque limit.
 
-    The torque limits are 1.5 x the DM design-max torques of robots.md 1.4 (EST; :func:`actuator_force_range`),
+    The torque limits are 1.5 x the DM design-max torques of docs/sources.md#teo-actuators (EST; :func:`actuator_force_range`),
     times ``torque_scale``.  The model has a keyframe ``home``: the nominal stance with the soles on the floor
     (for servos, ``ctrl`` holds the nominal targets).  Compiled models are cached per argument tuple: treat the
     returned model as read-only (copy it to modify it).

@@ -414,7 +414,7 @@ class TEOBalanceTask(Task):
                 "support_count": count, "normal_force": fz, "sole_centre": centres}
 
     def zmp_from_ankle_ft(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Net ZMP (N, 2) and valid (N,) from the two ankle JR3 force/torque sensors (SPEC §5).
+        """Net ZMP (N, 2) and valid (N,) from the two ankle JR3 force/torque sensors (docs/sources.md#zmp).
 
         A sensor reads the wrench its parent (the ankle-roll link) exerts on the sole plate, in the
         sensor frame. The plate below the sensor carries no mass (teo.xml puts the whole published foot

@@ -1,5 +1,5 @@
 # BalancePolicy (agents/controllers/balance.py) for biped_envs/TEOBalance-v0 (and TEOSquat-v0):
-# posture servo targets (the nominal pose) + capture-point / DCM feedback through the ankles (SPEC §5),
+# posture servo targets (the nominal pose) + capture-point / DCM feedback through the ankles (docs/sources.md#capture-point),
 #   xi = c + cdot / omega,  omega = sqrt(g / z_c)          (capture point, Pratt et al. 2006)
 #   p_d = xi + k_xi (xi - xi_ref), clipped to the support rectangle shrunk by support_margin
 #                                                         (DCM / ZMP feedback, Englsberger et al. 2011; Kajita 2014)

@@ -1,4 +1,4 @@
-# LQR on the linearized model (SPEC §3 for the double pendulum; one SIP per plane for the ankle):
+# LQR on the linearized model (docs/sources.md#double-pendulum for the double pendulum; one SIP per plane for the ankle):
 # u = u_ff(r) - K (x - x_r), K from the continuous algebraic Riccati equation (scipy).
 # q: state weights per [angle, rate] of each link; r: input weight per joint.
 AnklePrototype-v0:

@@ -1,4 +1,4 @@
-# Model matching / computed torque (SPEC §2). variant "thesis": v = r' + a (r - y), a = 0.8 (thesis eq. 2.11);
+# Model matching / computed torque (docs/sources.md#model-matching). variant "thesis": v = r' + a (r - y), a = 0.8 (thesis eq. 2.11);
 # variant "corrected" (default): v = r'' + kd (r' - y') + kp (r - y) through the full model M(q) v + h(q, q').
 AnklePrototype-v0:
   variant: corrected

@@ -1,7 +1,7 @@
 # biped_envs/AnklePrototype-v0 — task settings (env kwargs override the physical parameters).
 timestep: 0.002            # s, physics step
 frame_skip: 5              # control at 100 Hz
-episode_seconds: 10.0      # the thesis's test lasts 10 s (SPEC §2)
+episode_seconds: 10.0      # the thesis's test lasts 10 s (thesis §3.3.2.3, §4.3)
 reset_noise_deg: 0.5       # uniform initial-angle noise around the reference start (track task)
 balance_tilt_deg: 5.0      # uniform initial tilt per plane (balance task)
 fall_deg: 20.0             # balance task: |angle| beyond this is a fall
