@@ -190,7 +190,6 @@ def _squat_episode(env_kwargs: dict, seed: int) -> dict[str, np.ndarray]:
     env = gym.make("biped_envs/TEOSquat-v0", **env_kwargs)
     task = env.unwrapped.task
     policy = make_policy("squat", env)
-    model = task.model
     act_cols = [list(task.joints).index(name) for name in task.servo.joints]
     foot = task.spec.feet[0]
     obs, info = env.reset(seed=seed)

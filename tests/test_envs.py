@@ -525,7 +525,6 @@ def test_balance_with_pushes(env_id, pendulum_config):
     env = gym.make(env_id, **kw)
     task = env.unwrapped.task
     assert task.pushes_enabled and gym.make(env_id, task="balance").unwrapped.task.pushes_enabled
-    nj = task.njoints
     p = task.settings.push
     obs, info = env.reset(seed=0)
     layout = task.obs_layout

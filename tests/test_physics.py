@@ -267,7 +267,7 @@ def _ft_model(topology: str, d_sensor: float) -> str:
           <joint name="sy" type="slide" axis="0 1 0" damping="5"/>
           <geom type="sphere" size="0.04" mass="4" contype="0" conaffinity="0"/>
         </body>"""
-    site = f'<site name="ft" pos="0 0 {{z}}" euler="15 -20 80"/>'
+    site = '<site name="ft" pos="0 0 {z}" euler="15 -20 80"/>'
     if topology == "foot_root":
         body = f"""
       <body name="foot" pos="0 0 {hz}"><freejoint/>

@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import mujoco
+import numpy as np
 
 from ..validation import check_choice
 
@@ -45,3 +46,17 @@ def configure_actuators(spec: mujoco.MjSpec, joints: Sequence[str], mode: str,
             act.biasprm[2] = -d
             act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
             act.forcerange = [-limit, limit]
+
+
+def spec_to_radians(spec: mujoco.MjSpec) -> None:
+    """Convert the asset's joint ranges (degrees, as published) to radians and switch the compiler to radians.
+
+    The asset's only angular quantities are hinge ranges (no euler/axisangle/ref), so this is exact; afterwards
+    every angle read from or written to the spec (e.g. by :func:`configure_actuators`) is in radians.
+    """
+    if not spec.compiler.degree:
+        return
+    for joint in spec.joints:
+        if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+            joint.range = np.radians(joint.range)
+    spec.compiler.degree = False

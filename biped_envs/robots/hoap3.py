@@ -46,10 +46,11 @@ import numpy as np
 
 from biped_envs.physics import combine_cops
 from biped_envs.robots import torso as torso_variants
-from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators
+from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators, spec_to_radians
+from biped_envs.robots.servo import holding_ctrl
 from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_ik
 from biped_envs.robots.spec import FootSpec, RobotSpec
-from biped_envs.robots.teo import _spec_to_radians
+from biped_envs.robots.stance import floor_standing_qpos
 from biped_envs.validation import check_choice, check_positive, check_real
 
 __all__ = [
@@ -340,7 +341,7 @@ def build_hoap3_model(
     scale = check_positive("torque_scale", torque_scale)
 
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
-    _spec_to_radians(spec)
+    spec_to_radians(spec)
     _TORSO_VARIANTS[torso](spec, control, actuation, scale)
     joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
     for name in joints:
@@ -358,12 +359,7 @@ def build_hoap3_model(
     )
     model = spec.compile()
     qpos = standing_qpos(model)
-    ctrl = np.zeros(model.nu)
-    if actuation == "position":
-        jids = model.actuator_trnid[:, 0]
-        lo, hi = model.jnt_range[jids].T
-        ctrl = (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
-    spec.add_key(name="home", qpos=qpos, ctrl=ctrl)
+    spec.add_key(name="home", qpos=qpos, ctrl=holding_ctrl(model, qpos, actuation))
     return spec.compile()
 
 
@@ -395,27 +391,7 @@ def standing_qpos(
     if pose is None:  # the nominal pose of the joints this torso variant has
         pose = {j: a for j, a in HOAP3_SPEC.nominal_pose.items()
                 if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0}
-    qpos = model.qpos0.copy()
-    adr = model.jnt_qposadr[model.joint("root").id]
-    qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
-    for name, angle in pose.items():
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if jid < 0:
-            raise ValueError(f"pose names joint {name!r}, which this model does not have")
-        qpos[model.jnt_qposadr[jid]] = angle
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    mujoco.mj_kinematics(model, data)
-    lowest = math.inf
-    for foot in HOAP3_SPEC.feet:
-        site = data.site(foot.sole_site)
-        rot = site.xmat.reshape(3, 3)
-        for sx in (-0.5, 0.5):
-            for sy in (-0.5, 0.5):
-                corner = site.xpos + rot @ np.array([sx * foot.length, sy * foot.width, 0.0])
-                lowest = min(lowest, float(corner[2]))
-    qpos[adr + 2] = -lowest
-    return qpos
+    return floor_standing_qpos(model, pose, HOAP3_SPEC.feet)
 
 
 def _com_of_stance(model: mujoco.MjModel, data: mujoco.MjData, pose: Mapping[str, float]) -> np.ndarray:

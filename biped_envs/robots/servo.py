@@ -42,3 +42,12 @@ class ServoMap:
     def target(self, ctrl: np.ndarray) -> np.ndarray:
         """Joint targets (rad) of normalized ctrl."""
         return self.mid + self.half * ctrl
+
+
+def holding_ctrl(model: mujoco.MjModel, qpos: np.ndarray, actuation: str) -> np.ndarray:
+    """The normalized ctrl that holds ``qpos``: servo targets at its joint angles for ``actuation="position"``,
+    zero torque for motors."""
+    if actuation != "position":
+        return np.zeros(model.nu)
+    servo = ServoMap.of(model)
+    return servo.ctrl(qpos[model.jnt_qposadr[model.actuator_trnid[:, 0]]])

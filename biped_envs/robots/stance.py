@@ -71,3 +71,35 @@ def nominal_stance(model: mujoco.MjModel, qpos: np.ndarray, feet: Sequence[FootS
     return NominalStance(sole_centres=centres, sole_yaws=yaws, sole_rotations=rots,
                          support_polygon=verts[0, :int(count[0])].copy(), com=data.subtree_com[0].copy(),
                          floor=float(centres[:, 2].mean()), mass=float(model.body_subtreemass[0]), feet=feet)
+
+
+def floor_standing_qpos(model: mujoco.MjModel, pose: dict[str, float], feet: Sequence[FootSpec],
+                        root: str = "root") -> np.ndarray:
+    """qpos with the free joint ``root`` at x = y = 0, identity orientation, the joints of ``pose`` (name -> rad)
+    set, the others at ``model.qpos0``, and the height chosen so that the lowest corner of the sole rectangles of
+    ``feet`` touches z = 0 (for a flat-footed pose every sole lies on the floor).
+
+    Raises:
+        ValueError: if ``pose`` names a joint the model does not have.
+    """
+    qpos = model.qpos0.copy()
+    adr = model.jnt_qposadr[model.joint(root).id]
+    qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+    for name, angle in pose.items():
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid < 0:
+            raise ValueError(f"pose names joint {name!r}, which this model does not have")
+        qpos[model.jnt_qposadr[jid]] = angle
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    lowest = math.inf
+    for foot in feet:
+        site = data.site(foot.sole_site)
+        rot = site.xmat.reshape(3, 3)
+        for sx in (-0.5, 0.5):
+            for sy in (-0.5, 0.5):
+                corner = site.xpos + rot @ np.array([sx * foot.length, sy * foot.width, 0.0])
+                lowest = min(lowest, float(corner[2]))
+    qpos[adr + 2] = -lowest
+    return qpos

@@ -46,8 +46,10 @@ from typing import Mapping
 import mujoco
 import numpy as np
 
-from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators
+from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators, spec_to_radians
+from biped_envs.robots.servo import holding_ctrl
 from biped_envs.robots.spec import FootSpec, RobotSpec
+from biped_envs.robots.stance import floor_standing_qpos
 from biped_envs.validation import check_choice, check_positive
 
 __all__ = [
@@ -315,7 +317,7 @@ def build_teo_model(
     scale = check_positive("torque_scale", torque_scale)
 
     spec = mujoco.MjSpec.from_file(str(TEO_ASSET))
-    _spec_to_radians(spec)
+    spec_to_radians(spec)
     _apply_upper_body(spec, upper_body)
     joints = [actuator.target for actuator in spec.actuators]
     for name in joints:
@@ -332,27 +334,11 @@ def build_teo_model(
     )
     model = spec.compile()
     qpos = standing_qpos(model)
-    ctrl = np.zeros(model.nu)
-    if actuation == "position":
-        jids = model.actuator_trnid[:, 0]
-        lo, hi = model.jnt_range[jids].T
-        ctrl = (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
-    spec.add_key(name="home", qpos=qpos, ctrl=ctrl)
+    spec.add_key(name="home", qpos=qpos, ctrl=holding_ctrl(model, qpos, actuation))
     return spec.compile()
 
 
-def _spec_to_radians(spec: mujoco.MjSpec) -> None:
-    """Convert the asset's joint ranges (degrees, as published) to radians and switch the compiler to radians.
-
-    The asset's only angular quantities are hinge ranges (no euler/axisangle/ref), so this is exact; afterwards
-    every angle read from or written to the spec (e.g. by :func:`configure_actuators`) is in radians.
-    """
-    if not spec.compiler.degree:
-        return
-    for joint in spec.joints:
-        if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
-            joint.range = np.radians(joint.range)
-    spec.compiler.degree = False
+_spec_to_radians = spec_to_radians  # kept for callers of the old private name
 
 
 def _apply_upper_body(spec: mujoco.MjSpec, upper_body: str) -> None:
@@ -384,25 +370,4 @@ def standing_qpos(model: mujoco.MjModel, pose: Mapping[str, float] | None = None
     """
     if pose is None:
         pose = TEO_SPEC.nominal_pose
-    qpos = model.qpos0.copy()
-    root = model.joint("root")
-    adr = model.jnt_qposadr[root.id]
-    qpos[adr : adr + 7] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
-    for name, angle in pose.items():
-        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if jid < 0:
-            raise ValueError(f"pose names joint {name!r}, which this model does not have")
-        qpos[model.jnt_qposadr[jid]] = angle
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    mujoco.mj_kinematics(model, data)
-    lowest = math.inf
-    for foot in TEO_SPEC.feet:
-        site = data.site(foot.sole_site)
-        rot = site.xmat.reshape(3, 3)
-        for sx in (-0.5, 0.5):
-            for sy in (-0.5, 0.5):
-                corner = site.xpos + rot @ np.array([sx * foot.length, sy * foot.width, 0.0])
-                lowest = min(lowest, float(corner[2]))
-    qpos[adr + 2] = -lowest
-    return qpos
+    return floor_standing_qpos(model, pose, TEO_SPEC.feet)

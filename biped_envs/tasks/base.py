@@ -68,7 +68,6 @@ class Task(ABC):
     def new_state(self, n: int) -> EpisodeState:
         """The episode state of ``n`` rows (:mod:`biped_envs.tasks.state`): unseeded generators, zero
         steps, the nominal action as the previous one, no pushes, the task's reference schedule."""
-        nu = self.model.nu
         pusher = getattr(self, "pusher", None)
         push = pusher.new_state(n) if pusher is not None else PushGenerator.idle_state(n)
         return EpisodeState(step=np.zeros(n, dtype=np.int64), rng=[np.random.default_rng() for _ in range(n)],
