@@ -53,7 +53,9 @@ def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[s
 
     _check_env(args.env)
     if not is_known_policy(args.policy):
-        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose one of {', '.join(policy_names())}")
+        from .rl.artifact import ZOO
+        raise SystemExit(f"error: --policy {args.policy!r} is not known; choose a controller "
+                         f"({', '.join(policy_names())}), a shipped agent ({', '.join(ZOO)}) or sb3:RUN_DIR")
     env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
     policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
     return (lambda env: make_policy(args.policy, env, **policy_kwargs)), env_kwargs, policy_kwargs
@@ -78,6 +80,10 @@ def cmd_list(args: argparse.Namespace) -> int:
     for name in policy_names():
         envs = POLICIES[name][1]
         print(f"  {name:<16} {', '.join(envs) if envs else 'every env'}")
+    from .rl.artifact import ZOO
+    print("shipped agents (agents/zoo; any training run works as sb3:RUN_DIR):")
+    for name, (_, env_id) in ZOO.items():
+        print(f"  {name:<16} {env_id}")
     print("experiments (biped reproduce):")
     from .reproduce import EXPERIMENTS
     for name, (_, text) in EXPERIMENTS.items():
