@@ -8,7 +8,9 @@ Metrics (means over episodes unless said otherwise): ``return_mean``, ``return_s
 ``episode_length_mean``, ``fall_rate`` (terminated, physics errors included) with a 95 %
 Wilson interval, ``physics_error_rate``, ``tracking_rms_deg`` / ``tracking_max_deg`` (all
 joints, when the task reports ``tracking_error``), ``zmp_margin_min_mm`` (minimum over
-episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``.
+episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``. Walking envs (whose info
+has ``distance_m``) add ``distance_m`` and ``steps_completed`` (means of the per-episode final values),
+``steps_completed_min`` and ``fell`` (whether any episode fell).
 """
 
 from __future__ import annotations
@@ -135,12 +137,16 @@ class _EpisodeAccumulator:
         self.margins: list[float] = []
         self.physics_error = False
         self.has_tracking = False
+        self.walk: dict[str, float] | None = None
 
     def add(self, reward: float, info: dict, i: int) -> None:
         self.ret += float(reward)
         self.length += 1
         self.margins.append(float(info["zmp_margin"][i]))
         self.physics_error |= bool(info["physics_error"][i])
+        if "distance_m" in info:
+            self.walk = {"distance_m": float(info["distance_m"][i]),
+                         "steps_completed": int(info["steps_completed"][i])}
         if "tracking_error" in info:
             e = np.degrees(np.asarray(info["tracking_error"][i], dtype=float))
             self.has_tracking = True
@@ -153,6 +159,8 @@ class _EpisodeAccumulator:
         out = {"seed": self.seed, "return": self.ret, "length": self.length, "fell": terminated,
                "physics_error": self.physics_error,
                "zmp_margin_min_mm": 1000.0 * float(m.min()), "zmp_margin_p5_mm": 1000.0 * float(np.percentile(m, 5))}
+        if self.walk is not None:
+            out.update(self.walk)
         if self.has_tracking:
             out["tracking_rms_deg"] = math.sqrt(self.sq / max(1, self.count))
             out["tracking_max_deg"] = self.max_err
@@ -173,6 +181,11 @@ def summarize(per_episode: list[dict[str, Any]]) -> dict[str, Any]:
         "zmp_margin_min_mm": float(min(e["zmp_margin_min_mm"] for e in per_episode)),
         "zmp_margin_p5_mm": float(np.mean([e["zmp_margin_p5_mm"] for e in per_episode])),
     }
+    if "distance_m" in per_episode[0]:
+        metrics["distance_m"] = float(np.mean([e["distance_m"] for e in per_episode]))
+        metrics["steps_completed"] = float(np.mean([e["steps_completed"] for e in per_episode]))
+        metrics["steps_completed_min"] = int(min(e["steps_completed"] for e in per_episode))
+        metrics["fell"] = bool(falls > 0)
     if "tracking_rms_deg" in per_episode[0]:
         metrics["tracking_rms_deg"] = float(np.mean([e["tracking_rms_deg"] for e in per_episode]))
         metrics["tracking_max_deg"] = float(max(e["tracking_max_deg"] for e in per_episode))

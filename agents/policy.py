@@ -49,6 +49,7 @@ class ZeroPolicy(BatchPolicy):
 
 PENDULUM_ENVS = ("biped_envs/AnklePrototype-v0", "biped_envs/DoublePendulum-v0")
 TEO_ENVS = ("biped_envs/TEOBalance-v0", "biped_envs/TEOSquat-v0")
+WALK_ENVS = ("biped_envs/HOAP3Walk-v0", "biped_envs/TEOWalk-v0")
 
 #: policy name -> ("module:Class", env ids it supports; () = every env). Classes are built as
 #: ``Class(env, **policy_kwargs)`` and imported only when asked for.
@@ -59,6 +60,7 @@ POLICIES: dict[str, tuple[str, tuple[str, ...]]] = {
     "zero": ("agents.policy:ZeroPolicy", ()),
     "balance": ("agents.controllers.balance:BalancePolicy", TEO_ENVS),
     "squat": ("agents.controllers.squat:SquatPolicy", ("biped_envs/TEOSquat-v0",)),
+    "zmp-preview": ("agents.controllers.zmp_preview:ZMPPreviewPolicy", WALK_ENVS),
 }
 
 

@@ -26,6 +26,12 @@ ENV_IDS: dict[str, tuple[str, str]] = {
     "biped_envs/TEOSquat-v0": (
         "biped_envs.platforms:make_teo_squat_task",
         "TEO bends its knees twice in 8 s along a minimum-jerk CoM-height reference, ZMP in the support polygon"),
+    "biped_envs/HOAP3Walk-v0": (
+        "biped_envs.platforms:make_hoap3_walk_task",
+        "HOAP-3 (8.8 kg) walks a footstep plan (default: the thesis's 12 steps of 8 cm) along a ZMP-preview pattern"),
+    "biped_envs/TEOWalk-v0": (
+        "biped_envs.platforms:make_teo_walk_task",
+        "TEO walks a footstep plan (default: 10 steps of 0.15 m) along a ZMP-preview pattern"),
 }
 
 

@@ -39,3 +39,13 @@ def make_teo_balance_task(**kwargs: Any) -> Task:
 def make_teo_squat_task(**kwargs: Any) -> Task:
     from .tasks.teo_squat import TEOSquatTask
     return TEOSquatTask(**kwargs)
+
+
+def make_hoap3_walk_task(**kwargs: Any) -> Task:
+    from .tasks.walk import WalkTask, hoap3_robot
+    return WalkTask(hoap3_robot(), **kwargs)
+
+
+def make_teo_walk_task(**kwargs: Any) -> Task:
+    from .tasks.walk import WalkTask, teo_robot
+    return WalkTask(teo_robot(), **kwargs)

@@ -1,0 +1,727 @@
+"""Walking along a footstep plan (``biped_envs/HOAP3Walk-v0``, ``biped_envs/TEOWalk-v0``).
+
+One task over a robot platform (:class:`WalkRobot`: HOAP-3 or TEO). At construction the footstep plan
+(:func:`biped_envs.gait.footsteps.plan_footsteps`, or :func:`plan_from_velocity` for ``velocity``) and the
+walking pattern generator's reference (Kajita et al. 2003, ICRA, §4: ZMP reference -> cart-table preview
+control of the CoM at constant height ``com_height`` -> swing feet -> support phases; :mod:`biped_envs.gait`)
+are computed once; they are deterministic per kwargs and indexed per control step (``k = round(t / dt)``).
+The control period is the pattern's sample time ``T``.
+
+Observation (float64; :attr:`WalkTask.obs_layout` maps each block name to its slice). "Heading frame":
+origin at the measured pelvis, axes of the world turned by the measured pelvis yaw. J = 12 leg joints::
+
+    q (J), qd (J), pelvis_height (1), gravity (3: direction in the IMU frame), gyro (3),
+    com (3: CoM minus the stance foot's sole centre (mid-soles in double support), heading frame),
+    com_vel (3, heading frame), foot_force (2: normal force / m g, right, left),
+    phase (4: one-hot double support, single left, single right, final stance), time_in_phase (1, s),
+    next_footsteps (6: the next two planned footsteps, x, y, yaw each, heading frame),
+    zmp (2: measured ZMP, heading frame), zmp_reference (2), com_reference (3),
+    feet_reference (8: right x, y, z, left x, y, z, right yaw, left yaw), all heading frame.
+
+Action (float32, [-1, 1]^nu): the normalized position-servo targets of every actuator
+(:mod:`biped_envs.robots.actuation`); :attr:`WalkTask.nominal_action` holds the start pose.
+
+Reward terms (weights and scales in the config; each in ``info["reward/<term>"]``): ``progress`` (the CoM's
+advance along the plan in this step, m: CoM velocity projected on the plan direction times dt),
+``zmp_margin`` (``physics.zmp_kernel`` of the ZMP's signed margin to the CURRENT support polygon, the convex
+hull of the soles in contact), ``zmp_outside`` (``physics.outside_penalty``), ``capture_margin`` (kernel of
+the capture point's margin, Pratt et al. 2006), ``control`` (mean squared action change), ``alive``.
+
+Termination (``info["fallen"]``): floor contact of a non-foot body (the model's ``*_floor_contact``
+sensors), the pelvis below ``fall_height_fraction`` of its start height, or its tilt beyond
+``fall_tilt_deg``. A foot leaving the floor is not a fall.
+
+Info: ``zmp``, ``zmp_valid``, ``zmp_margin``, ``support_polygon``, ``support_count``, ``capture_point``,
+``capture_point_margin``, ``com``, ``com_reference``, ``zmp_reference``, ``zmp_cart_table`` (the cart-table
+ZMP of the CoM pattern), ``phase``, ``step_index``, ``steps_completed`` (swing steps whose touch-down time
+has passed), ``distance_m`` (horizontal distance of the CoM from its start), fall flags, and for HOAP-3
+``zmp_fsr`` / ``zmp_fsr_valid`` (the force-weighted mean of the eight FSR points, HOAP-3 instruction manual
+§6.6.3).
+
+Per-row state: :class:`WalkRowState` (the previous action, for the ``control`` term) -- the only thing
+``evaluate`` writes.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from .. import physics, rewards
+from ..config import ConfigSource, from_mapping, number_table, read_config, section
+from ..gait.footsteps import FootstepPlan, max_step_length, plan_footsteps, plan_from_velocity, validate_plan
+from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
+from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
+from ..gait.preview import preview_samples
+from ..pushes import PushGenerator, check_push_schedule
+from ..robots.leg_ik import LegGeometry, leg_ik_batch
+from ..robots.spec import RobotSpec
+from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
+from .base import Task, sensor_slice
+from .settings import PushSettings
+from .teo_balance import _check_push_impulse
+
+GRAVITY = 9.81
+REWARD_TERMS = ("progress", "zmp_margin", "zmp_outside", "capture_margin", "control", "alive")
+REWARD_SCALES = ("zmp_margin", "capture_margin")
+TORSO_OPTIONS = ("full",)
+SIDES = ("right", "left")
+LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
+                    "preview_time", "torso", "velocity", "pushes", "push_impulse", "push_schedule",
+                    "episode_seconds", "reset_noise_deg", "config"})
+
+
+# ------------------------------------------------------------------------------------------ platform
+@dataclass(frozen=True)
+class WalkRobot:
+    """What the walking task needs of a robot.
+
+    ``build(torso, torque_scale)`` compiles the position-servo model; ``legs(side)`` is the analytic leg
+    geometry; ``standing_qpos(model)`` the nominal standing pose (soles flat on z = 0).
+    """
+
+    env_id: str
+    spec: RobotSpec
+    build: Callable[[str, float], mujoco.MjModel]
+    legs: Callable[[str], LegGeometry]
+    standing_qpos: Callable[[mujoco.MjModel], np.ndarray]
+    config: str
+    fsr: bool = False
+
+
+def _hoap3_build(torso: str, torque_scale: float) -> mujoco.MjModel:
+    from ..robots.hoap3 import build_hoap3_model
+    return build_hoap3_model(torso, "position", torque_scale)
+
+
+def _teo_build(torso: str, torque_scale: float) -> mujoco.MjModel:
+    from ..robots.teo import build_teo_model
+    # TEO's "full" torso: the trunk yaw and pitch joints held by their servos (arms and head rigid on the chest)
+    return build_teo_model("trunk_joints", "position", torque_scale)
+
+
+def _hoap3_legs(side: str) -> LegGeometry:
+    from ..robots.leg_ik import hoap3_leg_geometry
+    return hoap3_leg_geometry(side)
+
+
+def _teo_legs(side: str) -> LegGeometry:
+    from ..robots.leg_ik import teo_leg_geometry
+    return teo_leg_geometry(side)
+
+
+def _hoap3_standing(model: mujoco.MjModel) -> np.ndarray:
+    from ..robots.hoap3 import standing_qpos
+    return standing_qpos(model)
+
+
+def _teo_standing(model: mujoco.MjModel) -> np.ndarray:
+    from ..robots.teo import standing_qpos
+    return standing_qpos(model)
+
+
+def hoap3_robot() -> WalkRobot:
+    from ..robots.hoap3 import HOAP3_SPEC
+    return WalkRobot("biped_envs/HOAP3Walk-v0", HOAP3_SPEC, _hoap3_build, _hoap3_legs, _hoap3_standing,
+                     "envs/hoap3_walk.yaml", fsr=True)
+
+
+def teo_robot() -> WalkRobot:
+    from ..robots.teo import TEO_SPEC
+    return WalkRobot("biped_envs/TEOWalk-v0", TEO_SPEC, _teo_build, _teo_legs, _teo_standing,
+                     "envs/teo_walk.yaml")
+
+
+# ------------------------------------------------------------------------------------------ settings
+@dataclass(frozen=True)
+class WalkSettings:
+    """The walking task's config (``configs/envs/hoap3_walk.yaml``, ``teo_walk.yaml``)."""
+
+    timestep: float = 0.002
+    frame_skip: int = 5
+    reset_noise_deg: float = 0.0
+    min_normal_force_fraction: float = 0.05
+    steps: int = 12
+    step_length: float = 0.08
+    step_width: float = 0.088
+    step_height: float = 0.015
+    lateral: float = 0.0
+    turn_deg: float = 0.0
+    zmp_point_x: float = 0.0
+    com_height: float = 0.27
+    preview_time: float = 0.75
+    single_support: float = 0.8
+    double_support: float = 0.4
+    initial_hold: float = 1.0
+    final_hold: float = 1.0
+    episode_extra: float = 0.0
+    min_knee_deg: float = 5.0
+    joint_limit_tolerance_deg: float = 0.0
+    servo_kp_scale: float = 1.0
+    servo_kv_scale: float = 1.0
+    torque_scale: float = 1.0
+    fall_height_fraction: float = 0.7
+    fall_tilt_deg: float = 30.0
+    fall_on_contact: bool = True
+    reward_weights: Mapping[str, float] = field(default_factory=dict)
+    reward_scales: Mapping[str, float] = field(default_factory=dict)
+    push: PushSettings = field(default_factory=PushSettings)
+
+    def __post_init__(self) -> None:
+        check_positive("timestep", self.timestep)
+        check_int("frame_skip", self.frame_skip, low=1)
+        check_real("reset_noise_deg", self.reset_noise_deg, low=0.0)
+        check_real("min_normal_force_fraction", self.min_normal_force_fraction, low=0.0)
+        check_int("steps", self.steps, low=1)
+        check_real("step_length", self.step_length)
+        check_positive("step_width", self.step_width)
+        check_real("step_height", self.step_height, low=0.0)
+        check_real("lateral", self.lateral)
+        check_real("turn_deg", self.turn_deg, low=-90.0, high=90.0)
+        check_real("zmp_point_x", self.zmp_point_x)
+        check_positive("com_height", self.com_height)
+        check_positive("preview_time", self.preview_time)
+        for name in ("single_support", "double_support", "servo_kp_scale", "servo_kv_scale", "torque_scale"):
+            check_positive(name, getattr(self, name))
+        for name in ("initial_hold", "final_hold", "episode_extra", "min_knee_deg", "joint_limit_tolerance_deg"):
+            check_real(name, getattr(self, name), low=0.0)
+        check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
+        check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
+        check_bool("fall_on_contact", self.fall_on_contact)
+        for k, v in self.reward_scales.items():
+            check_positive(f"reward_scales.{k}", v)
+
+
+def load_walk_settings(source: "str | ConfigSource", overrides: Mapping[str, Any] | None = None,
+                       push_overrides: Mapping[str, Any] | None = None) -> WalkSettings:
+    """Read a walking config (file or :class:`ConfigSource`) into :class:`WalkSettings`; ``overrides``
+    replace top-level scalars."""
+    data, where = read_config(source)
+    data.update(overrides or {})
+    nested: dict[str, Any] = {"push": section(PushSettings, data, "push", where, push_overrides)}
+    nested["reward_weights"] = number_table(data, "reward_weights", REWARD_TERMS, where)
+    nested["reward_scales"] = number_table(data, "reward_scales", REWARD_SCALES, where)
+    return from_mapping(WalkSettings, {**data, **nested}, where)
+
+
+# ------------------------------------------------------------------------------------------ pure math
+def yaw_matrices(yaw: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotations about z by ``yaw`` (...)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    r = np.zeros(np.shape(yaw) + (3, 3))
+    r[..., 0, 0], r[..., 0, 1], r[..., 1, 0], r[..., 1, 1], r[..., 2, 2] = c, -s, s, c, 1.0
+    return r
+
+
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-pi, pi]."""
+    return np.arctan2(np.sin(a), np.cos(a))
+
+
+def to_heading(vec: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """World vectors (N, ..., k) with k = 2 or 3 expressed in the frame turned by ``yaw`` (N,): Rz(-yaw) v."""
+    c = np.cos(yaw).reshape((-1,) + (1,) * (vec.ndim - 2))
+    s = np.sin(yaw).reshape((-1,) + (1,) * (vec.ndim - 2))
+    out = vec.copy()
+    out[..., 0] = c * vec[..., 0] + s * vec[..., 1]
+    out[..., 1] = -s * vec[..., 0] + c * vec[..., 1]
+    return out
+
+
+def legs_ik(geoms: tuple[LegGeometry, LegGeometry], pelvis_pos: np.ndarray, pelvis_yaw: np.ndarray,
+            feet_pos: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+    """Leg joint angles (B, 12) (right leg, then left; :data:`LEG_KINDS` order) by the analytic leg IK
+    (:mod:`biped_envs.robots.leg_ik`) for an upright pelvis (B, 3) with yaw (B,) and flat soles
+    (B, 2, 3) with yaws (B, 2)."""
+    rot = yaw_matrices(pelvis_yaw)
+    return np.concatenate([leg_ik_batch(g, (pelvis_pos, rot), (feet_pos[:, f], yaw_matrices(feet_yaw[:, f])))
+                           for f, g in enumerate(geoms)], axis=1)
+
+
+def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> tuple[np.ndarray, np.ndarray]:
+    """FSR ZMP ``sum f_i p_i / sum f_i`` (HOAP-3 instruction manual §6.6.3) of (N, 8) forces at (N, 8, 2) points."""
+    return physics.combine_cops(points, forces, forces > 0.0, min_force)
+
+
+@dataclass
+class WalkRowState:
+    """Per-row episode state of the walking task (the only arrays ``evaluate`` writes)."""
+
+    prev_action: np.ndarray  #: (N, nu) the previous action (``control`` term)
+
+
+# ------------------------------------------------------------------------------------------ the task
+class WalkTask(Task):
+    """A biped walking along a footstep plan (see the module docstring)."""
+
+    KWARGS = KWARGS
+
+    def __init__(self, robot: WalkRobot, **kwargs: Any):
+        check_kwargs(robot.env_id, kwargs, KWARGS)
+        self.robot = robot
+        self.torso = check_choice("torso", kwargs.pop("torso", "full"), TORSO_OPTIONS)
+        self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
+        schedule = kwargs.pop("push_schedule", None)
+        self.push_schedule = None if schedule is None else check_push_schedule(schedule)
+        push_overrides = {}
+        if "push_impulse" in kwargs:
+            push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
+        velocity = kwargs.pop("velocity", None)
+        episode_seconds = kwargs.pop("episode_seconds", None)
+        if episode_seconds is not None:
+            episode_seconds = check_real("episode_seconds", episode_seconds, low=0.0, low_open=True)
+        overrides: dict[str, Any] = {}
+        if "steps" in kwargs:
+            steps = kwargs.pop("steps")
+            if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)):
+                raise TypeError(f"steps={steps!r} must be an integer >= 1")
+            if steps < 1:
+                raise ValueError(f"steps={steps!r}: the footstep plan is empty; steps must be >= 1")
+            overrides["steps"] = int(steps)
+        for key in ("step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
+                    "preview_time", "reset_noise_deg"):
+            if key in kwargs:
+                overrides[key] = check_real(key, kwargs.pop(key))
+        if velocity is not None and "step_length" in overrides:
+            raise ValueError("give either velocity (commanded forward speed, m/s) or step_length, not both")
+        if "com_height" in overrides and overrides["com_height"] <= 0.0:
+            raise ValueError(f"com_height={overrides['com_height']!r} must be > 0 (m)")
+        if "preview_time" in overrides and overrides["preview_time"] <= 0.0:
+            raise ValueError(f"preview_time={overrides['preview_time']!r} must be > 0 (s)")
+        self.settings = s = load_walk_settings(kwargs.pop("config", robot.config), overrides, push_overrides)
+
+        model = copy.deepcopy(robot.build(self.torso, s.torque_scale))
+        model.opt.timestep = s.timestep
+        # servo gains scaled for walking (actuation.py: gain kp*half, bias [kp*mid, -kp, -kv])
+        model.actuator_gainprm[:, 0] *= s.servo_kp_scale
+        model.actuator_biasprm[:, 0] *= s.servo_kp_scale
+        model.actuator_biasprm[:, 1] *= s.servo_kp_scale
+        model.actuator_biasprm[:, 2] *= s.servo_kv_scale
+        self.model = model
+        self.spec = robot.spec
+        self.frame_skip = s.frame_skip
+        self.dt = s.timestep * s.frame_skip
+        if s.preview_time < self.dt * (1.0 - 1e-9):
+            raise ValueError(f"preview_time={s.preview_time!r} s is shorter than the control period "
+                             f"dt={self.dt!r} s; it must be at least one period")
+        self.joints = tuple(f"{side}_{k}" for side in SIDES for k in LEG_KINDS)
+        self.njoints = len(self.joints)
+        self.geoms = (robot.legs("right"), robot.legs("left"))
+        foot = robot.spec.feet[0]
+        self.foot = foot
+
+        # ---------------- standing pose, plan, pattern
+        q_stand = robot.standing_qpos(model)
+        data = mujoco.MjData(model)
+        data.qpos[:] = q_stand
+        mujoco.mj_kinematics(model, data)
+        soles = np.array([data.site(f.sole_site).xpos.copy() for f in robot.spec.feet])
+        start = 0.5 * (soles[0, :2] + soles[1, :2]) + np.array([s.zmp_point_x, 0.0])
+        self._check_com_height(s.com_height)
+        self.plan = self._make_plan(s, velocity, start)
+        params = GaitParameters(T=self.dt, z_c=s.com_height, preview_time=s.preview_time, step_height=s.step_height,
+                                sole_length=foot.length, sole_width=foot.width)
+        self.gait = params
+        self.n_preview = preview_samples(s.preview_time, self.dt)
+        pattern = WalkingPatternGenerator(self.plan, params, 1).trajectory()
+        # the plan's footsteps are the ZMP rest points; the sole centres lie zmp_point_x behind them
+        pattern["feet_pos"][..., 0] -= s.zmp_point_x * np.cos(pattern["feet_yaw"])
+        pattern["feet_pos"][..., 1] -= s.zmp_point_x * np.sin(pattern["feet_yaw"])
+        self.pattern = pattern
+        self.n_ticks = int(pattern["t"].size)
+        self.max_steps = int(round((episode_seconds if episode_seconds is not None
+                                    else self.plan.duration + s.episode_extra) / self.dt))
+
+        # ---------------- start stance: CoM at the reference's first sample, soles at the first footsteps
+        self._root = int(model.jnt_qposadr[model.joint("root").id])
+        self._leg_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in self.joints])
+        self._data = data
+        self._q_stand = q_stand
+        self.com_offset = self._stance_offset(pattern["com"][0], pattern["feet_pos"][0], pattern["feet_yaw"][0])
+        self._check_pattern_ik()
+        pelvis0 = pattern["com"][0] - self.com_offset
+        q_legs0 = legs_ik(self.geoms, pelvis0[None], pattern["feet_yaw"][:1].mean(axis=1),
+                          pattern["feet_pos"][:1], pattern["feet_yaw"][:1])[0]
+        qpos = q_stand.copy()
+        qpos[self._root:self._root + 3] = pelvis0
+        qpos[self._root + 3:self._root + 7] = (1.0, 0.0, 0.0, 0.0)
+        qpos[self._leg_qadr] = q_legs0
+        self.start_qpos = qpos
+        self.start_pelvis_height = float(pelvis0[2])
+        self.nominal_action = self.action_for(qpos)
+
+        # ---------------- sensors
+        sensors = {model.sensor(i).name: sensor_slice(model, model.sensor(i).name) for i in range(model.nsensor)}
+        cols = lambda name: np.arange(sensors[name].start, sensors[name].stop)  # noqa: E731
+        self._q = np.concatenate([cols(f"{j}_pos") for j in self.joints])
+        self._qd = np.concatenate([cols(f"{j}_vel") for j in self.joints])
+        self._pelvis_pos = cols("pelvis_pos")
+        self._pelvis_quat = cols("pelvis_quat")
+        self._imu_quat = cols("imu_quat")
+        self._gyro = cols("imu_gyro")
+        self._com = cols("com")
+        self._com_vel = cols("com_vel")
+        feet = robot.spec.feet
+        self._contact_idx = np.stack([cols(f.contact_sensor) for f in feet])
+        self._sole_pos_idx = np.stack([cols(f"{f.sole_site}_pos") for f in feet])
+        self._sole_x_idx = np.stack([cols(f"{f.sole_site}_xaxis") for f in feet])
+        self.fall_contact_sensors = tuple(n for n in sensors if n.endswith("_floor_contact"))
+        self._fall_cols = np.array([sensors[n].start for n in self.fall_contact_sensors], dtype=np.int64)
+        if robot.fsr:
+            from ..robots.hoap3 import HOAP3_FSR_SENSORS
+            self._fsr_cols = np.array([sensors[n].start for side in SIDES for n in HOAP3_FSR_SENSORS[side]])
+            # FSR points in their sole frames (same body as the sole site, both sites unrotated)
+            pts = []
+            for f, side in zip(feet, SIDES):
+                sole = model.site(f.sole_site)
+                for n in HOAP3_FSR_SENSORS[side]:
+                    site = model.site(n)
+                    if site.bodyid[0] != sole.bodyid[0]:
+                        raise ValueError(f"FSR site {n!r} is not on the sole body of {f.sole_site!r}")
+                    pts.append(site.pos[:2] - sole.pos[:2])
+            self._fsr_local = np.array(pts).reshape(2, 4, 2)
+
+        self.total_mass = float(model.body_subtreemass[0])
+        self.weight = self.total_mass * GRAVITY
+        self.min_fz = s.min_normal_force_fraction * self.weight
+        self.weights = dict(s.reward_weights)
+        self.scales = dict(s.reward_scales)
+        self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
+        self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
+        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.push_schedule)
+        self._build_reference_tables()
+
+        nj = self.njoints
+        sizes = [("q", nj), ("qd", nj), ("pelvis_height", 1), ("gravity", 3), ("gyro", 3), ("com", 3),
+                 ("com_vel", 3), ("foot_force", 2), ("phase", len(PHASE_NAMES)), ("time_in_phase", 1),
+                 ("next_footsteps", 6), ("zmp", 2), ("zmp_reference", 2), ("com_reference", 3),
+                 ("feet_reference", 8)]
+        self.obs_layout: dict[str, slice] = {}
+        at = 0
+        for name, size in sizes:
+            self.obs_layout[name] = slice(at, at + size)
+            at += size
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(at,), dtype=np.float64)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
+        self.state: WalkRowState | None = None
+        self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
+
+    # ------------------------------------------------------------------ construction helpers
+    def _make_plan(self, s: WalkSettings, velocity: Any, start: np.ndarray) -> FootstepPlan:
+        hold = max(s.initial_hold, s.preview_time)
+        timing = dict(single_support=s.single_support, double_support=s.double_support, initial_hold=hold,
+                      final_hold=s.final_hold, start=(float(start[0]), float(start[1]), 0.0))
+        if velocity is not None:
+            vx = check_real("velocity", velocity)
+            yaw_rate = math.radians(s.turn_deg) / (s.single_support + s.double_support)
+            plan = plan_from_velocity(vx, s.steps, s.step_width, 0.0, yaw_rate, **timing)
+        else:
+            plan = plan_footsteps(s.steps, s.step_length, s.step_width, s.turn_deg, s.lateral, **timing)
+        g = self.geoms[0]
+        hip_height = self._hip_height(s.com_height)
+        # foot-to-foot reach: the sagittal bound of the straight legs (max_step_length) across the stance width;
+        # the exact check is the leg IK along the whole pattern (_check_pattern_ik)
+        reach = math.hypot(max_step_length(g.thigh + g.shank, hip_height), s.step_width + abs(s.lateral))
+        try:
+            return validate_plan(plan, self.foot.length, self.foot.width, reach)
+        except ValueError as err:
+            length = "velocity=%g m/s" % float(velocity) if velocity is not None else f"step_length={s.step_length} m"
+            raise ValueError(f"{self.robot.env_id}: bad footstep plan (steps={s.steps}, {length}, step_width="
+                             f"{s.step_width} m, lateral={s.lateral} m, turn_deg={s.turn_deg}): {err}") from err
+
+    def _hip_height(self, com_height: float) -> float:
+        """Hip centre above the ankle centres for a CoM at ``com_height`` (from the standing pose's offsets)."""
+        d = self._data if hasattr(self, "_data") else None
+        model = self.model
+        if d is None:
+            d = mujoco.MjData(model)
+        d.qpos[:] = self.robot.standing_qpos(model)
+        mujoco.mj_kinematics(model, d)
+        mujoco.mj_comPos(model, d)
+        root = int(model.jnt_qposadr[model.joint("root").id])
+        pelvis_z = float(d.qpos[root + 2])
+        com_z = float(d.subtree_com[0][2])
+        g = self.geoms[0]
+        hip_z = pelvis_z + g.hip_centre[2] - (com_z - com_height)
+        return max(hip_z - self.foot.ankle_height, 1e-3)
+
+    def _check_com_height(self, z: float) -> None:
+        g = self.geoms[0]
+        straight = self._hip_height(z)
+        if straight >= g.thigh + g.shank:
+            raise ValueError(f"com_height={z!r} m is above the robot's reach: the hips would be {straight:.4f} m "
+                             f"above the ankles, the legs are {g.thigh + g.shank:.4f} m long")
+
+    def whole_body_com(self, pelvis: np.ndarray, pelvis_yaw: float, q_legs: np.ndarray) -> np.ndarray:
+        """Model CoM (3,) with the pelvis upright at ``pelvis`` (yaw ``pelvis_yaw``), legs at ``q_legs``
+        (12,), the rest of the body in the standing pose."""
+        d = self._data
+        d.qpos[:] = self._q_stand
+        d.qpos[self._root:self._root + 3] = pelvis
+        d.qpos[self._root + 3:self._root + 7] = (math.cos(0.5 * pelvis_yaw), 0.0, 0.0, math.sin(0.5 * pelvis_yaw))
+        d.qpos[self._leg_qadr] = q_legs
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        return d.subtree_com[0].copy()
+
+    def _stance_offset(self, com: np.ndarray, feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+        """CoM minus pelvis (3,) of the stance with the model CoM at ``com`` over the soles ``feet``
+        (fixed-point iteration on the pelvis position; the pelvis carries most of the mass)."""
+        yaw = float(feet_yaw.mean())
+        stand = self._q_stand[self._root:self._root + 3]
+        pelvis = com + stand - self.whole_body_com(stand, 0.0, self._q_stand[self._leg_qadr])
+        for _ in range(100):
+            try:
+                q = legs_ik(self.geoms, pelvis[None], np.array([yaw]), feet[None], feet_yaw[None])[0]
+            except ValueError as err:
+                raise ValueError(f"com_height={self.settings.com_height!r} m is out of the legs' reach: {err}") \
+                    from err
+            err = com - self.whole_body_com(pelvis, yaw, q)
+            pelvis = pelvis + err
+            if np.max(np.abs(err)) < 1e-10:
+                break
+        return com - pelvis
+
+    def pelvis_reference(self, com: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+        """Pelvis positions (B, 3) for CoM references (B, 3) with pelvis yaw (B,): the CoM minus the stance's
+        CoM-pelvis offset (turned with the yaw)."""
+        return com - np.einsum("bij,j->bi", yaw_matrices(yaw), self.com_offset)
+
+    def _check_pattern_ik(self) -> None:
+        p = self.pattern
+        yaw = p["feet_yaw"].mean(axis=1)
+        try:
+            q = legs_ik(self.geoms, self.pelvis_reference(p["com"], yaw), yaw, p["feet_pos"], p["feet_yaw"])
+        except ValueError as err:
+            raise ValueError(f"{self.robot.env_id}: the walk is beyond the legs' reach (step_length="
+                             f"{self.settings.step_length}, lateral={self.settings.lateral}, com_height="
+                             f"{self.settings.com_height}): {err}") from err
+        knee = np.degrees(q[:, [3, 9]].min())
+        if knee < self.settings.min_knee_deg:
+            raise ValueError(f"{self.robot.env_id}: the walk straightens a knee to {knee:.1f} deg, below "
+                             f"min_knee_deg={self.settings.min_knee_deg} (com_height={self.settings.com_height} m "
+                             f"too high or steps too long for the leg IK)")
+        lo = np.array([self.model.jnt_range[self.model.joint(j).id, 0] for j in self.joints])
+        hi = np.array([self.model.jnt_range[self.model.joint(j).id, 1] for j in self.joints])
+        excess = np.maximum(lo - q, q - hi)
+        self.pattern_joint_excess_deg = max(0.0, math.degrees(float(excess.max())))
+        if excess.max() > math.radians(self.settings.joint_limit_tolerance_deg):
+            tick, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
+            raise ValueError(f"{self.robot.env_id}: the walk needs {self.joints[j]} at "
+                             f"{math.degrees(q[tick, j]):.1f} deg at t={tick * self.dt:.2f} s, outside its range "
+                             f"[{math.degrees(lo[j]):.1f}, {math.degrees(hi[j]):.1f}] deg by more than joint_limit_tolerance_deg="
+                             f"{self.settings.joint_limit_tolerance_deg} (com_height="
+                             f"{self.settings.com_height} m, step_length={self.settings.step_length} m)")
+        self.pattern_joints = q
+
+    def _build_reference_tables(self) -> None:
+        """Per-tick tables of the pattern used by observe/evaluate."""
+        p, plan = self.pattern, self.plan
+        t = p["t"]
+        self.ref_com = p["com"]
+        self.ref_zmp = p["zmp_ref"]
+        self.ref_zmp_cart = p["zmp"]
+        self.ref_feet = p["feet_pos"]
+        self.ref_feet_yaw = p["feet_yaw"]
+        self.ref_phase = p["phase"].astype(np.int64)
+        self.ref_step = p["step"]
+        from ..gait.phases import support_phase
+        _, _, self.ref_time_in_phase = support_phase(plan, t)
+        # the next two footsteps still to land (the last one repeated at the end)
+        k_total = plan.positions.shape[0]
+        nxt = np.searchsorted(plan.touch_down[2:], t + 1e-9, side="right") + 2
+        idx = np.stack([np.minimum(nxt, k_total - 1), np.minimum(nxt + 1, k_total - 1)], axis=1)
+        zx = self.settings.zmp_point_x
+        soles = plan.positions - zx * np.stack([np.cos(plan.yaw), np.sin(plan.yaw)], axis=1)
+        self.ref_next = np.concatenate([soles[idx], plan.yaw[idx][..., None]], axis=-1)  # (n, 2, 3) sole centres
+        self.ref_steps_done = np.searchsorted(plan.touch_down[2:], t + 1e-9, side="right")
+        d = plan.positions[-1] - 0.5 * (plan.positions[0] + plan.positions[1])
+        norm = float(np.linalg.norm(d))
+        self.plan_direction = d / norm if norm > 1e-9 else np.array([math.cos(plan.yaw[-1]), math.sin(plan.yaw[-1])])
+
+    def action_for(self, qpos: np.ndarray) -> np.ndarray:
+        """Normalized ctrl whose servo targets are the joint angles of ``qpos``."""
+        model = self.model
+        jids = model.actuator_trnid[:, 0]
+        lo, hi = model.jnt_range[jids].T
+        return (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+
+    # ------------------------------------------------------------------ batch
+    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
+        self.state = WalkRowState(prev_action=np.tile(self.nominal_action, (n, 1)))
+        self.pusher.allocate(n, rngs)
+
+    def set_push_schedule(self, rows: Any, schedule: Any) -> None:
+        """Give batch ``rows`` the deterministic push ``schedule`` (as TEOBalance's)."""
+        self.pusher.set_schedule(rows, schedule)
+
+    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        qpos = self.start_qpos.copy()
+        noise = math.radians(self.settings.reset_noise_deg)
+        if noise > 0:
+            qpos[self._leg_qadr] += rng.uniform(-noise, noise, size=self.njoints)
+        self.state.prev_action[row] = self.nominal_action
+        self.pusher.reset_row(row, rng)
+        return qpos, np.zeros(self.model.nv)
+
+    def reference_index(self, t: np.ndarray) -> np.ndarray:
+        """Pattern sample of each row's time t (N,) (clamped to the last)."""
+        return np.minimum(np.rint(np.asarray(t) / self.dt).astype(np.int64), self.n_ticks - 1)
+
+    # ------------------------------------------------------------------ readouts
+    def sole_frames(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sole centres (N, 2, 3) and headings (N, 2) from the sole frame sensors."""
+        xs = sensordata[:, self._sole_x_idx]
+        return sensordata[:, self._sole_pos_idx], np.arctan2(xs[..., 1], xs[..., 0])
+
+    def pelvis_yaw(self, sensordata: np.ndarray) -> np.ndarray:
+        w, x, y, z = sensordata[:, self._pelvis_quat].T
+        return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+    def readouts(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+        """ZMP (contact wrenches), the current support polygon, margins, CoM and capture point per row.
+
+        ``evaluate`` and ``observe`` of one step read the same sensordata: the last result is kept with a copy
+        of its input and returned again for bit-identical input (a pure memo, no episode state)."""
+        memo = self._readout_memo
+        if memo is not None and memo[0].shape == sensordata.shape and np.array_equal(memo[0], sensordata):
+            return memo[1]
+        out = self._readouts(sensordata)
+        self._readout_memo = (sensordata.copy(), out)
+        return out
+
+    def _readouts(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+        n = sensordata.shape[0]
+        c = sensordata[:, self._contact_idx]
+        found, force, torque, point = c[..., 0] > 0, c[..., 1:4], c[..., 4:7], c[..., 7:10]
+        cops, valid = physics.zmp_from_wrench(point.reshape(-1, 3), force.reshape(-1, 3), torque.reshape(-1, 3),
+                                              self.min_fz)
+        cops, valid = cops.reshape(n, 2, 2), valid.reshape(n, 2)
+        fz = force[..., 2]
+        zmp, zmp_valid = physics.combine_cops(cops, fz, valid, self.min_fz)
+        centres, yaw = self.sole_frames(sensordata)
+        corners = physics.sole_corners(centres[..., :2], yaw, self.foot.length, self.foot.width)
+        loaded = found & (fz >= self.min_fz)
+        verts, count = physics.support_polygon(corners, loaded)
+        com = sensordata[:, self._com]
+        cp = physics.capture_point(com, sensordata[:, self._com_vel], g=GRAVITY)
+        both = physics.signed_distance_to_polygon(np.concatenate([zmp, cp]), np.concatenate([verts, verts]),
+                                                  np.concatenate([count, count]))
+        out = {"zmp": zmp, "zmp_valid": zmp_valid,
+               "zmp_margin": np.where(zmp_valid, both[:n], physics.NO_SUPPORT_MARGIN),
+               "com": com.copy(), "capture_point": cp, "capture_point_margin": both[n:],
+               "support_polygon": verts, "support_count": count, "normal_force": fz, "sole_centre": centres,
+               "sole_yaw": yaw}
+        if self.robot.fsr:
+            rot = yaw_matrices(yaw)[..., :2, :2]                                     # (N, 2, 2, 2)
+            pts = centres[:, :, None, :2] + np.einsum("nfij,fkj->nfki", rot, self._fsr_local)
+            out["zmp_fsr"], out["zmp_fsr_valid"] = fsr_zmp_batch(
+                sensordata[:, self._fsr_cols], pts.reshape(n, 8, 2), self.min_fz)
+        return out
+
+    def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        r = self.readouts(sensordata)
+        return r["zmp"], r["zmp_valid"], r["zmp_margin"], r["normal_force"].sum(axis=1)
+
+    # ------------------------------------------------------------------ observation
+    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        k = self.reference_index(t)
+        r = self.readouts(sensordata)
+        return walk_observation(self, sensordata, k, r)
+
+    # ------------------------------------------------------------------ pushes, falls
+    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        self.pusher.apply(t, xfrc, active)
+
+    def fall_flags(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
+        n = sensordata.shape[0]
+        if self.settings.fall_on_contact and self._fall_cols.size:
+            contact = (sensordata[:, self._fall_cols] > 0).any(axis=1)
+        else:
+            contact = np.zeros(n, dtype=bool)
+        q = sensordata[:, self._pelvis_quat]
+        cos_tilt = 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2)
+        height = sensordata[:, self._pelvis_pos][:, 2]
+        return {"fall_contact": contact,
+                "fall_height": height < self.settings.fall_height_fraction * self.start_pelvis_height,
+                "fall_tilt": cos_tilt < self._cos_fall}
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        k = self.reference_index(t)
+        r = self.readouts(sensordata)
+        reward, parts = walk_reward(self, sensordata, action, self.state.prev_action, r)
+        self.state.prev_action[:] = action
+        flags = self.fall_flags(sensordata)
+        fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
+        info = {key: r[key] for key in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
+                                        "capture_point_margin", "support_polygon", "support_count",
+                                        "normal_force")}
+        if self.robot.fsr:
+            info["zmp_fsr"], info["zmp_fsr_valid"] = r["zmp_fsr"], r["zmp_fsr_valid"]
+        info["com_reference"] = self.ref_com[k]
+        info["zmp_reference"] = self.ref_zmp[k]
+        info["zmp_cart_table"] = self.ref_zmp_cart[k]
+        info["phase"] = self.ref_phase[k]
+        info["step_index"] = self.ref_step[k]
+        info["steps_completed"] = self.ref_steps_done[k]
+        info["distance_m"] = np.linalg.norm(r["com"][:, :2] - self.ref_com[0, :2], axis=1)
+        info["fallen"] = fallen
+        info.update(flags)
+        info.update(parts)
+        return reward, fallen.copy(), info
+
+
+def walk_observation(task: WalkTask, sensordata: np.ndarray, k: np.ndarray, r: dict[str, np.ndarray]) -> np.ndarray:
+    """The observation (module docstring) of rows with sensordata (N, ns) at pattern samples k (N,)."""
+    n = sensordata.shape[0]
+    pelvis = sensordata[:, task._pelvis_pos]
+    yaw = task.pelvis_yaw(sensordata)
+    w, x, y, z = sensordata[:, task._imu_quat].T
+    gravity = -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
+    centres = r["sole_centre"]
+    phase = task.ref_phase[k]
+    stance = np.where((phase == SINGLE_LEFT)[:, None], centres[:, 1],
+                      np.where((phase == SINGLE_RIGHT)[:, None], centres[:, 0], centres.mean(axis=1)))
+    com = to_heading(r["com"] - stance, yaw)
+    com_vel = to_heading(sensordata[:, task._com_vel], yaw)
+    fz = r["normal_force"] / task.weight
+    onehot = np.zeros((n, len(PHASE_NAMES)))
+    onehot[np.arange(n), phase] = 1.0
+    nxt = task.ref_next[k].copy()                                                 # (N, 2, 3)
+    nxt[..., :2] = to_heading(nxt[..., :2] - pelvis[:, None, :2], yaw)
+    nxt[..., 2] = wrap_angle(nxt[..., 2] - yaw[:, None])
+    zmp = to_heading(r["zmp"] - pelvis[:, :2], yaw)
+    zmp_ref = to_heading(task.ref_zmp[k] - pelvis[:, :2], yaw)
+    com_ref = to_heading(task.ref_com[k] - pelvis, yaw)
+    feet = to_heading(task.ref_feet[k] - pelvis[:, None, :], yaw).reshape(n, 6)
+    feet_yaw = wrap_angle(task.ref_feet_yaw[k] - yaw[:, None])
+    return np.concatenate([sensordata[:, task._q], sensordata[:, task._qd], pelvis[:, 2:3], gravity,
+                           sensordata[:, task._gyro], com, com_vel, fz, onehot,
+                           task.ref_time_in_phase[k][:, None], nxt.reshape(n, 6), zmp, zmp_ref, com_ref, feet,
+                           feet_yaw], axis=1)
+
+
+def walk_reward(task: WalkTask, sensordata: np.ndarray, action: np.ndarray, prev_action: np.ndarray,
+                r: dict[str, np.ndarray]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(reward (N,), info reward/<term>) of the module docstring's terms."""
+    n = sensordata.shape[0]
+    sc = task.scales
+    advance = (sensordata[:, task._com_vel][:, :2] @ task.plan_direction) * task.dt
+    terms = {
+        "progress": advance,
+        "zmp_margin": physics.zmp_kernel(r["zmp_margin"], sc["zmp_margin"]),
+        "zmp_outside": physics.outside_penalty(r["zmp_margin"]),
+        "capture_margin": physics.zmp_kernel(r["capture_point_margin"], sc["capture_margin"]),
+        "control": rewards.control_cost(action - prev_action),
+        "alive": np.ones(n),
+    }
+    return rewards.compose(terms, task.weights)

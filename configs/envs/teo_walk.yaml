@@ -1,0 +1,51 @@
+# biped_envs/TEOWalk-v0 — walking task settings (env kwargs override the plan and gait scalars).
+timestep: 0.002            # s, physics step (teo.xml's own)
+frame_skip: 5              # control and pattern period 10 ms
+reset_noise_deg: 0.2       # uniform noise on every leg joint around the start pose at reset
+min_normal_force_fraction: 0.05
+# footstep plan (10 steps of 0.15 m)
+steps: 10
+step_length: 0.15          # m per step (the centre between the feet advances this much)
+step_width: 0.257          # m between the sole centres (TEO's standing stance)
+step_height: 0.02          # m swing apex (EST)
+lateral: 0.0
+turn_deg: 0.0
+# ZMP rest point relative to the sole centre along the foot (m): under the ankle (0.07 m from the heel of the
+# 0.245 m sole), so the shanks need not lean forward past the ankle-pitch limit (-23.1 deg) to hold the CoM there.
+zmp_point_x: -0.0525
+# CoM height of the cart-table model: TEO's nominal stance has its CoM 0.853 m above the soles.
+com_height: 0.844
+preview_time: 1.6          # s (Kajita 2003: 1.6 s at z_c 0.814 m)
+single_support: 0.8        # s
+double_support: 0.4
+initial_hold: 1.6          # s before the first transfer (at least the preview time)
+final_hold: 1.0
+episode_extra: 0.0         # s beyond the plan's end (env kwarg episode_seconds replaces the total)
+min_knee_deg: 5.0          # the pattern's leg IK must keep both knees bent at least this much
+# 0.15 m steps with flat soles at a constant CoM height need the rear ankle pitch past its -23.1 deg soft limit
+# just before lift-off (by 1.4 deg in the strides, 2.4 deg in the closing step at com_height 0.844 m, 2 cm swing
+# apex); the servo targets are clipped at the range there (the ctrl range is the joint range).
+joint_limit_tolerance_deg: 4.0
+# Servo gains: the TEO builder's.
+servo_kp_scale: 1.0
+servo_kv_scale: 1.0
+torque_scale: 1.0          # on the TEO builder's actuator torque limits
+fall_height_fraction: 0.7  # fall: pelvis below this fraction of its start height
+fall_tilt_deg: 30.0
+fall_on_contact: true
+reward_weights:
+  progress: 100.0          # per metre of CoM advance along the plan
+  zmp_margin: 1.0
+  zmp_outside: -20.0
+  capture_margin: 0.5
+  control: -0.1
+  alive: 1.0
+reward_scales:
+  zmp_margin: 0.01         # m
+  capture_margin: 0.01     # m
+push:
+  body: pelvis
+  impulse: [3.5, 8.5]      # N s
+  duration: 0.1
+  interval: [2.0, 4.0]
+  directions: [0.0, 360.0]

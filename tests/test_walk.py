@@ -1,0 +1,207 @@
+"""Walking task (biped_envs/HOAP3Walk-v0, TEOWalk-v0) and the zmp-preview baseline.
+
+Fast tier: bad-input errors at construction, the observation layout against the info and the sensors,
+the HOAP-3 FSR ZMP against the contact-wrench ZMP, the reference tables against the gait package.
+Slow tier: closed-loop walks with zmp-preview (the thesis's 12 HOAP-3 steps, other plans a user would try,
+TEO 10 steps of 0.15 m): no fall, every step done, the measured ZMP inside the current support polygon in
+every single-support sample.
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import biped_envs  # noqa: F401  (registers the ids)
+from agents.evaluate import evaluate
+from agents.policy import make_policy
+from biped_envs.gait.footsteps import plan_footsteps
+from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT, support_phase
+
+HOAP3 = "biped_envs/HOAP3Walk-v0"
+TEO = "biped_envs/TEOWalk-v0"
+
+
+@pytest.fixture(scope="module")
+def hoap3_env():
+    env = gym.make(HOAP3)
+    yield env
+    env.close()
+
+
+# ------------------------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("kwargs, match", [
+    ({"steps": 0}, "plan is empty"),
+    ({"steps": 1.5}, "integer"),
+    ({"step_length": 0.30}, "reach"),
+    ({"step_width": 0.05}, "overlaps"),
+    ({"lateral": 0.2}, "reach"),
+    ({"preview_time": 0.004}, "control period"),
+    ({"com_height": 0.0}, "com_height"),
+    ({"com_height": -0.1}, "com_height"),
+    ({"com_height": 0.35}, "reach"),
+    ({"torso": "rigid"}, "torso"),
+    ({"velocity": 0.05, "step_length": 0.05}, "not both"),
+    ({"stride": 0.1}, "stride"),
+])
+def test_bad_input_is_rejected_at_construction(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        gym.make(HOAP3, **kwargs)
+
+
+def test_too_straight_knees_are_rejected():
+    # 0.30 m is below the straight-leg CoM height (0.302 m) but leaves no knee bend for 8 cm steps
+    with pytest.raises(ValueError, match="knee|reach"):
+        gym.make(HOAP3, com_height=0.30)
+
+
+# ------------------------------------------------------------------------------------------- layout
+def test_obs_layout_is_contiguous_and_matches_the_sensors(hoap3_env):
+    task = hoap3_env.unwrapped.task
+    layout = task.obs_layout
+    assert next(iter(layout.values())).start == 0
+    ends = [s.stop for s in layout.values()]
+    starts = [s.start for s in layout.values()]
+    assert starts[1:] == ends[:-1] and ends[-1] == task.observation_space.shape[0]
+    obs, _ = hoap3_env.reset(seed=3)
+    # joints: the start stance within the reset noise
+    noise = math.radians(task.settings.reset_noise_deg)
+    assert np.all(np.abs(obs[layout["q"]] - task.start_qpos[task._leg_qadr]) <= noise + 1e-12)
+    assert obs[layout["phase"]].tolist() == [1.0, 0.0, 0.0, 0.0]
+    # references in the heading frame: the soles sit one pelvis height below the pelvis
+    feet = obs[layout["feet_reference"]]
+    h = obs[layout["pelvis_height"]][0]
+    assert feet[2] == pytest.approx(-h, abs=2e-3) and feet[5] == pytest.approx(-h, abs=2e-3)
+    assert feet[1] == pytest.approx(-0.5 * task.settings.step_width, abs=2e-3)
+    # the next two footsteps are the plan's first two swing targets (x ahead by one and two step lengths)
+    nxt = obs[layout["next_footsteps"]].reshape(2, 3)
+    assert nxt[1, 0] - nxt[0, 0] == pytest.approx(task.settings.step_length, abs=1e-9)
+
+
+def test_info_reference_follows_the_pattern_generator(hoap3_env):
+    """The task's per-step reference is the gait package's pattern at t = k dt; its phase is the plan's."""
+    task = hoap3_env.unwrapped.task
+    hoap3_env.reset(seed=0)
+    for k in range(1, 6):
+        _, _, _, _, info = hoap3_env.step(task.nominal_action.astype(np.float32))
+        np.testing.assert_array_equal(info["com_reference"], task.pattern["com"][k])
+    t = np.arange(task.n_ticks) * task.dt
+    phase, step, _ = support_phase(task.plan, t)
+    np.testing.assert_array_equal(task.ref_phase, phase)
+    np.testing.assert_array_equal(task.ref_step, step)
+    # a second plan built directly from the config's numbers gives the same footsteps
+    s = task.settings
+    plan = plan_footsteps(s.steps, s.step_length, s.step_width, single_support=s.single_support,
+                          double_support=s.double_support, initial_hold=max(s.initial_hold, s.preview_time),
+                          final_hold=s.final_hold, start=tuple(task.plan.positions[:2].mean(axis=0)) + (0.0,))
+    np.testing.assert_allclose(plan.positions, task.plan.positions, atol=1e-12)
+
+
+def test_fsr_zmp_matches_contact_zmp_in_stance(hoap3_env):
+    task = hoap3_env.unwrapped.task
+    hoap3_env.reset(seed=1)
+    for _ in range(50):
+        _, _, terminated, _, info = hoap3_env.step(task.nominal_action.astype(np.float32))
+        assert not terminated
+    assert info["zmp_valid"] and info["zmp_fsr_valid"]
+    assert np.linalg.norm(info["zmp_fsr"] - info["zmp"]) < 2e-3
+    assert info["zmp_margin"] > 0.0 and info["support_count"] == 8  # both soles loaded: an 8-corner hull
+
+
+def test_policy_is_registered_for_both_walks():
+    from agents.policy import policy_names
+    assert "zmp-preview" in policy_names(HOAP3) and "zmp-preview" in policy_names(TEO)
+    assert "zmp-preview" not in policy_names("biped_envs/TEOBalance-v0")
+
+
+def test_second_stage_state_is_per_row():
+    """Rows of a vector env give the same actions as single envs with the same seeds (second stage on)."""
+    kw = {"episode_seconds": 0.3}
+    venv = gym.make_vec(HOAP3, num_envs=2, **kw)
+    pol = make_policy("zmp-preview", venv, second_stage=True)
+    obs, _ = venv.reset(seed=[4, 5])
+    acts = []
+    for i in range(20):
+        a, _ = pol.predict(obs, None, np.array([i == 0] * 2))
+        obs, *_ = venv.step(a)
+        acts.append(a)
+    venv.close()
+    for row, seed in enumerate((4, 5)):
+        env = gym.make(HOAP3, **kw)
+        p1 = make_policy("zmp-preview", env, second_stage=True)
+        o, _ = env.reset(seed=seed)
+        for i in range(20):
+            a, _ = p1.predict(o, None, np.array([i == 0]))
+            np.testing.assert_array_equal(a, acts[i][row])
+            o, *_ = env.step(a)
+        env.close()
+
+
+# ------------------------------------------------------------------------------------------- walks
+def walk(env_id: str, policy_kwargs: dict | None = None, **env_kwargs) -> dict:
+    """One zmp-preview episode: fall, steps, distance, and the margin in every single-support sample."""
+    env = gym.make(env_id, **env_kwargs)
+    task = env.unwrapped.task
+    pol = make_policy("zmp-preview", env, **(policy_kwargs or {}))
+    obs, _ = env.reset(seed=0)
+    single, terminated = [], False
+    start = True
+    while True:
+        a, _ = pol.predict(obs, None, np.array([start]))
+        start = False
+        obs, _, terminated, truncated, info = env.step(a)
+        if info["phase"] in (SINGLE_LEFT, SINGLE_RIGHT):
+            single.append(float(info["zmp_margin"]))
+        if terminated or truncated:
+            break
+    env.close()
+    return {"fell": bool(terminated), "steps": int(info["steps_completed"]), "plan_steps": task.plan.n_steps,
+            "distance": float(info["distance_m"]), "single_margins": np.array(single), "task": task}
+
+
+def assert_walked(r: dict, distance: float | None = None) -> None:
+    assert not r["fell"]
+    assert r["steps"] == r["plan_steps"]
+    assert r["single_margins"].size > 0 and r["single_margins"].min() > 0.0, r["single_margins"].min()
+    if distance is not None:
+        assert r["distance"] == pytest.approx(distance, abs=0.05)
+
+
+@pytest.mark.slow
+def test_hoap3_thesis_walk_12_steps():
+    r = walk(HOAP3)
+    assert r["plan_steps"] == 13  # 12 advancing steps and the closing step
+    assert_walked(r, distance=12 * 0.08)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kwargs, distance", [
+    ({"step_length": 0.05}, 12 * 0.05),
+    ({"step_length": 0.10, "steps": 8}, 8 * 0.10),
+    ({"step_length": 0.0, "lateral": 0.03, "steps": 6}, 6 * 0.03),
+    ({"step_length": 0.05, "turn_deg": 10.0, "steps": 9}, None),
+    ({"steps": 30}, 30 * 0.08),
+    ({"velocity": 0.05, "steps": 10}, 10 * 0.05 * 1.2),
+])
+def test_hoap3_other_plans(kwargs, distance):
+    assert_walked(walk(HOAP3, **kwargs), distance)
+
+
+@pytest.mark.slow
+def test_teo_walks_10_steps_of_15_cm():
+    r = walk(TEO)
+    assert r["task"].settings.step_length == pytest.approx(0.15) and r["task"].settings.steps >= 10
+    assert_walked(r, distance=10 * 0.15)
+
+
+@pytest.mark.slow
+def test_walk_metrics_in_eval():
+    res = evaluate(HOAP3, lambda e: make_policy("zmp-preview", e), episodes=2, num_envs=2, progress=False,
+                   env_kwargs={"steps": 4})["result"]
+    m = res["metrics"]
+    assert m["fell"] is False and m["steps_completed"] == 5 and m["steps_completed_min"] == 5
+    assert m["distance_m"] == pytest.approx(4 * 0.08, abs=0.04)
+    assert m["zmp_margin_min_mm"] > -1e3
