@@ -8,6 +8,8 @@
   The same four controllers, the open-loop eigenvalue check (±8.55, ±3.03 1/s) of the MuJoCo
   model's linearization against SPEC §3's A, and LQR balance from a 5 deg tilt.
 
+* ``thesis-hoap3-walk`` (thesis §6.4.2): :mod:`agents.reproduce_walk`.
+
 Each writes ``DIR/report.md``, ``DIR/results.json`` (with a ``metrics`` object) and figures.
 """
 
@@ -22,6 +24,7 @@ import numpy as np
 from .evaluate import evaluate, versions
 from .plots import plot_tracking_and_zmp
 from .policy import make_policy
+from .reproduce_walk import thesis_hoap3_walk
 
 CONTROLLERS = (
     ("model-matching (thesis, a = 0.8)", "model-matching", {"variant": "thesis", "a": 0.8}),
@@ -404,4 +407,5 @@ EXPERIMENTS: dict[str, tuple[Callable[..., Path], str]] = {
     "thesis-sip": (thesis_sip, "ankle prototype, ±10° steps, model matching vs corrected vs PID vs LQR"),
     "thesis-dip": (thesis_dip, "double pendulum, smooth references, controllers + eigenvalue check"),
     "thesis-teo-squat": (thesis_teo_squat, "TEO bends its knees twice in 8 s: CoM tracking, ZMP, joint curves"),
+    "thesis-hoap3-walk": (thesis_hoap3_walk, "HOAP-3 walks 12 steps of 8 cm: cart-table and multibody ZMP, joints"),
 }

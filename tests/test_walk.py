@@ -108,7 +108,11 @@ def test_fsr_zmp_matches_contact_zmp_in_stance(hoap3_env):
         assert not terminated
     assert info["zmp_valid"] and info["zmp_fsr_valid"]
     assert np.linalg.norm(info["zmp_fsr"] - info["zmp"]) < 2e-3
-    assert info["zmp_margin"] > 0.0 and info["support_count"] == 8  # both soles loaded: an 8-corner hull
+    assert info["zmp_margin"] > 0.0
+    # both soles loaded: the hull reaches across both feet (outer edges step_width + sole width apart)
+    verts = np.asarray(info["support_polygon"])[: int(info["support_count"])]
+    span = verts[:, 1].max() - verts[:, 1].min()
+    assert span == pytest.approx(task.settings.step_width + task.foot.width, abs=3e-3)
 
 
 def test_policy_is_registered_for_both_walks():

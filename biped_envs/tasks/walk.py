@@ -45,6 +45,7 @@ Per-row state: :class:`WalkRowState` (the previous action, for the ``control`` t
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
@@ -55,7 +56,7 @@ from gymnasium import spaces
 
 from .. import physics, rewards
 from ..config import ConfigSource, from_mapping, number_table, read_config, section
-from ..gait.footsteps import FootstepPlan, max_step_length, plan_footsteps, plan_from_velocity, validate_plan
+from ..gait.footsteps import LEFT, RIGHT, FootstepPlan, max_step_length, plan_footsteps, plan_from_velocity, validate_plan
 from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
 from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
 from ..gait.preview import preview_samples
@@ -155,6 +156,7 @@ class WalkSettings:
     lateral: float = 0.0
     turn_deg: float = 0.0
     zmp_point_x: float = 0.0
+    zmp_inset: float = 0.0
     com_height: float = 0.27
     preview_time: float = 0.75
     single_support: float = 0.8
@@ -186,6 +188,9 @@ class WalkSettings:
         check_real("lateral", self.lateral)
         check_real("turn_deg", self.turn_deg, low=-90.0, high=90.0)
         check_real("zmp_point_x", self.zmp_point_x)
+        check_real("zmp_inset", self.zmp_inset, low=0.0)
+        if 2.0 * self.zmp_inset >= self.step_width:
+            raise ValueError(f"zmp_inset={self.zmp_inset!r} must be < step_width / 2 = {0.5 * self.step_width!r}")
         check_positive("com_height", self.com_height)
         check_positive("preview_time", self.preview_time)
         for name in ("single_support", "double_support", "servo_kp_scale", "servo_kv_scale", "torque_scale"):
@@ -331,9 +336,9 @@ class WalkTask(Task):
         self.gait = params
         self.n_preview = preview_samples(s.preview_time, self.dt)
         pattern = WalkingPatternGenerator(self.plan, params, 1).trajectory()
-        # the plan's footsteps are the ZMP rest points; the sole centres lie zmp_point_x behind them
-        pattern["feet_pos"][..., 0] -= s.zmp_point_x * np.cos(pattern["feet_yaw"])
-        pattern["feet_pos"][..., 1] -= s.zmp_point_x * np.sin(pattern["feet_yaw"])
+        # the plan's footsteps are the ZMP rest points; the sole centres lie behind / outward of them
+        pattern["feet_pos"][..., :2] = self.sole_centres(pattern["feet_pos"][..., :2], pattern["feet_yaw"],
+                                                         np.array([RIGHT, LEFT]))
         self.pattern = pattern
         self.n_ticks = int(pattern["t"].size)
         self.max_steps = int(round((episode_seconds if episode_seconds is not None
@@ -414,6 +419,18 @@ class WalkTask(Task):
         self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
 
     # ------------------------------------------------------------------ construction helpers
+    def sole_centres(self, points: np.ndarray, yaw: np.ndarray, side: np.ndarray) -> np.ndarray:
+        """Sole centres (..., 2) of feet whose ZMP rest points are ``points`` (..., 2): the rest point is
+        ``zmp_point_x`` ahead of the sole centre along the foot and ``zmp_inset`` towards the mid-line
+        (``side`` +1 left, -1 right)."""
+        s = self.settings
+        dy = -side * s.zmp_inset
+        c, n = np.cos(yaw), np.sin(yaw)
+        out = points.copy()
+        out[..., 0] -= c * s.zmp_point_x - n * dy
+        out[..., 1] -= n * s.zmp_point_x + c * dy
+        return out
+
     def _make_plan(self, s: WalkSettings, velocity: Any, start: np.ndarray) -> FootstepPlan:
         hold = max(s.initial_hold, s.preview_time)
         timing = dict(single_support=s.single_support, double_support=s.double_support, initial_hold=hold,
@@ -421,16 +438,19 @@ class WalkTask(Task):
         if velocity is not None:
             vx = check_real("velocity", velocity)
             yaw_rate = math.radians(s.turn_deg) / (s.single_support + s.double_support)
-            plan = plan_from_velocity(vx, s.steps, s.step_width, 0.0, yaw_rate, **timing)
+            plan = plan_from_velocity(vx, s.steps, s.step_width - 2.0 * s.zmp_inset, 0.0, yaw_rate, **timing)
         else:
-            plan = plan_footsteps(s.steps, s.step_length, s.step_width, s.turn_deg, s.lateral, **timing)
+            plan = plan_footsteps(s.steps, s.step_length, s.step_width - 2.0 * s.zmp_inset, s.turn_deg, s.lateral,
+                                  **timing)
         g = self.geoms[0]
         hip_height = self._hip_height(s.com_height)
         # foot-to-foot reach: the sagittal bound of the straight legs (max_step_length) across the stance width;
         # the exact check is the leg IK along the whole pattern (_check_pattern_ik)
         reach = math.hypot(max_step_length(g.thigh + g.shank, hip_height), s.step_width + abs(s.lateral))
         try:
-            return validate_plan(plan, self.foot.length, self.foot.width, reach)
+            soles = dataclasses.replace(plan, positions=self.sole_centres(plan.positions, plan.yaw, plan.side))
+            validate_plan(soles, self.foot.length, self.foot.width, reach)
+            return plan
         except ValueError as err:
             length = "velocity=%g m/s" % float(velocity) if velocity is not None else f"step_length={s.step_length} m"
             raise ValueError(f"{self.robot.env_id}: bad footstep plan (steps={s.steps}, {length}, step_width="
@@ -538,8 +558,7 @@ class WalkTask(Task):
         k_total = plan.positions.shape[0]
         nxt = np.searchsorted(plan.touch_down[2:], t + 1e-9, side="right") + 2
         idx = np.stack([np.minimum(nxt, k_total - 1), np.minimum(nxt + 1, k_total - 1)], axis=1)
-        zx = self.settings.zmp_point_x
-        soles = plan.positions - zx * np.stack([np.cos(plan.yaw), np.sin(plan.yaw)], axis=1)
+        soles = self.sole_centres(plan.positions, plan.yaw, plan.side)
         self.ref_next = np.concatenate([soles[idx], plan.yaw[idx][..., None]], axis=-1)  # (n, 2, 3) sole centres
         self.ref_steps_done = np.searchsorted(plan.touch_down[2:], t + 1e-9, side="right")
         d = plan.positions[-1] - 0.5 * (plan.positions[0] + plan.positions[1])
