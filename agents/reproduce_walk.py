@@ -322,3 +322,48 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
     report.write_text("\n".join(["# Reproduction: thesis HOAP-3 walk (§6.4.2)", ""] + body
                                 + ["", f"Versions: {results['versions']}", ""]))
     return report
+
+
+def render_walk_strip(path: str | Path, times: tuple[float, ...] = (1.0, 2.4, 3.0, 3.6, 4.2, 4.8),
+                      size: tuple[int, int] = (300, 420), env_kwargs: dict | None = None) -> Path:
+    """Frames of the HOAP-3 walk under zmp-preview at ``times`` (s) side by side in one PNG (MuJoCo's offscreen
+    renderer; set ``MUJOCO_GL=egl`` headless). A free camera looks at the CoM from the front left."""
+    import gymnasium as gym
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import mujoco
+
+    from agents.policy import make_policy
+
+    env = gym.make(ENV_ID, render_mode="rgb_array", reset_noise_deg=0.0, **(env_kwargs or {}))
+    task = env.unwrapped.task
+    policy = make_policy("zmp-preview", env)
+    model = task.model
+    renderer = mujoco.Renderer(model, height=size[1], width=size[0])
+    data = mujoco.MjData(model)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.distance, cam.azimuth, cam.elevation = 1.35, 120.0, -10.0
+    wanted = {int(round(t / task.dt)): t for t in times}
+    frames = []
+    obs, _ = env.reset(seed=0)
+    start = True
+    for k in range(1, max(wanted) + 1):
+        action, _ = policy.predict(obs, None, np.array([start]))
+        start = False
+        obs, _, terminated, _, info = env.step(action)
+        if k in wanted:
+            mujoco.mj_setState(model, data, env.unwrapped.core.sim.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            mujoco.mj_forward(model, data)
+            cam.lookat[:] = (data.subtree_com[0][0], data.subtree_com[0][1], 0.30)
+            renderer.update_scene(data, camera=cam)
+            frames.append(renderer.render().copy())
+        if terminated:
+            break
+    renderer.close()
+    env.close()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    plt.imsave(path, np.concatenate(frames, axis=1))
+    return path

@@ -217,6 +217,10 @@ def test_rollout_info_reward_and_observations(env_id, task):
         np.testing.assert_array_equal(obs[:, 2 * nj:], 0.0)
         assert len(records) > steps + 1, "random torques never ended a balance episode"
     else:
+        # a one-hot support phase (walking tasks' obs_layout["phase"]) holds still through the initial stance
+        layout = getattr(env.unwrapped.task, "obs_layout", {})
+        categorical = set(range(obs.shape[1])[layout["phase"]]) if "phase" in layout else set()
+        constant = np.array(sorted(set(constant) - categorical), dtype=int)
         assert constant.size == 0, f"observation components {constant} never change"
     env.close()
 
