@@ -5,6 +5,8 @@
     biped bench --env biped_envs/AnklePrototype-v0 --num-envs 1,16,64 --json bench.json
     biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 --json sweep.json
     biped reproduce thesis-sip --out out/thesis-sip
+    biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4
+    biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk
 """
 
 from __future__ import annotations

@@ -196,7 +196,9 @@ def format_metrics(result: dict[str, Any]) -> str:
     lines = [f"env {result['env']}  policy {result.get('policy', '?')}  seed {result['seed']}  "
              f"episodes {result['episodes']}", f"{'metric':<24}{'value':>14}"]
     for key, value in result["metrics"].items():
-        if isinstance(value, list):
+        if isinstance(value, bool):
+            text = str(value)
+        elif isinstance(value, list):
             text = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
         else:
             text = f"{value:.4g}"

@@ -251,8 +251,19 @@ def legs_ik(geoms: tuple[LegGeometry, LegGeometry], pelvis_pos: np.ndarray, pelv
 
 
 def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> tuple[np.ndarray, np.ndarray]:
-    """FSR ZMP ``sum f_i p_i / sum f_i`` (HOAP-3 instruction manual §6.6.3) of (N, 8) forces at (N, 8, 2) points."""
-    return physics.combine_cops(points, forces, forces > 0.0, min_force)
+    """FSR ZMP ``p = sum_i f_i p_i / sum_i f_i`` (HOAP-3 instruction manual §6.6.3) of (N, K) forces at (N, K, 2)
+    points; valid where the summed force reaches ``min_force`` (else the plain mean of the points).
+
+    Summed pad by pad in a fixed order, so every row gets the same bits whatever the batch size."""
+    f = np.maximum(forces, 0.0)
+    total = np.zeros(f.shape[0])
+    moment = np.zeros((f.shape[0], 2))
+    for i in range(f.shape[1]):
+        total = total + f[:, i]
+        moment = moment + f[:, i, None] * points[:, i]
+    ok = (total >= min_force) & (total > 0.0)
+    zmp = np.where(ok[:, None], moment / np.where(ok, total, 1.0)[:, None], points.mean(axis=1))
+    return zmp, ok
 
 
 @dataclass
@@ -433,8 +444,10 @@ class WalkTask(Task):
 
     def _make_plan(self, s: WalkSettings, velocity: Any, start: np.ndarray) -> FootstepPlan:
         hold = max(s.initial_hold, s.preview_time)
+        # the foot on the side of the motion leads (a right foot stepping left first would cross the left one)
+        lead = LEFT if (s.lateral > 0.0 or (s.lateral == 0.0 and s.turn_deg > 0.0)) else RIGHT
         timing = dict(single_support=s.single_support, double_support=s.double_support, initial_hold=hold,
-                      final_hold=s.final_hold, start=(float(start[0]), float(start[1]), 0.0))
+                      final_hold=s.final_hold, start=(float(start[0]), float(start[1]), 0.0), first_side=lead)
         if velocity is not None:
             vx = check_real("velocity", velocity)
             yaw_rate = math.radians(s.turn_deg) / (s.single_support + s.double_support)
@@ -512,7 +525,9 @@ class WalkTask(Task):
     def pelvis_reference(self, com: np.ndarray, yaw: np.ndarray) -> np.ndarray:
         """Pelvis positions (B, 3) for CoM references (B, 3) with pelvis yaw (B,): the CoM minus the stance's
         CoM-pelvis offset (turned with the yaw)."""
-        return com - np.einsum("bij,j->bi", yaw_matrices(yaw), self.com_offset)
+        c, sn = np.cos(yaw), np.sin(yaw)
+        ox, oy, oz = self.com_offset
+        return np.stack([com[:, 0] - (c * ox - sn * oy), com[:, 1] - (sn * ox + c * oy), com[:, 2] - oz], axis=1)
 
     def _check_pattern_ik(self) -> None:
         p = self.pattern
@@ -639,8 +654,11 @@ class WalkTask(Task):
                "support_polygon": verts, "support_count": count, "normal_force": fz, "sole_centre": centres,
                "sole_yaw": yaw}
         if self.robot.fsr:
-            rot = yaw_matrices(yaw)[..., :2, :2]                                     # (N, 2, 2, 2)
-            pts = centres[:, :, None, :2] + np.einsum("nfij,fkj->nfki", rot, self._fsr_local)
+            # elementwise rotation (no einsum/BLAS: the same bits for every batch size)
+            c, sn = np.cos(yaw)[:, :, None], np.sin(yaw)[:, :, None]                # (N, 2, 1)
+            lx, ly = self._fsr_local[None, ..., 0], self._fsr_local[None, ..., 1]   # (1, 2, 4)
+            pts = np.stack([centres[:, :, None, 0] + c * lx - sn * ly,
+                            centres[:, :, None, 1] + sn * lx + c * ly], axis=-1)     # (N, 2, 4, 2)
             out["zmp_fsr"], out["zmp_fsr_valid"] = fsr_zmp_batch(
                 sensordata[:, self._fsr_cols], pts.reshape(n, 8, 2), self.min_fz)
         return out
