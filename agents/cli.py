@@ -7,6 +7,8 @@
     biped reproduce thesis-sip --out out/thesis-sip
     biped eval --env biped_envs/TEOBalance-v0 --policy balance --episodes 1 --video teo.mp4
     biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png
+    biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4
+    biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk
 """
 
 from __future__ import annotations

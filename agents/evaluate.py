@@ -10,7 +10,9 @@ Wilson interval, ``physics_error_rate``, ``tracking_rms_deg`` / ``tracking_max_d
 joints, when the task reports ``tracking_error``), ``zmp_margin_min_mm`` (minimum over
 episodes of the per-episode minimum signed ZMP margin) and ``zmp_margin_p5_mm``, and the same two
 for the capture point's margin (``capture_margin_min_mm`` / ``_p5_mm``) where the task reports
-``capture_point_margin``.
+``capture_point_margin``. Walking envs (whose info
+has ``distance_m``) add ``distance_m`` and ``steps_completed`` (means of the per-episode final values),
+``steps_completed_min`` and ``fell`` (whether any episode fell).
 """
 
 from __future__ import annotations
@@ -188,6 +190,7 @@ class _EpisodeAccumulator:
         self.capture_margins: list[float] = []
         self.physics_error = False
         self.has_tracking = False
+        self.walk: dict[str, float] | None = None
 
     def add(self, reward: float, info: dict, i: int) -> None:
         self.ret += float(reward)
@@ -196,6 +199,9 @@ class _EpisodeAccumulator:
         self.physics_error |= bool(info["physics_error"][i])
         if "capture_point_margin" in info:
             self.capture_margins.append(float(info["capture_point_margin"][i]))
+        if "distance_m" in info:
+            self.walk = {"distance_m": float(info["distance_m"][i]),
+                         "steps_completed": int(info["steps_completed"][i])}
         if "tracking_error" in info:
             e = np.degrees(np.asarray(info["tracking_error"][i], dtype=float))
             self.has_tracking = True
@@ -212,6 +218,8 @@ class _EpisodeAccumulator:
             c = np.asarray(self.capture_margins)
             out["capture_margin_min_mm"] = 1000.0 * float(c.min())
             out["capture_margin_p5_mm"] = 1000.0 * float(np.percentile(c, 5))
+        if self.walk is not None:
+            out.update(self.walk)
         if self.has_tracking:
             out["tracking_rms_deg"] = math.sqrt(self.sq / max(1, self.count))
             out["tracking_max_deg"] = self.max_err
@@ -235,6 +243,11 @@ def summarize(per_episode: list[dict[str, Any]]) -> dict[str, Any]:
     if "capture_margin_min_mm" in per_episode[0]:
         metrics["capture_margin_min_mm"] = float(min(e["capture_margin_min_mm"] for e in per_episode))
         metrics["capture_margin_p5_mm"] = float(np.mean([e["capture_margin_p5_mm"] for e in per_episode]))
+    if "distance_m" in per_episode[0]:
+        metrics["distance_m"] = float(np.mean([e["distance_m"] for e in per_episode]))
+        metrics["steps_completed"] = float(np.mean([e["steps_completed"] for e in per_episode]))
+        metrics["steps_completed_min"] = int(min(e["steps_completed"] for e in per_episode))
+        metrics["fell"] = bool(falls > 0)
     if "tracking_rms_deg" in per_episode[0]:
         metrics["tracking_rms_deg"] = float(np.mean([e["tracking_rms_deg"] for e in per_episode]))
         metrics["tracking_max_deg"] = float(max(e["tracking_max_deg"] for e in per_episode))
@@ -245,7 +258,9 @@ def format_metrics(result: dict[str, Any]) -> str:
     lines = [f"env {result['env']}  policy {result.get('policy', '?')}  seed {result['seed']}  "
              f"episodes {result['episodes']}", f"{'metric':<24}{'value':>14}"]
     for key, value in result["metrics"].items():
-        if isinstance(value, list):
+        if isinstance(value, bool):
+            text = str(value)
+        elif isinstance(value, list):
             text = "[" + ", ".join(f"{v:.3f}" for v in value) + "]"
         else:
             text = f"{value:.4g}"
