@@ -287,8 +287,11 @@ def test_obs_layout_names_the_whole_observation(env_id):
     obs, _ = env.reset(seed=3)
     nj = env.unwrapped.task.njoints
     assert layout["q"] == slice(0, nj) and layout["qd"] == slice(nj, 2 * nj)
-    joint_pos = [env.unwrapped.task.model.sensor(f"{j}_pos").adr[0] for j in env.unwrapped.task.spec.joints]
-    np.testing.assert_array_equal(obs[layout["q"]][:len(joint_pos)], env.unwrapped.core.sim.sensordata[0, joint_pos])
+    task = env.unwrapped.task
+    joints = getattr(task, "joints", task.spec.joints)  # the observed joints (a walking task: the legs)
+    assert len(joints) == nj
+    joint_pos = [task.model.sensor(f"{j}_pos").adr[0] for j in joints]
+    np.testing.assert_array_equal(obs[layout["q"]], env.unwrapped.core.sim.sensordata[0, joint_pos])
     venv.close()
     env.close()
 

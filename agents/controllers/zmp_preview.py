@@ -100,8 +100,6 @@ class ZMPPreviewPolicy(BatchPolicy):
     # ------------------------------------------------------------------ act
     def joint_targets(self, obs: np.ndarray, correction: np.ndarray | None = None) -> np.ndarray:
         """Leg joint targets (n, 12) from the observation's references (heading frame)."""
-        from biped_envs.tasks.walk import legs_ik
-
         task = self.task
         n = obs.shape[0]
         com_ref = obs[:, self.s_com_ref].copy()

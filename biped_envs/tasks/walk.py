@@ -47,7 +47,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 import mujoco
@@ -55,20 +55,22 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import physics, rewards
-from ..config import ConfigSource, from_mapping, number_table, read_config, section
+from ..config import load_settings, number_table_field, section_field
 from ..gait.footsteps import LEFT, RIGHT, FootstepPlan, max_step_length, plan_footsteps, plan_from_velocity, validate_plan
 from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
 from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
 from ..gait.preview import preview_samples
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.leg_ik import LegGeometry, leg_ik_batch
+from ..robots.servo import holding_ctrl
 from ..robots.spec import RobotSpec
+from ..robots.stance import gravity
 from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
 from .base import Task, sensor_slice
+from .state import EpisodeState
 from .settings import PushSettings
 from .teo_balance import _check_push_impulse
 
-GRAVITY = 9.81
 REWARD_TERMS = ("progress", "zmp_margin", "zmp_outside", "capture_margin", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin")
 TORSO_OPTIONS = ("full",)
@@ -172,9 +174,9 @@ class WalkSettings:
     fall_height_fraction: float = 0.7
     fall_tilt_deg: float = 30.0
     fall_on_contact: bool = True
-    reward_weights: Mapping[str, float] = field(default_factory=dict)
-    reward_scales: Mapping[str, float] = field(default_factory=dict)
-    push: PushSettings = field(default_factory=PushSettings)
+    reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS)
+    reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES)
+    push: PushSettings = section_field(PushSettings)
 
     def __post_init__(self) -> None:
         check_positive("timestep", self.timestep)
@@ -202,18 +204,6 @@ class WalkSettings:
         check_bool("fall_on_contact", self.fall_on_contact)
         for k, v in self.reward_scales.items():
             check_positive(f"reward_scales.{k}", v)
-
-
-def load_walk_settings(source: "str | ConfigSource", overrides: Mapping[str, Any] | None = None,
-                       push_overrides: Mapping[str, Any] | None = None) -> WalkSettings:
-    """Read a walking config (file or :class:`ConfigSource`) into :class:`WalkSettings`; ``overrides``
-    replace top-level scalars."""
-    data, where = read_config(source)
-    data.update(overrides or {})
-    nested: dict[str, Any] = {"push": section(PushSettings, data, "push", where, push_overrides)}
-    nested["reward_weights"] = number_table(data, "reward_weights", REWARD_TERMS, where)
-    nested["reward_scales"] = number_table(data, "reward_scales", REWARD_SCALES, where)
-    return from_mapping(WalkSettings, {**data, **nested}, where)
 
 
 # ------------------------------------------------------------------------------------------ pure math
@@ -266,13 +256,6 @@ def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> t
     return zmp, ok
 
 
-@dataclass
-class WalkRowState:
-    """Per-row episode state of the walking task (the only arrays ``evaluate`` writes)."""
-
-    prev_action: np.ndarray  #: (N, nu) the previous action (``control`` term)
-
-
 # ------------------------------------------------------------------------------------------ the task
 class WalkTask(Task):
     """A biped walking along a footstep plan (see the module docstring)."""
@@ -311,7 +294,9 @@ class WalkTask(Task):
             raise ValueError(f"com_height={overrides['com_height']!r} must be > 0 (m)")
         if "preview_time" in overrides and overrides["preview_time"] <= 0.0:
             raise ValueError(f"preview_time={overrides['preview_time']!r} must be > 0 (s)")
-        self.settings = s = load_walk_settings(kwargs.pop("config", robot.config), overrides, push_overrides)
+        if push_overrides:
+            overrides["push"] = push_overrides
+        self.settings = s = load_settings(WalkSettings, kwargs.pop("config", robot.config), overrides)
 
         model = copy.deepcopy(robot.build(self.torso, s.torque_scale))
         model.opt.timestep = s.timestep
@@ -371,7 +356,7 @@ class WalkTask(Task):
         qpos[self._leg_qadr] = q_legs0
         self.start_qpos = qpos
         self.start_pelvis_height = float(pelvis0[2])
-        self.nominal_action = self.action_for(qpos)
+        self._nominal_action = holding_ctrl(model, qpos, "position")
 
         # ---------------- sensors
         sensors = {model.sensor(i).name: sensor_slice(model, model.sensor(i).name) for i in range(model.nsensor)}
@@ -405,13 +390,14 @@ class WalkTask(Task):
             self._fsr_local = np.array(pts).reshape(2, 4, 2)
 
         self.total_mass = float(model.body_subtreemass[0])
-        self.weight = self.total_mass * GRAVITY
+        self.gravity = gravity(model)
+        self.weight = self.total_mass * self.gravity
         self.min_fz = s.min_normal_force_fraction * self.weight
         self.weights = dict(s.reward_weights)
         self.scales = dict(s.reward_scales)
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
         self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
-        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.push_schedule)
+        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.dt, self.push_schedule)
         self._build_reference_tables()
 
         nj = self.njoints
@@ -426,7 +412,6 @@ class WalkTask(Task):
             at += size
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(at,), dtype=np.float64)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
-        self.state: WalkRowState | None = None
         self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
 
     # ------------------------------------------------------------------ construction helpers
@@ -580,30 +565,28 @@ class WalkTask(Task):
         norm = float(np.linalg.norm(d))
         self.plan_direction = d / norm if norm > 1e-9 else np.array([math.cos(plan.yaw[-1]), math.sin(plan.yaw[-1])])
 
-    def action_for(self, qpos: np.ndarray) -> np.ndarray:
-        """Normalized ctrl whose servo targets are the joint angles of ``qpos``."""
-        model = self.model
-        jids = model.actuator_trnid[:, 0]
-        lo, hi = model.jnt_range[jids].T
-        return (qpos[model.jnt_qposadr[jids]] - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+    @property
+    def nominal_action(self) -> np.ndarray:
+        """The normalized ctrl whose servo targets hold the start stance (the pattern's first sample)."""
+        return self._nominal_action
 
     # ------------------------------------------------------------------ batch
-    def allocate(self, n: int, rngs: list[np.random.Generator]) -> None:
-        self.state = WalkRowState(prev_action=np.tile(self.nominal_action, (n, 1)))
-        self.pusher.allocate(n, rngs)
-
-    def set_push_schedule(self, rows: Any, schedule: Any) -> None:
-        """Give batch ``rows`` the deterministic push ``schedule`` (as TEOBalance's)."""
-        self.pusher.set_schedule(rows, schedule)
-
-    def reset_row(self, row: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """The start stance with uniform leg-joint noise (``reset_noise_deg``); previous action and ctrl hold it."""
+        rng = state.rng[row]
         qpos = self.start_qpos.copy()
         noise = math.radians(self.settings.reset_noise_deg)
         if noise > 0:
             qpos[self._leg_qadr] += rng.uniform(-noise, noise, size=self.njoints)
-        self.state.prev_action[row] = self.nominal_action
-        self.pusher.reset_row(row, rng)
+        state.prev_action[row] = self._nominal_action
+        state.prev_ctrl[row] = self._nominal_action
+        self.pusher.reset_row(state.push, row, rng)
         return qpos, np.zeros(self.model.nv)
+
+    def reference(self, state: EpisodeState, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """The rows' pattern sample index (N,) at times t: the pattern (CoM, ZMP, feet, phase) is precomputed
+        at construction and indexed per step."""
+        return self.reference_index(t)
 
     def reference_index(self, t: np.ndarray) -> np.ndarray:
         """Pattern sample of each row's time t (N,) (clamped to the last)."""
@@ -645,7 +628,7 @@ class WalkTask(Task):
         loaded = found & (fz >= self.min_fz)
         verts, count = physics.support_polygon(corners, loaded)
         com = sensordata[:, self._com]
-        cp = physics.capture_point(com, sensordata[:, self._com_vel], g=GRAVITY)
+        cp = physics.capture_point(com, sensordata[:, self._com_vel], g=self.gravity)
         both = physics.signed_distance_to_polygon(np.concatenate([zmp, cp]), np.concatenate([verts, verts]),
                                                   np.concatenate([count, count]))
         out = {"zmp": zmp, "zmp_valid": zmp_valid,
@@ -668,15 +651,12 @@ class WalkTask(Task):
         return r["zmp"], r["zmp_valid"], r["zmp_margin"], r["normal_force"].sum(axis=1)
 
     # ------------------------------------------------------------------ observation
-    def observe(self, sensordata: np.ndarray, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
-        k = self.reference_index(t)
+    def observe(self, sensordata: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        k = ref
         r = self.readouts(sensordata)
         return walk_observation(self, sensordata, k, r)
 
     # ------------------------------------------------------------------ pushes, falls
-    def apply_pushes(self, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        self.pusher.apply(t, xfrc, active)
-
     def fall_flags(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
         n = sensordata.shape[0]
         if self.settings.fall_on_contact and self._fall_cols.size:
@@ -691,12 +671,11 @@ class WalkTask(Task):
                 "fall_tilt": cos_tilt < self._cos_fall}
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, t: np.ndarray) -> tuple[
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: np.ndarray, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        k = self.reference_index(t)
+        k = ref
         r = self.readouts(sensordata)
-        reward, parts = walk_reward(self, sensordata, action, self.state.prev_action, r)
-        self.state.prev_action[:] = action
+        reward, parts = walk_reward(self, sensordata, action, state.prev_action, r)
         flags = self.fall_flags(sensordata)
         fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
         info = {key: r[key] for key in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
