@@ -215,7 +215,7 @@ def test_push_sweep_coarse(trials):
     with pytest.raises(ValueError, match="direction"):
         push_sweep(ENV_ID, lambda e: make_policy("balance", e), directions=("up",), progress=False)
     with pytest.raises(ValueError, match=r"AnklePrototype-v0 has none. Supported envs: "
-                                         r"biped_envs/TEOBalance-v0, biped_envs/TEOSquat-v0$"):
+                                         r"biped_envs/TEOBalance-v0, biped_envs/TEOSquat-v0, biped_envs/HOAP3Walk-v0"):
         push_sweep("biped_envs/AnklePrototype-v0", lambda e: None, progress=False)
 
 

@@ -85,39 +85,45 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The module docstring as written, and every option's default after its help."""
+
+
 def add_rl_commands(sub: Any) -> None:
     """Add ``train`` and ``compare`` to the ``biped`` subparsers ``sub``."""
     p = sub.add_parser("train", help="train an SB3 agent (PPO/SAC); the run directory is the artifact",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=__doc__, formatter_class=_Formatter)
     p.add_argument("--env", default=None, help="env id (required unless --resume)")
     p.add_argument("--algo", default=None, help="ppo or sac (required unless --resume)")
-    p.add_argument("--config", default=None, help="hyperparameter file (default: configs/rl/<algo>.yaml)")
-    p.add_argument("--timesteps", type=int, default=None, help="total env steps (all envs together)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--num-envs", type=int, default=None)
-    p.add_argument("--vec-env", default=None, help="native (default), dummy or subproc")
-    p.add_argument("--run-dir", default=None, help="default runs/<env>-<algo>-seed<seed>")
+    p.add_argument("--config", default=None, help="hyperparameter file (None: configs/rl/<algo>.yaml)")
+    p.add_argument("--timesteps", type=int, default=None, help="total env steps, all envs together (None: the config's total_timesteps)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the env rows, the policy and SB3")
+    p.add_argument("--num-envs", type=int, default=None, help="vector env rows (None: the config's num_envs)")
+    p.add_argument("--vec-env", default=None, help="native, dummy or subproc (None: the config's vec_env, native)")
+    p.add_argument("--run-dir", default=None, help="run directory (None: runs/<env>-<algo>-seed<seed>)")
     p.add_argument("--resume", default=None, metavar="DIR", help="continue this run from its last checkpoint")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="override config keys (dotted for nested, YAML literal values)")
     p.add_argument("--residual", default=None, metavar="POLICY",
                    help="learn a residual on top of this controller (e.g. balance, pid)")
-    p.add_argument("--residual-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
+    p.add_argument("--residual-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="policy kwargs of the --residual controller")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train, command_line=None)
 
-    p = sub.add_parser("compare", help="several policies on the same seeds: JSON, markdown table, overlay plot")
-    p.add_argument("--env", default="biped_envs/AnklePrototype-v0")
+    p = sub.add_parser("compare", help="several policies on the same seeds: JSON, markdown table, overlay plot",
+                       formatter_class=_Formatter)
+    p.add_argument("--env", default="biped_envs/AnklePrototype-v0", help="environment id (see biped list)")
     p.add_argument("--policies", required=True,
                    help="comma-separated specs: controller[key=value,...], sb3:RUN_DIR or a shipped agent")
-    p.add_argument("--episodes", type=int, default=5)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--num-envs", type=int, default=1)
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE")
-    p.add_argument("--json")
-    p.add_argument("--markdown")
+    p.add_argument("--episodes", type=int, default=5, help="episodes per policy (episode i from seed + i)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    p.add_argument("--num-envs", type=int, default=1, help="native vector env rows (results do not depend on it)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
+    p.add_argument("--json", help="write the result JSON here")
+    p.add_argument("--markdown", help="write the markdown table here")
     p.add_argument("--plot", help="overlay of the first episode (PNG)")
     p.add_argument("--push-sweep", action="store_true", help="add the largest recoverable push per direction")
     p.add_argument("--trials", type=int, default=3, help="push-sweep trials per impulse")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_compare)
