@@ -251,9 +251,10 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
     say(f"multibody walks at {z} m ...")
     base = {"com_height": z}
     runs = {
-        "preview 0.75 s": (base, {}),
+        "preview 0.75 s": (base, {"second_stage": False}),
         "preview 0.75 s + second stage": (base, {"second_stage": True}),
-        "preview 1.6 s": ({**base, "preview_time": 1.6}, {}),
+        "preview 1.6 s": ({**base, "preview_time": 1.6}, {"second_stage": False}),
+        "preview 1.6 s + second stage": ({**base, "preview_time": 1.6}, {"second_stage": True}),
     }
     walks = {}
     for label, (ek, pk) in runs.items():

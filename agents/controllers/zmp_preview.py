@@ -17,7 +17,10 @@ all references in the heading frame of the measured pelvis):
    a second cart-table preview controller (:class:`biped_envs.gait.preview.PreviewController`, the same
    gains) tracks that window as its reference, so its CoM output corrects the CoM reference one preview time
    after the error was measured (the FIFO delay). Its state lives here, per row, and is reset where
-   ``episode_start`` is set, so vector-env rows stay independent. ``second_stage_gain`` scales the correction.
+   ``episode_start`` is set, so vector-env rows stay independent. ``second_stage_gain`` scales the correction
+   (0.3 for HOAP-3: the measured error is a step old when it acts, and at 0.5 or 1.0 the correction of the
+   lateral sway comes out of phase and tips the robot; at 0.3 it lowers the ZMP error of the 12-step walk and
+   carries the sideways steps that the first stage alone falls on, but 9-10 cm steps fall with it).
 
 Gains: ``configs/controllers/zmp_preview.yaml``; policy kwargs override them (unknown keys rejected).
 """
