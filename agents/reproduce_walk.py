@@ -32,6 +32,9 @@ THESIS = {"steps": 12, "step_length": 0.08, "com_height": 0.32, "preview_time": 
 #: knee bend kept through the pattern when choosing the multibody walking height (deg)
 MIN_WALK_KNEE_DEG = 20.0
 HEIGHT_GRID = 0.0025
+#: s: the preview sum truncated at the preview time leaves Gx[0] + sum Gp != 0, so a pattern that starts at rest
+#: away from the origin gets a small kick in its first samples (0.75 s preview: 7.6 mm at t = 0.01 s)
+START_TRANSIENT = 0.5
 
 
 def cart_table_study(z_c: float, preview_time: float, dt: float = 0.005) -> dict[str, Any]:
@@ -55,7 +58,9 @@ def cart_table_study(z_c: float, preview_time: float, dt: float = 0.005) -> dict
             "rms_mm": (1000 * np.sqrt(np.mean(err ** 2, axis=0))).tolist(),
             "max_mm": (1000 * np.abs(err).max(axis=0)).tolist(),
             "rms_mm_total": float(1000 * np.sqrt(np.mean(np.sum(err ** 2, axis=1)))),
-            "max_mm_total": float(1000 * np.linalg.norm(err, axis=1).max()), "plan": plan}
+            "max_mm_total": float(1000 * np.linalg.norm(err, axis=1).max()),
+            "max_mm_after_start": float(1000 * np.linalg.norm(err[tr["t"] >= START_TRANSIENT], axis=1).max()),
+            "plan": plan}
 
 
 def walking_height(grid: float = HEIGHT_GRID, top: float = 0.30) -> tuple[float, float]:
@@ -266,6 +271,7 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
     metrics = {
         "fell": bool(w0["fell"]), "steps_completed": w0["steps_completed"], "distance_m": w0["distance_m"],
         "zmp_rms_mm_cart_table": cart["0.75"]["rms_mm_total"], "zmp_max_mm_cart_table": cart["0.75"]["max_mm_total"],
+        "zmp_max_mm_cart_table_after_start": cart["0.75"]["max_mm_after_start"],
         "zmp_rms_mm_cart_table_1_6s": cart["1.6"]["rms_mm_total"],
         "zmp_max_mm_cart_table_1_6s": cart["1.6"]["max_mm_total"],
         "zmp_rms_mm_multibody": w0["zmp_rms_mm"], "zmp_max_mm_multibody": w0["zmp_max_mm"],
@@ -275,7 +281,8 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "knee_min_deg": knee,
         "walks": {k: _summary(w) for k, w in walks.items()},
         "cart_table": {f"z_c={THESIS['com_height']} m, preview {k} s, T=5 ms": {
-            "rms_mm_xy": c["rms_mm"], "max_mm_xy": c["max_mm"]} for k, c in cart.items()},
+            "rms_mm_xy": c["rms_mm"], "max_mm_xy": c["max_mm"], "max_mm_after_start": c["max_mm_after_start"]}
+            for k, c in cart.items()},
         "cart_table_walk_height": {f"z_c={z} m, preview {k} s, T=10 ms": {
             "rms_mm_xy": c["rms_mm"], "max_mm_xy": c["max_mm"]} for k, c in cart_mb.items()},
     }
@@ -283,10 +290,10 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
             f"{w['distance_m']:.3f} | {w['zmp_rms_mm']:.1f} | {w['zmp_max_mm']:.1f} | {w['zmp_fsr_rms_mm']:.1f} | "
             f"{w['zmp_margin_min_single_mm']:.1f} | {w['single_inside']}/{w['single_samples']} |"
             for k, w in walks.items()]
-    crow = [f"| {THESIS['com_height']} m, 5 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} |"
-            for k, c in cart.items()]
-    crow += [f"| {z} m, 10 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} |"
-             for k, c in cart_mb.items()]
+    crow = [f"| {THESIS['com_height']} m, 5 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} | "
+            f"{c['max_mm_after_start']:.3f} |" for k, c in cart.items()]
+    crow += [f"| {z} m, 10 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} | "
+             f"{c['max_mm_after_start']:.3f} |" for k, c in cart_mb.items()]
     body = [
         "Thesis §6.4.2: HOAP-3 walks 12 steps forward, 8 cm steps, CoG height 0.32 m, preview time 0.75 s, 18 s of",
         "simulation; pattern by cart-table preview control (Kajita et al. 2003), joints by inverse kinematics.",
@@ -295,7 +302,12 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "",
         "## Cart-table model (ZMP of the preview controller vs its reference)",
         "",
-        "| CoM height, period | preview | RMS (mm) | max (mm) |", "|---|---|---|---|", *crow,
+        f"| CoM height, period | preview | RMS (mm) | max (mm) | max after {START_TRANSIENT} s (mm) |",
+        "|---|---|---|---|---|", *crow,
+        "",
+        f"The largest error of the 0.75 s preview is at t = 0.01 s: the preview sum truncated at the preview time",
+        "leaves Gx[0] + sum Gp != 0, so a pattern at rest away from the origin (here x0 = -0.037 m) gets a kick in",
+        "its first samples; 1.6 s of preview makes it negligible.",
         "",
         "## Multibody simulation (MuJoCo, zmp-preview policy, position servos)",
         "",

@@ -231,3 +231,33 @@ def test_walk_metrics_in_eval():
     assert m["fell"] is False and m["steps_completed"] == 5 and m["steps_completed_min"] == 5
     assert m["distance_m"] == pytest.approx(4 * 0.08, abs=0.04)
     assert m["zmp_margin_min_mm"] > -1e3
+
+
+# ------------------------------------------------------------------------------------------- reproduction
+@pytest.mark.slow
+def test_cart_table_tracking_at_the_thesis_setting():
+    """Kajita's preview control at the thesis's HOAP-3 numbers (z_c 0.32 m, 0.75 s, 8 cm steps, T = 5 ms):
+    ZMP RMS <= 1 mm; with 1.6 s of preview the error all but vanishes."""
+    from agents.reproduce_walk import cart_table_study
+
+    short = cart_table_study(0.32, 0.75)
+    long = cart_table_study(0.32, 1.6)
+    assert short["rms_mm_total"] <= 1.0
+    assert short["max_mm_after_start"] <= 2.5
+    assert long["rms_mm_total"] < 0.1 * short["rms_mm_total"]
+    assert long["max_mm_total"] < 0.2
+
+
+@pytest.mark.slow
+def test_walking_height_keeps_the_knees_bent():
+    from agents.reproduce_walk import MIN_WALK_KNEE_DEG, walking_height
+    from biped_envs.robots.hoap3 import build_hoap3_model, max_com_height
+
+    z, knee = walking_height()
+    assert knee >= MIN_WALK_KNEE_DEG
+    assert z < max_com_height(build_hoap3_model(), 0.0) < 0.32
+    with pytest.raises(ValueError):  # one grid step higher is out of the legs' comfortable reach
+        env = gym.make(HOAP3, com_height=z + 0.0025)
+        knee_up = float(np.degrees(env.unwrapped.task.pattern_joints[:, [3, 9]].min()))
+        if knee_up < MIN_WALK_KNEE_DEG:
+            raise ValueError(knee_up)
