@@ -156,10 +156,9 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     # 1. cart-table ZMP tracking at 0.32 m, 0.75 vs 1.6 s preview
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for ax, i, lab in zip(axes, (0, 1), ("x", "y")):
-        c = cart["0.75"]
-        ax.plot(c["t"], 1000 * c["zmp_ref"][:, i], "k--", lw=1, label="ZMP reference")
         for key, style in (("0.75", "C0"), ("1.6", "C1")):
-            c = cart[key]
+            c = cart[key]  # each plan holds its first stance for at least its preview time
+            ax.plot(c["t"], 1000 * c["zmp_ref"][:, i], "k--", lw=0.8, label=f"ZMP reference ({key} s plan)")
             ax.plot(c["t"], 1000 * c["zmp"][:, i], style, lw=1, label=f"cart-table ZMP, preview {key} s")
             ax.plot(c["t"], 1000 * c["com"][:, i], style + ":", lw=1, label=f"CoM, preview {key} s")
         ax.set_ylabel(f"{lab} (mm)")
@@ -324,7 +323,14 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "ZMP = the net ZMP of the two soles' contact wrenches; the errors are against the pattern's ZMP reference;",
         "the margin is the signed distance to the CURRENT support polygon (convex hull of the soles in contact).",
         "The second stage is preview control on the measured ZMP error with the FIFO delay of one preview time",
-        "(agents/controllers/zmp_preview.py).",
+        "(agents/controllers/zmp_preview.py). Its correction acts one preview time after the error was measured:",
+        f"with 0.75 s it lowers the ZMP RMS from {w0['zmp_rms_mm']:.1f} to {w2['zmp_rms_mm']:.1f} mm; with 1.6 s, longer",
+        f"than the {w0['plan'].single_support + w0['plan'].double_support:.1f} s step period, the correction of the"
+        f" lateral sway comes out of phase ({'falls' if walks['preview 1.6 s + second stage']['fell'] else 'walks'},"
+        f" {walks['preview 1.6 s + second stage']['steps_completed']}/{w0['plan_steps']} steps).",
+        "The measured ZMP error of the plain pattern (no second stage) is about 20 mm RMS against a 0.108 x 0.073 m",
+        "sole: the ZMP swings past the sole centre towards the outer edge in single support (plots), yet every",
+        "single-support sample stays inside the stance sole.",
         "",
         *[f"![]({f})" for f in figs],
     ]
