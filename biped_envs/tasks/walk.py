@@ -266,6 +266,22 @@ def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> t
     return zmp, ok
 
 
+_PATTERNS: dict[tuple, dict[str, np.ndarray]] = {}
+_PATTERN_CACHE_SIZE = 32
+
+
+def walking_pattern(plan: FootstepPlan, params: GaitParameters) -> dict[str, np.ndarray]:
+    """The pattern generator's whole trajectory of ``plan`` (:meth:`WalkingPatternGenerator.trajectory`), memoized
+    on the plan's arrays and the parameters (a fresh copy each call): envs of one config share the ~2 s computation."""
+    key = (params, plan.positions.tobytes(), plan.yaw.tobytes(), plan.side.tobytes(), plan.lift_off.tobytes(),
+           plan.touch_down.tobytes(), plan.double_support, plan.single_support, plan.initial_hold, plan.final_hold)
+    if key not in _PATTERNS:
+        if len(_PATTERNS) >= _PATTERN_CACHE_SIZE:
+            _PATTERNS.pop(next(iter(_PATTERNS)))
+        _PATTERNS[key] = WalkingPatternGenerator(plan, params, 1).trajectory()
+    return {k: v.copy() for k, v in _PATTERNS[key].items()}
+
+
 @dataclass
 class WalkRowState:
     """Per-row episode state of the walking task (the only arrays ``evaluate`` writes)."""
@@ -346,7 +362,7 @@ class WalkTask(Task):
                                 sole_length=foot.length, sole_width=foot.width)
         self.gait = params
         self.n_preview = preview_samples(s.preview_time, self.dt)
-        pattern = WalkingPatternGenerator(self.plan, params, 1).trajectory()
+        pattern = walking_pattern(self.plan, params)
         # the plan's footsteps are the ZMP rest points; the sole centres lie behind / outward of them
         pattern["feet_pos"][..., :2] = self.sole_centres(pattern["feet_pos"][..., :2], pattern["feet_yaw"],
                                                          np.array([RIGHT, LEFT]))
