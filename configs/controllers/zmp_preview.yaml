@@ -6,4 +6,4 @@ HOAP3Walk-v0:
 TEOWalk-v0:
   com_iterations: 2
   second_stage: false
-  second_stage_gain: 0.3  # on the stage-2 CoM correction (1.0 and 0.5 make the 12-step walk fall)
+  second_stage_gain: 0.3
