@@ -32,6 +32,9 @@ THESIS = {"steps": 12, "step_length": 0.08, "com_height": 0.32, "preview_time": 
 #: knee bend kept through the pattern when choosing the multibody walking height (deg)
 MIN_WALK_KNEE_DEG = 20.0
 HEIGHT_GRID = 0.0025
+#: s: the preview sum truncated at the preview time leaves Gx[0] + sum Gp != 0, so a pattern that starts at rest
+#: away from the origin gets a small kick in its first samples (0.75 s preview: 7.6 mm at t = 0.01 s)
+START_TRANSIENT = 0.5
 
 
 def cart_table_study(z_c: float, preview_time: float, dt: float = 0.005) -> dict[str, Any]:
@@ -55,7 +58,9 @@ def cart_table_study(z_c: float, preview_time: float, dt: float = 0.005) -> dict
             "rms_mm": (1000 * np.sqrt(np.mean(err ** 2, axis=0))).tolist(),
             "max_mm": (1000 * np.abs(err).max(axis=0)).tolist(),
             "rms_mm_total": float(1000 * np.sqrt(np.mean(np.sum(err ** 2, axis=1)))),
-            "max_mm_total": float(1000 * np.linalg.norm(err, axis=1).max()), "plan": plan}
+            "max_mm_total": float(1000 * np.linalg.norm(err, axis=1).max()),
+            "max_mm_after_start": float(1000 * np.linalg.norm(err[tr["t"] >= START_TRANSIENT], axis=1).max()),
+            "plan": plan}
 
 
 def walking_height(grid: float = HEIGHT_GRID, top: float = 0.30) -> tuple[float, float]:
@@ -151,10 +156,9 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     # 1. cart-table ZMP tracking at 0.32 m, 0.75 vs 1.6 s preview
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for ax, i, lab in zip(axes, (0, 1), ("x", "y")):
-        c = cart["0.75"]
-        ax.plot(c["t"], 1000 * c["zmp_ref"][:, i], "k--", lw=1, label="ZMP reference")
         for key, style in (("0.75", "C0"), ("1.6", "C1")):
-            c = cart[key]
+            c = cart[key]  # each plan holds its first stance for at least its preview time
+            ax.plot(c["t"], 1000 * c["zmp_ref"][:, i], "k--", lw=0.8, label=f"ZMP reference ({key} s plan)")
             ax.plot(c["t"], 1000 * c["zmp"][:, i], style, lw=1, label=f"cart-table ZMP, preview {key} s")
             ax.plot(c["t"], 1000 * c["com"][:, i], style + ":", lw=1, label=f"CoM, preview {key} s")
         ax.set_ylabel(f"{lab} (mm)")
@@ -251,9 +255,10 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
     say(f"multibody walks at {z} m ...")
     base = {"com_height": z}
     runs = {
-        "preview 0.75 s": (base, {}),
+        "preview 0.75 s": (base, {"second_stage": False}),
         "preview 0.75 s + second stage": (base, {"second_stage": True}),
-        "preview 1.6 s": ({**base, "preview_time": 1.6}, {}),
+        "preview 1.6 s": ({**base, "preview_time": 1.6}, {"second_stage": False}),
+        "preview 1.6 s + second stage": ({**base, "preview_time": 1.6}, {"second_stage": True}),
     }
     walks = {}
     for label, (ek, pk) in runs.items():
@@ -265,6 +270,7 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
     metrics = {
         "fell": bool(w0["fell"]), "steps_completed": w0["steps_completed"], "distance_m": w0["distance_m"],
         "zmp_rms_mm_cart_table": cart["0.75"]["rms_mm_total"], "zmp_max_mm_cart_table": cart["0.75"]["max_mm_total"],
+        "zmp_max_mm_cart_table_after_start": cart["0.75"]["max_mm_after_start"],
         "zmp_rms_mm_cart_table_1_6s": cart["1.6"]["rms_mm_total"],
         "zmp_max_mm_cart_table_1_6s": cart["1.6"]["max_mm_total"],
         "zmp_rms_mm_multibody": w0["zmp_rms_mm"], "zmp_max_mm_multibody": w0["zmp_max_mm"],
@@ -274,7 +280,8 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "knee_min_deg": knee,
         "walks": {k: _summary(w) for k, w in walks.items()},
         "cart_table": {f"z_c={THESIS['com_height']} m, preview {k} s, T=5 ms": {
-            "rms_mm_xy": c["rms_mm"], "max_mm_xy": c["max_mm"]} for k, c in cart.items()},
+            "rms_mm_xy": c["rms_mm"], "max_mm_xy": c["max_mm"], "max_mm_after_start": c["max_mm_after_start"]}
+            for k, c in cart.items()},
         "cart_table_walk_height": {f"z_c={z} m, preview {k} s, T=10 ms": {
             "rms_mm_xy": c["rms_mm"], "max_mm_xy": c["max_mm"]} for k, c in cart_mb.items()},
     }
@@ -282,10 +289,10 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
             f"{w['distance_m']:.3f} | {w['zmp_rms_mm']:.1f} | {w['zmp_max_mm']:.1f} | {w['zmp_fsr_rms_mm']:.1f} | "
             f"{w['zmp_margin_min_single_mm']:.1f} | {w['single_inside']}/{w['single_samples']} |"
             for k, w in walks.items()]
-    crow = [f"| {THESIS['com_height']} m, 5 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} |"
-            for k, c in cart.items()]
-    crow += [f"| {z} m, 10 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} |"
-             for k, c in cart_mb.items()]
+    crow = [f"| {THESIS['com_height']} m, 5 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} | "
+            f"{c['max_mm_after_start']:.3f} |" for k, c in cart.items()]
+    crow += [f"| {z} m, 10 ms | {k} s | {c['rms_mm_total']:.3f} | {c['max_mm_total']:.3f} | "
+             f"{c['max_mm_after_start']:.3f} |" for k, c in cart_mb.items()]
     body = [
         "Thesis §6.4.2: HOAP-3 walks 12 steps forward, 8 cm steps, CoG height 0.32 m, preview time 0.75 s, 18 s of",
         "simulation; pattern by cart-table preview control (Kajita et al. 2003), joints by inverse kinematics.",
@@ -294,7 +301,12 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "",
         "## Cart-table model (ZMP of the preview controller vs its reference)",
         "",
-        "| CoM height, period | preview | RMS (mm) | max (mm) |", "|---|---|---|---|", *crow,
+        f"| CoM height, period | preview | RMS (mm) | max (mm) | max after {START_TRANSIENT} s (mm) |",
+        "|---|---|---|---|---|", *crow,
+        "",
+        f"The largest error of the 0.75 s preview is at t = 0.01 s: the preview sum truncated at the preview time",
+        "leaves Gx[0] + sum Gp != 0, so a pattern at rest away from the origin (here x0 = -0.037 m) gets a kick in",
+        "its first samples; 1.6 s of preview makes it negligible.",
         "",
         "## Multibody simulation (MuJoCo, zmp-preview policy, position servos)",
         "",
@@ -311,7 +323,14 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "ZMP = the net ZMP of the two soles' contact wrenches; the errors are against the pattern's ZMP reference;",
         "the margin is the signed distance to the CURRENT support polygon (convex hull of the soles in contact).",
         "The second stage is preview control on the measured ZMP error with the FIFO delay of one preview time",
-        "(agents/controllers/zmp_preview.py).",
+        "(agents/controllers/zmp_preview.py). Its correction acts one preview time after the error was measured:",
+        f"with 0.75 s it lowers the ZMP RMS from {w0['zmp_rms_mm']:.1f} to {w2['zmp_rms_mm']:.1f} mm; with 1.6 s, longer",
+        f"than the {w0['plan'].single_support + w0['plan'].double_support:.1f} s step period, the correction of the"
+        f" lateral sway comes out of phase ({'falls' if walks['preview 1.6 s + second stage']['fell'] else 'walks'},"
+        f" {walks['preview 1.6 s + second stage']['steps_completed']}/{w0['plan_steps']} steps).",
+        "The measured ZMP error of the plain pattern (no second stage) is about 20 mm RMS against a 0.108 x 0.073 m",
+        "sole: the ZMP swings past the sole centre towards the outer edge in single support (plots), yet every",
+        "single-support sample stays inside the stance sole.",
         "",
         *[f"![]({f})" for f in figs],
     ]

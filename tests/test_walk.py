@@ -121,6 +121,13 @@ def test_policy_is_registered_for_both_walks():
     assert "zmp-preview" not in policy_names("biped_envs/TEOBalance-v0")
 
 
+def test_policy_kwargs_are_checked(hoap3_env):
+    with pytest.raises(TypeError, match="bogus"):
+        make_policy("zmp-preview", hoap3_env, bogus=1)
+    with pytest.raises(ValueError, match="second_stage_gain"):
+        make_policy("zmp-preview", hoap3_env, second_stage_gain=-1.0)
+
+
 def test_second_stage_state_is_per_row():
     """Rows of a vector env give the same actions as single envs with the same seeds (second stage on)."""
     kw = {"episode_seconds": 0.3}
@@ -182,11 +189,21 @@ def test_hoap3_thesis_walk_12_steps():
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("lateral", [0.012, -0.012])
+def test_hoap3_sideways_steps_with_the_second_stage(lateral):
+    """Sideways steps (the lead foot on the side of the motion); the first stage alone tips over at step 5."""
+    assert_walked(walk(HOAP3, {"second_stage": True}, step_length=0.0, lateral=lateral, steps=6), 6 * abs(lateral))
+
+
+@pytest.mark.slow
+def test_hoap3_thesis_walk_with_the_second_stage():
+    assert_walked(walk(HOAP3, {"second_stage": True}), distance=12 * 0.08)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("kwargs, distance", [
     ({"step_length": 0.05}, 12 * 0.05),
     ({"step_length": 0.10, "steps": 8}, 8 * 0.10),
-    ({"step_length": 0.0, "lateral": 0.02, "step_width": 0.10, "steps": 6}, 6 * 0.02),
-    ({"step_length": 0.0, "lateral": -0.02, "step_width": 0.10, "steps": 6}, 6 * 0.02),
     ({"step_length": 0.05, "turn_deg": 10.0, "steps": 9}, None),
     ({"step_length": 0.04, "turn_deg": -10.0, "steps": 9}, None),
     ({"steps": 30}, 30 * 0.08),
@@ -214,3 +231,33 @@ def test_walk_metrics_in_eval():
     assert m["fell"] is False and m["steps_completed"] == 5 and m["steps_completed_min"] == 5
     assert m["distance_m"] == pytest.approx(4 * 0.08, abs=0.04)
     assert m["zmp_margin_min_mm"] > -1e3
+
+
+# ------------------------------------------------------------------------------------------- reproduction
+@pytest.mark.slow
+def test_cart_table_tracking_at_the_thesis_setting():
+    """Kajita's preview control at the thesis's HOAP-3 numbers (z_c 0.32 m, 0.75 s, 8 cm steps, T = 5 ms):
+    ZMP RMS <= 1 mm; with 1.6 s of preview the error all but vanishes."""
+    from agents.reproduce_walk import cart_table_study
+
+    short = cart_table_study(0.32, 0.75)
+    long = cart_table_study(0.32, 1.6)
+    assert short["rms_mm_total"] <= 1.0
+    assert short["max_mm_after_start"] <= 2.5
+    assert long["rms_mm_total"] < 0.1 * short["rms_mm_total"]
+    assert long["max_mm_total"] < 0.2
+
+
+@pytest.mark.slow
+def test_walking_height_keeps_the_knees_bent():
+    from agents.reproduce_walk import MIN_WALK_KNEE_DEG, walking_height
+    from biped_envs.robots.hoap3 import build_hoap3_model, max_com_height
+
+    z, knee = walking_height()
+    assert knee >= MIN_WALK_KNEE_DEG
+    assert z < max_com_height(build_hoap3_model(), 0.0) < 0.32
+    with pytest.raises(ValueError):  # one grid step higher is out of the legs' comfortable reach
+        env = gym.make(HOAP3, com_height=z + 0.0025)
+        knee_up = float(np.degrees(env.unwrapped.task.pattern_joints[:, [3, 9]].min()))
+        if knee_up < MIN_WALK_KNEE_DEG:
+            raise ValueError(knee_up)

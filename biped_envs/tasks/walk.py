@@ -38,8 +38,8 @@ has passed), ``distance_m`` (horizontal distance of the CoM from its start), fal
 ``zmp_fsr`` / ``zmp_fsr_valid`` (the force-weighted mean of the eight FSR points, HOAP-3 instruction manual
 §6.6.3).
 
-Per-row state: :class:`WalkRowState` (the previous action, for the ``control`` term) -- the only thing
-``evaluate`` writes.
+Per-row state: the core's :class:`~biped_envs.tasks.state.EpisodeState` (the previous action, for the ``control``
+term; pushes); the task's ``reference`` is the rows' pattern sample index, and ``evaluate`` only reads the state.
 """
 
 from __future__ import annotations
@@ -256,6 +256,22 @@ def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> t
     return zmp, ok
 
 
+_PATTERNS: dict[tuple, dict[str, np.ndarray]] = {}
+_PATTERN_CACHE_SIZE = 32
+
+
+def walking_pattern(plan: FootstepPlan, params: GaitParameters) -> dict[str, np.ndarray]:
+    """The pattern generator's whole trajectory of ``plan`` (:meth:`WalkingPatternGenerator.trajectory`), memoized
+    on the plan's arrays and the parameters (a fresh copy each call): envs of one config share the ~2 s computation."""
+    key = (params, plan.positions.tobytes(), plan.yaw.tobytes(), plan.side.tobytes(), plan.lift_off.tobytes(),
+           plan.touch_down.tobytes(), plan.double_support, plan.single_support, plan.initial_hold, plan.final_hold)
+    if key not in _PATTERNS:
+        if len(_PATTERNS) >= _PATTERN_CACHE_SIZE:
+            _PATTERNS.pop(next(iter(_PATTERNS)))
+        _PATTERNS[key] = WalkingPatternGenerator(plan, params, 1).trajectory()
+    return {k: v.copy() for k, v in _PATTERNS[key].items()}
+
+
 # ------------------------------------------------------------------------------------------ the task
 class WalkTask(Task):
     """A biped walking along a footstep plan (see the module docstring)."""
@@ -331,7 +347,7 @@ class WalkTask(Task):
                                 sole_length=foot.length, sole_width=foot.width)
         self.gait = params
         self.n_preview = preview_samples(s.preview_time, self.dt)
-        pattern = WalkingPatternGenerator(self.plan, params, 1).trajectory()
+        pattern = walking_pattern(self.plan, params)
         # the plan's footsteps are the ZMP rest points; the sole centres lie behind / outward of them
         pattern["feet_pos"][..., :2] = self.sole_centres(pattern["feet_pos"][..., :2], pattern["feet_yaw"],
                                                          np.array([RIGHT, LEFT]))
