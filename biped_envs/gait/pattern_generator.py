@@ -134,6 +134,11 @@ class WalkingPatternGenerator:
         self.n_ticks = int(round(plan.duration / params.T)) + 1
         _, ref = sample_zmp_reference(plan, params.T, pad=2 * n + 1)
         self._ref_t = np.ascontiguousarray(ref.T)            # (2, n_samples)
+        # The controllers run relative to the first ZMP sample: the law is not translation invariant when the
+        # preview sum is truncated (Gx[0] + sum Gp != 0), so a pattern resting away from the origin would get a
+        # kick in its first samples; relative to its rest point it starts exactly at rest (u = 0).
+        self._origin = self._ref_t[:, :1].copy()            # (2, 1)
+        self._ref_rel = self._ref_t - self._origin
         # the feet do not depend on the CoM: sampled once on the tick grid
         self._feet_pos, self._feet_vel, self._feet_yaw = foot_poses(
             plan, np.arange(self.n_ticks) * params.T, params.step_height)
@@ -144,8 +149,13 @@ class WalkingPatternGenerator:
         if second_stage:
             if multibody_zmp is None:
                 raise ValueError("second_stage=True needs multibody_zmp(com, com_vel, com_acc)")
+            origin = self._origin
+
+            def relative_zmp(c: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
+                return multibody_zmp(c + origin, v, a) - origin
             self.controller: PreviewController | TwoStagePreviewController = \
-                TwoStagePreviewController(self.gains, (2, self.n_envs), multibody_zmp)
+                TwoStagePreviewController(self.gains, (2, self.n_envs), relative_zmp)
+            self._multibody_zmp = multibody_zmp
             self._ahead = n
         else:
             self.controller = PreviewController(self.gains, (2, self.n_envs))
@@ -160,7 +170,7 @@ class WalkingPatternGenerator:
         """Restart ``rows`` (default all) at ``t = 0``, CoM at rest above the initial ZMP."""
         sel = slice(None) if rows is None else rows
         self.k[sel] = 0
-        p0 = self._ref_t[:, 0][:, None]
+        p0 = self._ref_rel[:, 0][:, None]
         if isinstance(self.controller, TwoStagePreviewController):
             self.controller.reset(np.broadcast_to(p0, (2, self.n_envs)), (slice(None), sel))
         else:
@@ -168,11 +178,13 @@ class WalkingPatternGenerator:
         self.phases.reset(sel)
 
     def _com_arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(CoM, its velocity and acceleration, cart-table ZMP), each (2, n_envs), in world coordinates."""
         c = self.controller
+        o = self._origin
         if isinstance(c, TwoStagePreviewController):
-            return c.com, c.com_vel, c.com_acc, c.zmp
+            return c.com + o, c.com_vel, c.com_acc, c.zmp + o
         x = c.state
-        return x[..., 0], x[..., 1], x[..., 2], c.zmp
+        return x[..., 0] + o, x[..., 1], x[..., 2], c.zmp + o
 
     def tick(self) -> GaitTargets:
         """Targets at every row's current time, then advance every row by one period."""
@@ -205,7 +217,7 @@ class WalkingPatternGenerator:
     def _advance(self) -> None:
         np.add((self.k + self._ahead)[:, None], self._ar, out=self._idx)
         np.minimum(self._idx, self._last, out=self._idx)
-        np.take(self._ref_t, self._idx, axis=1, out=self._win)
+        np.take(self._ref_rel, self._idx, axis=1, out=self._win)
         self.controller.step(self._win)
         self.k += 1
         self.phases.advance()
@@ -220,7 +232,7 @@ class WalkingPatternGenerator:
         """
         two = isinstance(self.controller, TwoStagePreviewController)
         gen = WalkingPatternGenerator(self.plan, self.params, 1, self.ik, two,
-                                      self.controller.multibody_zmp if two else None)
+                                      self._multibody_zmp if two else None)
         n = self.n_ticks
         cx = np.empty((4, n, 2))           # com, com_vel, com_acc, zmp
         phase = np.empty(n, dtype=np.int8)
