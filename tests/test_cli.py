@@ -67,6 +67,7 @@ def test_cli_bad_input_is_a_clear_error(argv, message, capsys):
         main(argv + ["--quiet"] if argv[0] != "reproduce" else argv)
 
 
+@pytest.mark.slow
 def test_reproduce_thesis_sip(tmp_path):
     assert main(["reproduce", "thesis-sip", "--out", str(tmp_path), "--quiet"]) == 0
     data = json.loads((tmp_path / "results.json").read_text())

@@ -318,7 +318,7 @@ def test_env_creators_pickle(env_id):
     reference.close()
 
 
-@pytest.mark.parametrize("context", ["fork", "spawn"])
+@pytest.mark.parametrize("context", ["fork", pytest.param("spawn", marks=pytest.mark.slow)])  # spawn: a fresh interpreter per worker
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_async_vector_env_matches_native(env_id, context):
     kw = short(env_id, 8)
