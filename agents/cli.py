@@ -182,7 +182,8 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
 
     factory, env_kwargs, policy_kwargs = _policy_setup(args)
     try:
-        result = push_sweep(args.env, factory, trials=args.trials,
+        directions = None if args.directions is None else [d.strip() for d in args.directions.split(",") if d.strip()]
+        result = push_sweep(args.env, factory, trials=args.trials, directions=directions,
                             seed=args.seed, push_time=args.push_time, episode_seconds=args.episode_seconds,
                             tol=args.tol, start=args.start, env_kwargs=env_kwargs, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
@@ -241,13 +242,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_bench)
 
-    p = sub.add_parser("push-sweep", help="largest recoverable pelvis push per direction vs the ankle-only bound",
+    p = sub.add_parser("push-sweep", help="largest recoverable push per direction vs the ankle-only bound (TEO, pendulums)",
                        formatter_class=defaults)
     p.add_argument("--env", default="biped_envs/TEOBalance-v0", help="environment id (see biped list)")
     p.add_argument("--policy", default="balance", help="policy name (see biped list)")
     p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="policy options")
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
     p.add_argument("--trials", type=int, default=3, help="seeded trials that must all recover (K)")
+    p.add_argument("--directions", default=None,
+                   help="comma-separated +x,-x,+y,-y or angles in deg (None: the env's, +-x for the double pendulum)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first trial")
     p.add_argument("--push-time", type=float, default=1.0, help="s after reset")
     p.add_argument("--episode-seconds", type=float, default=4.0, help="trial length (s)")

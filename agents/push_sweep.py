@@ -1,11 +1,15 @@
-"""Push-recovery protocol: the largest recoverable pelvis impulse per direction, against the ankle-only bound.
+"""Push-recovery protocol: the largest recoverable impulse per direction, against the ankle-only bound.
 
-For each push direction (default +x, -x, +y, -y) the largest recoverable impulse is found by bisection:
+Envs: TEO (push on the pelvis) and the pendulum platforms (push on the config's ``push.body``: the ankle
+prototype's pendulum, the double pendulum's lower link). For each push direction (default: the task's
+``sweep_directions`` if it has them -- +x and -x for the sagittal double pendulum -- else +x, -x, +y, -y)
+the largest recoverable impulse is found by bisection:
 
 * a *trial* is one episode of ``episode_seconds`` (default 4 s) with a single horizontal push of impulse J
-  (N s) in that direction on the pelvis at ``push_time`` (default 1 s), lasting the config's
+  (N s) in that direction on the push body at ``push_time`` (default 1 s), lasting the config's
   ``push.duration`` (constant force J / duration), delivered by the env kwarg ``push_schedule``;
-* a trial *recovers* when the episode reaches its time limit without a fall (``terminated`` False);
+* a trial *recovers* when the episode reaches its time limit without a fall (``terminated`` False: for the
+  pendulums a fall or, on a free foot, a tipped foot);
 * an impulse is *recoverable* when all ``trials`` seeded trials recover (trial k resets with seed
   ``seed + k``: the env's seeded reset noise on the joints).
 
@@ -17,7 +21,9 @@ directions and trials of one bisection step run as rows of one native vector env
 The ankle-only bound (docs/sources.md#capture-point; capture point of the LIPM, Pratt et al. 2006): an impulse J gives the CoM a
 velocity J / m, the capture point moves J / (m omega), and with the CoP at most at the support-polygon edge
 (distance d from the CoM projection along the push, nominal stance) the robot recovers without stepping or
-hip motion iff J <= J_max = m omega d, omega = sqrt(g / z_c) with z_c the nominal CoM height.
+hip motion iff J <= J_max = m omega d, omega = sqrt(g / z_c) with z_c the nominal CoM height. For the
+pendulums m is the whole mass (foot included) and d is measured on the one sole; on a clamped foot the bound
+is what a free foot of the same size would allow (the clamp itself reacts any torque).
 """
 
 from __future__ import annotations
@@ -119,12 +125,22 @@ def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int
     return recovered
 
 
+def default_directions(env_id: str, env_kwargs: dict | None = None) -> tuple[str, ...]:
+    """The push directions of a sweep on ``env_id``: the task's ``sweep_directions``, else +x, -x, +y, -y."""
+    env = gym.make(env_id, **dict(env_kwargs or {}))
+    try:
+        return tuple(getattr(env.unwrapped.task, "sweep_directions", tuple(DIRECTIONS)))
+    finally:
+        env.close()
+
+
 def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 3, seed: int = 0,
-               directions: Sequence[str | float] = tuple(DIRECTIONS), push_time: float = 1.0,
+               directions: Sequence[str | float] | None = None, push_time: float = 1.0,
                episode_seconds: float = 4.0, start: float | None = None, tol: float = 0.25,
                max_doublings: int = 4, env_kwargs: dict | None = None, progress: bool = True) -> dict[str, Any]:
     """Bisection on the recoverable impulse per direction (module docstring); JSON-able result.
 
+    ``directions``: None for :func:`default_directions`.
     ``start``: the first upper bracket (N s); default 2 x the largest ankle-only bound. Interrupting
     (Ctrl-C) returns the brackets found so far with ``"interrupted": True``.
     """
@@ -136,16 +152,23 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
         raise ValueError(f"tol={tol!r} must be > 0")
     if not (isinstance(push_time, (int, float)) and 0 <= push_time < episode_seconds):
         raise ValueError(f"push_time={push_time!r} must lie in [0, episode_seconds={episode_seconds})")
-    dirs = [str(d) for d in directions]
-    if not dirs:
-        raise ValueError("directions must not be empty")
-    angles = np.radians([_direction_deg(d) for d in directions])
-    units = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     env_kwargs = dict(env_kwargs or {})
     for key in ("pushes", "push_schedule", "episode_seconds"):
         if key in env_kwargs:
             raise ValueError(f"env kwarg {key!r} is set by the push sweep; leave it out")
     kw = {**env_kwargs, "push_schedule": [], "episode_seconds": float(episode_seconds)}
+    if directions is None:
+        try:
+            directions = default_directions(env_id, kw)
+        except TypeError as exc:
+            if "push_schedule" not in str(exc):
+                raise
+            directions = tuple(DIRECTIONS)   # the env without deterministic pushes is reported below
+    dirs = [str(d) for d in directions]
+    if not dirs:
+        raise ValueError("directions must not be empty")
+    angles = np.radians([_direction_deg(d) for d in directions])
+    units = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     nd = len(dirs)
     try:
         venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)

@@ -74,6 +74,9 @@ class BatchCore:
             self.sim.set_rows(np.array([row]), state, sensordata)
             self.state.step[row] = 0
         self.sim.xfrc[rows] = 0.0
+        potential = self.task.potential(self.sim.sensordata[rows])
+        if potential is not None:
+            self.state.potential[rows] = potential
         ref = self.task.reference(self.state, self.time(rows), rows)
         obs = self.task.observe(self.sim.sensordata[rows], ref)
         self.obs[rows] = obs
@@ -125,6 +128,8 @@ class BatchCore:
         obs = task.observe(sensordata, ref)
         st.prev_action[:] = action
         st.prev_ctrl[:] = ctrl
+        if "potential" in info:
+            st.potential[:] = info["potential"]
         if any_error:
             obs[error] = self.obs[error]
             reward = np.where(error, 0.0, reward)

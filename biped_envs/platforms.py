@@ -20,6 +20,7 @@ DIP = Platform(
     name="DoublePendulum-v0", spec=DIP_SPEC, params_cls=DIPParams, build=build_dip_model,
     config="envs/double_pendulum.yaml", to_absolute=JOINT_TO_ABSOLUTE,
     references=("thesis_smooth", "thesis_steps", "min_jerk", "random"), default_reference="thesis_smooth",
+    sagittal=True,
 )
 
 

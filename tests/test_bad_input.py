@@ -39,8 +39,8 @@ def test_unknown_kwarg_lists_allowed(env_id):
 def test_unknown_kwarg_names_platform_parameters():
     with pytest.raises(TypeError, match=r"unknown argument\(s\) m1; allowed: .*length.*mass"):
         gym.make(ANKLE, m1=50.0)
-    with pytest.raises(TypeError, match=r"unknown argument\(s\) base; allowed: .*l1, l2, m1, m2"):
-        gym.make(DIP, base="foot")  # the double pendulum has no free-foot option
+    with pytest.raises(TypeError, match=r"unknown argument\(s\) mass; allowed: .*l1, l2, m1, m2"):
+        gym.make(DIP, mass=10.0)  # the double pendulum's masses are m1, m2
 
 
 @pytest.mark.parametrize("env_id,kwargs,match", [

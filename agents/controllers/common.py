@@ -67,15 +67,19 @@ class PendulumView:
 
         Quasi-statically the ankle torque tau passes to the ground: the CoP moves by -tau_pitch / W
         along x and +tau_roll / W along y (W = total weight, docs/sources.md#zmp with the foot at rest), so
-        tau_pitch in [-toe W, heel W] and |tau_roll| <= (width/2) W, shrunk by ``margin`` (m)."""
-        if self.platform != "AnklePrototype-v0" or getattr(self.params, "base", "fixed") != "foot":
+        tau_pitch in [-toe W, heel W] and |tau_roll| <= (width/2) W, shrunk by ``margin`` (m). On the double
+        pendulum only the ankle (pitch) torque is bounded; the hip torque is internal and stays free."""
+        if getattr(self.params, "base", "fixed") != "foot":
             return None
         foot = self.foot
-        weight = (self.params.mass + self.foot_mass) * self.params.gravity
         heel = foot.ankle_to_heel - margin
         toe = foot.length - foot.ankle_to_heel - margin
-        side = 0.5 * foot.width - margin
-        return np.array([-toe * weight, -side * weight]), np.array([heel * weight, side * weight])
+        if self.platform == "AnklePrototype-v0":
+            weight = (self.params.mass + self.foot_mass) * self.params.gravity
+            side = 0.5 * foot.width - margin
+            return np.array([-toe * weight, -side * weight]), np.array([heel * weight, side * weight])
+        weight = (self.params.m1 + self.params.m2 + self.foot_mass) * self.params.gravity
+        return np.array([-toe * weight, -np.inf]), np.array([heel * weight, np.inf])
 
 
 def policy_settings(cls: type[T], file: str, overrides: Mapping[str, Any] | None, policy: str,

@@ -7,8 +7,8 @@ is ydd + a y = a r + r': undamped, so errors never decay (docs/sources.md#model-
 
 Corrected (default): computed torque through the full model of the platform,
 tau = M(q) v + h(q, qd), v = r'' + kd (r' - y') + kp (r - y)  => e'' + kd e' + kp e = 0.
-With a free foot (ankle ``base="foot"``) the corrected law clips the ankle torques to those
-whose ground reaction keeps the ZMP inside the sole (``zmp_margin`` from the edge).
+With a free foot (``base="foot"``, ankle prototype or double pendulum) the corrected law clips the
+ankle torques to those whose ground reaction keeps the ZMP inside the sole (``zmp_margin`` from the edge).
 For the double pendulum, the thesis variant uses the same full-model linearization with
 v = r' + a (r - y) per joint.
 """

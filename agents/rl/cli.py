@@ -2,6 +2,8 @@
 
     biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle
     biped train --resume runs/ppo-ankle
+    biped train --env biped_envs/DoublePendulum-v0 --algo ppo --env-kwargs task=balance base=foot \\
+        config=envs/double_pendulum_foot.yaml --run-dir runs/ppo-dip-balance
     biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2
     biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" \\
         --episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png
@@ -28,7 +30,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     command = ["biped", *sys.argv[1:]] if args.command_line is None else args.command_line
     try:
         if args.resume:
-            if args.set or args.config or args.residual or args.num_envs or args.vec_env:
+            if args.set or args.config or args.residual or args.num_envs or args.vec_env or args.env_kwargs:
                 raise RunError("--resume continues the recorded configuration; only --timesteps may change it")
             run = open_run(args.resume, args.env, args.algo, args.timesteps, command)
             resume = True
@@ -37,6 +39,9 @@ def cmd_train(args: argparse.Namespace) -> int:
                 raise RunError("--env and --algo are required (unless --resume DIR)")
             rlconfig.check_algo(args.algo)
             overrides = rlconfig.parse_overrides(args.set)
+            env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
+            if env_kwargs:  # merged over the config's env_kwargs; recorded in the run's config.yaml
+                overrides = rlconfig.merge(overrides, {"env_kwargs": env_kwargs})
             for key, value in (("total_timesteps", args.timesteps), ("num_envs", args.num_envs),
                                ("vec_env", args.vec_env)):
                 if value is not None:
@@ -100,6 +105,8 @@ def add_rl_commands(sub: Any) -> None:
     p.add_argument("--resume", default=None, metavar="DIR", help="continue this run from its last checkpoint")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                    help="override config keys (dotted for nested, YAML literal values)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="env constructor kwargs (e.g. task=balance base=foot), merged over the config's env_kwargs")
     p.add_argument("--residual", default=None, metavar="POLICY",
                    help="learn a residual on top of this controller (e.g. balance, pid)")
     p.add_argument("--residual-kwargs", nargs="*", default=[], metavar="KEY=VALUE")

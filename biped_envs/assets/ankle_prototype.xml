@@ -88,6 +88,8 @@
     <framepos name="sole_pos" objtype="site" objname="sole"/>
     <framexaxis name="sole_xaxis" objtype="site" objname="sole"/>
     <framezaxis name="sole_zaxis" objtype="site" objname="sole"/>
+    <!-- whole-body CoM and its velocity (the foot is the root body): the capture point xi = c + cdot / omega -->
     <subtreecom name="com" body="foot"/>
+    <subtreelinvel name="com_vel" body="foot"/>
   </sensor>
 </mujoco>

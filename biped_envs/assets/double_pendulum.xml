@@ -3,7 +3,8 @@
   Ankle and hip hinges about +y; point masses m1 = 50 kg at l1 = 1 m (the hip) and m2 = 20 kg at
   l2 = 0.2 m above the hip; joint damping k = 0.1 N m s; g = 9.8. The hip joint is relative
   (theta2_abs = ankle + hip). The foot is TEO's (docs/sources.md#teo-foot: sole 0.245 x 0.14 m, ankle axis
-  0.070 m from the heel, 0.123 m above the sole), clamped to the ground with a force plate under it.
+  0.070 m from the heel, 0.123 m above the sole, foot 3.13 kg), clamped to the ground with a force plate under it
+  (base="fixed") or standing free on the floor (base="foot": a free joint is added at build time).
   Masses, lengths, damping, gravity and actuators are overwritten at build time from env kwargs
   (biped_envs/robots/dip.py); the values here are the defaults.
 -->
@@ -46,7 +47,10 @@
       <camera name="track" mode="track" pos="1.933 -1.318 1.169" xyaxes="0.5736 0.8192 0 -0.1703 0.1193 0.9781" fovy="45"/>
       <camera name="side" mode="track" pos="0.05 -2.497 0.8108" xyaxes="1 0 0 0 0.05234 0.9986" fovy="45"/>
       <camera name="front" mode="track" pos="2.547 0 0.8108" xyaxes="0 1 0 -0.05234 0 0.9986" fovy="45"/>
-      <geom name="sole" type="box" pos="0.0525 0 0.015" size="0.1225 0.07 0.015" mass="2.5" rgba="0.25 0.25 0.3 1"/>
+      <!-- sole box: 0.245 x 0.14, 0.03 thick; its centre 0.0525 m ahead of the ankle axis. It collides with the
+           floor only when the foot stands free (base="foot"): a clamped foot is welded to the world -->
+      <geom name="sole" type="box" pos="0.0525 0 0.015" size="0.1225 0.07 0.015" mass="2.5"
+            contype="1" conaffinity="1" friction="1 0.005 0.0001" rgba="0.25 0.25 0.3 1"/>
       <geom name="ankle_block" type="box" pos="0 0 0.075" size="0.04 0.05 0.045" mass="0.63" rgba="0.5 0.5 0.55 1"/>
       <site name="sole" pos="0.0525 0 0" size="0.01"/>
       <!-- foot plate on the sole -->
@@ -78,11 +82,16 @@
     <jointpos name="hip_pos" joint="hip"/>
     <jointvel name="ankle_vel" joint="ankle"/>
     <jointvel name="hip_vel" joint="hip"/>
+    <!-- force plate under the clamped foot (base="fixed"): wrench from the world on the foot, at the sole centre -->
     <force name="sole_force" site="sole"/>
     <torque name="sole_torque" site="sole"/>
+    <!-- floor contact of the free foot (base="foot"): world-frame net force and torque about the returned point -->
+    <contact name="foot_contact" geom1="floor" body2="foot" data="found force torque pos" reduce="netforce" num="1"/>
     <framepos name="sole_pos" objtype="site" objname="sole"/>
     <framexaxis name="sole_xaxis" objtype="site" objname="sole"/>
     <framezaxis name="sole_zaxis" objtype="site" objname="sole"/>
+    <!-- whole-body CoM and its velocity (the foot is the root body): the capture point xi = c + cdot / omega -->
     <subtreecom name="com" body="foot"/>
+    <subtreelinvel name="com_vel" body="foot"/>
   </sensor>
 </mujoco>

@@ -1,7 +1,11 @@
 """The lower body as a sagittal double inverted pendulum (thesis ch. 2.4 and 5, docs/sources.md#double-pendulum).
 
 Point masses m1 at l1 (ankle to hip) and m2 at l2 above the hip; joint damping k (docs/sources.md#double-pendulum:
-"a damping of 0.1 N m s at each joint"); TEO's foot clamped on a force plate (docs/sources.md#teo-foot).
+"a damping of 0.1 N m s at each joint"); TEO's foot (docs/sources.md#teo-foot: sole 0.245 x 0.14 m, ankle axis
+0.070 m from the heel and 0.123 m above the sole, 3.13 kg, the same foot as the ankle prototype's) clamped on a
+force plate (``base="fixed"``) or standing free on the floor (``base="foot"``): then the foot tips about a sole
+edge once the ZMP reaches it, i.e. once the ankle torque exceeds what the sole can react, about m g d for the
+distance d from the ankle's ground projection to that edge.
 The hip joint is relative: theta2 (absolute, docs/sources.md#double-pendulum) = ankle + hip. Torque limits are EST
 (not published): 800 N m at the ankle, 300 N m at the hip, enough for the thesis's ranges.
 """
@@ -16,7 +20,7 @@ import numpy as np
 
 from ..validation import check_choice, check_positive, check_real
 from .actuation import ACTUATION_MODES, configure_actuators
-from .ankle import _asset
+from .ankle import BASES, _asset
 from .spec import FootSpec, RobotSpec
 
 DIP_SPEC = RobotSpec(
@@ -24,7 +28,7 @@ DIP_SPEC = RobotSpec(
     joints=("ankle", "hip"),
     actuators=("ankle", "hip"),
     feet=(FootSpec(body="foot", sole_site="sole", length=0.245, width=0.14, ankle_to_heel=0.070,
-                   ankle_height=0.123),),
+                   ankle_height=0.123, contact_sensor="foot_contact"),),
     published={"m1": 50.0, "l1": 1.0, "m2": 20.0, "l2": 0.2, "friction": 0.1, "gravity": 9.8,
                "eig_fast": 8.55, "eig_slow": 3.03},
     nominal_pose={"ankle": 0.0, "hip": 0.0},
@@ -42,6 +46,7 @@ class DIPParams:
     l2: float = 0.2
     friction: float = 0.1
     gravity: float = 9.8
+    base: str = "fixed"         # "fixed": foot clamped on a force plate; "foot": the foot stands on the floor
     actuation: str = "torque"
     ankle_torque_limit: float = 800.0
     hip_torque_limit: float = 300.0
@@ -53,6 +58,7 @@ class DIPParams:
                      "servo_kp", "servo_kv"):
             check_positive(name, getattr(self, name))
         check_real("friction", self.friction, low=0.0)
+        check_choice("base", self.base, BASES)
         check_choice("actuation", self.actuation, ACTUATION_MODES)
 
     @property
@@ -98,6 +104,8 @@ def build_dip_model(params: DIPParams) -> mujoco.MjModel:
     spec.geom("trunk_mass").pos = [0, 0, params.l2]
     for joint in DIP_SPEC.joints:
         spec.joint(joint).damping = [params.friction, 0.0, 0.0]
+    if params.base == "foot":
+        spec.body("foot").add_freejoint(name="foot_free")
     configure_actuators(spec, DIP_SPEC.joints, params.actuation, params.torque_limits,
                         (params.servo_kp,) * 2, (params.servo_kv,) * 2)
     return spec.compile()

@@ -95,6 +95,12 @@ class Task(ABC):
         """Sample row ``row``'s episode (its ``reference``, ``push``, ``prev_action``/``prev_ctrl``
         entries of ``state``, drawing from ``state.rng[row]`` only); return its initial (qpos, qvel)."""
 
+    def potential(self, sensordata: np.ndarray) -> np.ndarray | None:
+        """Shaping potential Phi (n,) of states read from sensordata (n, nsensordata), or None for tasks without
+        potential-based shaping. The core stores it in ``state.potential`` after a reset; ``evaluate`` then
+        reports the next one as ``info["potential"]``."""
+        return None
+
     def reference(self, state: EpisodeState, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> Any:
         """The reference of batch ``rows`` at times t (n,), computed once per step by the core and handed
         to :meth:`observe` and :meth:`evaluate`; None for tasks without one."""

@@ -9,8 +9,24 @@ reference and its first two derivatives (zero for ``task="balance"``).
 Action (float32, [-1, 1]^J): the MuJoCo ``ctrl`` of the normalized actuators
 (:mod:`biped_envs.robots.actuation`).
 Reward: ``tracking`` (Gaussian kernel of the angle error) + ``zmp_margin`` (bounded kernel of
-the signed ZMP margin to the sole) + ``zmp_outside`` (distance outside the sole) + ``control``
-(mean squared action) + ``alive``, weighted by the config; each term in ``info``.
+the signed ZMP margin to the sole) + ``zmp_outside`` (distance outside the sole) + ``capture_margin``
+(the same kernel of the capture point's margin to the sole) + ``zmp_shaping`` (potential-based
+shaping with the ZMP-margin kernel as potential) + ``control`` (mean squared action) + ``alive``,
+weighted by the config (weight 0 disables a term); each term in ``info``.
+
+ZMP stability terms:
+
+* ZMP margin m (m, positive inside the sole): kernel k(m) = 1 - exp(-max(m, 0) / s)
+  (:func:`biped_envs.physics.zmp_kernel`), outside penalty max(-m, 0).
+* Capture point of the CoM c (``subtreecom`` / ``subtreelinvel`` sensors of the root body):
+  xi = c + c_dot / omega, omega = sqrt(g / z_c), z_c = c_z (Pratt et al. 2006; Englsberger et al.
+  2011); its margin to the sole in the same kernel (scale ``reward_scales.capture_margin``).
+* Shaping (Ng, Harada & Russell 1999, ICML, Theorem 1): F = gamma Phi(s') - Phi(s) with
+  Phi = k(ZMP margin), gamma = ``shaping_gamma`` (the agent's discount, so that the optimal policy
+  is unchanged), Phi = 0 in terminal states.
+
+Pushes on the sagittal double pendulum act along x only (their lateral component is dropped: the
+model has no lateral joint, and on a free foot a lateral push would only tip the foot sideways).
 """
 
 from __future__ import annotations
@@ -25,7 +41,7 @@ from gymnasium import spaces
 
 from .. import physics, rewards
 from ..config import ConfigError
-from ..pushes import PushGenerator
+from ..pushes import PushGenerator, check_push_schedule
 from ..references import Schedule, interleave_joints, random_setpoints, thesis_step_setpoints
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
@@ -51,6 +67,7 @@ class Platform:
     to_absolute: np.ndarray          # absolute link angles = q @ to_absolute.T
     references: tuple[str, ...]
     default_reference: str
+    sagittal: bool = False           # planar model: pushes act along x only
 
 
 class PendulumTask(Task):
@@ -58,13 +75,16 @@ class PendulumTask(Task):
 
     def __init__(self, platform: Platform, **kwargs: Any):
         param_names = {f.name for f in fields(platform.params_cls)}
-        own = {"task", "reference", "pushes", "config", "episode_seconds", "reset_noise_deg"}
+        own = {"task", "reference", "pushes", "push_schedule", "config", "episode_seconds", "reset_noise_deg"}
         check_kwargs(f"biped_envs/{platform.name}", kwargs, param_names | own)
         self.platform = platform
         self.task = check_choice("task", kwargs.pop("task", "track"), TASKS)
         default_ref = platform.default_reference
         self.reference_kind = check_choice("reference", kwargs.pop("reference", default_ref), platform.references)
-        self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", self.task == "balance"))
+        schedule = kwargs.pop("push_schedule", None)
+        self.push_schedule = None if schedule is None else check_push_schedule(schedule)
+        default_pushes = self.task == "balance" and self.push_schedule is None
+        self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", default_pushes))
         overrides = {}
         for key in ("episode_seconds", "reset_noise_deg"):
             if key in kwargs:
@@ -101,10 +121,17 @@ class PendulumTask(Task):
             self._fixed_sole = None
             self._foot_z_adr = int(model.jnt_qposadr[model.joint("foot_free").id]) + 2
             self._foot_rest_z = _settled_height(model, self._foot_z_adr)
+            self.standing_qpos = model.qpos0.copy()
+            self.standing_qpos[self._foot_z_adr] = self._foot_rest_z
         else:
             self._plate_f = sensor_slice(model, "sole_force")
             self._plate_t = sensor_slice(model, "sole_torque")
             self._fixed_sole = _site_world_position(model, foot.sole_site)
+            self.standing_qpos = model.qpos0.copy()
+        self._com = sensor_slice(model, "com")
+        self._com_vel = sensor_slice(model, "com_vel")
+        #: push directions of a push sweep: along x for the sagittal model, else +-x and +-y
+        self.sweep_directions = ("+x", "-x") if platform.sagittal else ("+x", "-x", "+y", "-y")
         total_mass = float(model.body_subtreemass[0])
         self.min_fz = self.settings.min_normal_force_fraction * total_mass * self.params.gravity
         self.weights = dict(self.settings.reward_weights)
@@ -113,7 +140,8 @@ class PendulumTask(Task):
             bodies = [model.body(i).name for i in range(1, model.nbody)]
             raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
         self.push_body = model.body(push_body).id
-        self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled, self.dt)
+        self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled, self.dt,
+                                    self.push_schedule)
 
     # ----------------------------------------------------------------- batch
     def new_reference(self, n: int) -> Schedule:
@@ -169,7 +197,10 @@ class PendulumTask(Task):
         sched.deltas[row] = np.diff(pts, axis=0)
         qpos = self.model.qpos0.copy()
         if self.task == "balance":
-            tilt = math.radians(self.settings.balance_tilt_deg)
+            tilt_deg = self.settings.balance_tilt_deg
+            if self.free_foot and self.settings.free_foot_tilt_deg is not None:
+                tilt_deg = self.settings.free_foot_tilt_deg  # statically stable starts only
+            tilt = math.radians(tilt_deg)
             q = rng.uniform(-tilt, tilt, size=self.njoints)
             q = np.linalg.solve(self.platform.to_absolute, q)  # tilt the absolute link angles
         else:
@@ -183,6 +214,12 @@ class PendulumTask(Task):
         state.prev_ctrl[row] = 0.0
         self.pusher.reset_row(state.push, row, rng)
         return qpos, qvel
+
+    def apply_pushes(self, state: EpisodeState, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
+        """The pushes of :class:`~biped_envs.tasks.base.Task`, along x only on the sagittal model."""
+        super().apply_pushes(state, t, xfrc, active)
+        if self.platform.sagittal:
+            xfrc[:, self.push_body, 1] = 0.0
 
     # -------------------------------------------------------------- readouts
     def joint_state(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -220,6 +257,28 @@ class PendulumTask(Task):
         margin = np.where(valid, margin, physics.NO_SUPPORT_MARGIN)
         return zmp, valid, margin, force[:, 2].copy()
 
+    def sole_local(self, sensordata: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """World points (N, 2) on the floor in the sole frame (N, 2): origin at the sole centre, x along the sole."""
+        if not self.free_foot:
+            return points - self._fixed_sole[:2]
+        centre = sensordata[:, self._sole_pos]
+        xaxis = sensordata[:, self._sole_x]
+        heading = np.arctan2(xaxis[:, 1], xaxis[:, 0])
+        d = points - centre[:, :2]
+        c, s = np.cos(heading), np.sin(heading)
+        return np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], axis=1)
+
+    def capture_margin(self, sensordata: np.ndarray) -> np.ndarray:
+        """Signed margin (N,) of the CoM's capture point xi = c + c_dot / omega to the sole (module docstring)."""
+        xi = physics.capture_point(sensordata[:, self._com], sensordata[:, self._com_vel], g=self.params.gravity)
+        return physics.rectangle_margin(self.sole_local(sensordata, xi), self.foot.length, self.foot.width)
+
+    def potential(self, sensordata: np.ndarray) -> np.ndarray | None:
+        """Phi = ZMP-margin kernel of the shaping term, or None when its weight is 0."""
+        if self.weights["zmp_shaping"] == 0.0:
+            return None
+        return physics.zmp_kernel(self.zmp(sensordata)[2], self.settings.reward_scales["zmp_margin"])
+
     # ------------------------------------------------------------ evaluation
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
                  state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
@@ -229,15 +288,9 @@ class PendulumTask(Task):
         err = q - r
         zmp, valid, margin, fz = self.zmp(sensordata)
         scales = self.settings.reward_scales
-        terms = {
-            "tracking": rewards.gaussian_kernel(err, math.radians(scales["tracking_deg"])),
-            "zmp_margin": physics.zmp_kernel(margin, scales["zmp_margin"]),
-            "zmp_outside": physics.outside_penalty(margin),
-            "control": rewards.control_cost(action),
-            "alive": np.ones(q.shape[0]),
-        }
-        reward, parts = rewards.compose(terms, self.weights)
-        terminated = np.zeros(q.shape[0], dtype=bool)
+        n = q.shape[0]
+        kernel = physics.zmp_kernel(margin, scales["zmp_margin"])
+        terminated = np.zeros(n, dtype=bool)
         info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin, "tracking_error": err,
                 "foot_tipping": margin < 0.0, "normal_force": fz}
         if self.task == "balance":
@@ -249,6 +302,24 @@ class PendulumTask(Task):
             tipped = sensordata[:, self._sole_z][:, 2] < math.cos(math.radians(self.settings.foot_tip_deg))
             terminated |= tipped
             info["foot_tipped"] = tipped
+        terms = {
+            "tracking": rewards.gaussian_kernel(err, math.radians(scales["tracking_deg"])),
+            "zmp_margin": kernel,
+            "zmp_outside": physics.outside_penalty(margin),
+            "capture_margin": np.zeros(n),
+            "zmp_shaping": np.zeros(n),
+            "control": rewards.control_cost(action),
+            "alive": np.ones(n),
+        }
+        if self.weights["capture_margin"] != 0.0:
+            cp_margin = self.capture_margin(sensordata)
+            terms["capture_margin"] = physics.zmp_kernel(cp_margin, scales["capture_margin"])
+            info["capture_margin"] = cp_margin
+        if self.weights["zmp_shaping"] != 0.0:  # F = gamma Phi(s') - Phi(s), Phi(terminal) = 0
+            phi = np.where(terminated, 0.0, kernel)
+            terms["zmp_shaping"] = self.settings.shaping_gamma * phi - state.potential
+            info["potential"] = phi
+        reward, parts = rewards.compose(terms, self.weights)
         info.update(parts)
         return reward, terminated, info
 

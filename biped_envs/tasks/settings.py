@@ -81,8 +81,8 @@ class BaseTaskSettings:
             check_positive(f"reward_scales.{k}", v)
 
 
-REWARD_TERMS = ("tracking", "zmp_margin", "zmp_outside", "control", "alive")
-REWARD_SCALES = ("tracking_deg", "zmp_margin")
+REWARD_TERMS = ("tracking", "zmp_margin", "zmp_outside", "capture_margin", "zmp_shaping", "control", "alive")
+REWARD_SCALES = ("tracking_deg", "zmp_margin", "capture_margin")
 
 
 @dataclass(frozen=True)
@@ -90,8 +90,16 @@ class TaskSettings(BaseTaskSettings):
     """The pendulum tasks' settings (configs/envs/ankle_prototype.yaml, double_pendulum.yaml)."""
 
     balance_tilt_deg: float = 5.0
+    free_foot_tilt_deg: float | None = None   # balance task on base="foot" (None: balance_tilt_deg)
     fall_deg: float = 20.0
     foot_tip_deg: float = 10.0
+    shaping_gamma: float = 0.99     # gamma of the potential-based ZMP shaping (the agent's discount)
     reference: ReferenceSettings = section_field(ReferenceSettings)
     reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS)
     reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.free_foot_tilt_deg is not None:
+            check_real("free_foot_tilt_deg", self.free_foot_tilt_deg, low=0.0)
+        check_real("shaping_gamma", self.shaping_gamma, low=0.0, high=1.0)

@@ -15,6 +15,8 @@ field              shape        meaning
                                 targets reads it)
 ``push``           PushState    push times, forces and deterministic schedules (:mod:`biped_envs.pushes`)
 ``reference``      Schedule     the reference set-point schedule (pendulum tasks), else ``None``
+``potential``      (N,)         the shaping potential Phi(s) of the row's current state (tasks with
+                                potential-based shaping; zeros otherwise)
 =================  ===========  ==========================================================================
 
 Who writes what:
@@ -24,7 +26,8 @@ Who writes what:
 * ``BatchCore.step``: ``Task.apply_pushes`` advances ``push`` (the push generator draws from ``rng`` only
   for active rows whose push starts); after the physics, ``step += 1``; the task's ``reference``,
   ``observe`` and ``evaluate`` only *read* the state; then the core writes ``prev_action`` (the clipped
-  action) and ``prev_ctrl`` (the ctrl sent).
+  action) and ``prev_ctrl`` (the ctrl sent); ``potential`` from ``info["potential"]`` when the task reports
+  one (and, after a reset, from ``Task.potential`` of the initial state).
 """
 
 from __future__ import annotations
@@ -60,6 +63,11 @@ class EpisodeState:
     prev_ctrl: np.ndarray
     push: PushState
     reference: Schedule | None = None
+    potential: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.potential is None:
+            self.potential = np.zeros(self.step.shape[0])
 
     @property
     def num_rows(self) -> int:

@@ -4,8 +4,11 @@ frame_skip: 1              # control at 500 Hz, as the thesis
 episode_seconds: 8.0       # the thesis's DIP test lasts 8 s
 reset_noise_deg: 0.5
 balance_tilt_deg: 5.0
+free_foot_tilt_deg: 2.0    # base="foot": initial tilt of the absolute link angles (CoM within 0.034 m of the
+                           # ankle's projection, inside the sole: heel 0.070 m behind, toe 0.175 m ahead)
 fall_deg: 45.0             # balance task: |absolute link angle| beyond this is a fall
 foot_tip_deg: 10.0
+shaping_gamma: 0.99        # gamma of the zmp_shaping term (the agent's discount)
 min_normal_force_fraction: 0.05
 reference:
   # thesis §5.3: smooth references, ankle between -27 and -10 deg, hip between -17 and -10 deg, 8 s.
@@ -20,16 +23,24 @@ reference:
   motor_bandwidth: 6.0
   random_low_deg: [-20.0, -20.0]
   random_high_deg: [20.0, 20.0]
+  # base="foot": statically stable set points only (CoM projection inside the sole: 50 kg at 1 m and 20 kg
+  # 0.2 m above the hip over a 3.13 kg foot, heel 0.070 m and toe 0.175 m from the ankle -> CoM x within
+  # -0.034..0.117 m on this box), with a margin of at least 0.036 m
+  free_foot_low_deg: [-1.5, -10.0]
+  free_foot_high_deg: [6.0, 10.0]
   random_count: 4
 reward_weights:
   tracking: 1.0
   zmp_margin: 0.5
   zmp_outside: -20.0
+  capture_margin: 0.0       # capture-point margin kernel (0: off)
+  zmp_shaping: 0.0          # potential-based shaping gamma Phi(next) - Phi(now), Phi = ZMP-margin kernel (0: off)
   control: -0.05
   alive: 0.0
 reward_scales:
   tracking_deg: 3.0
   zmp_margin: 0.03
+  capture_margin: 0.05      # m
 push:
   body: link1
   impulse: [10.0, 30.0]

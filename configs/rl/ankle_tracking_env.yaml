@@ -9,6 +9,7 @@ reset_noise_deg: 0.5       # uniform initial-angle noise around the reference st
 balance_tilt_deg: 5.0      # uniform initial tilt per plane (balance task)
 fall_deg: 20.0             # balance task: |angle| beyond this is a fall
 foot_tip_deg: 10.0         # base="foot": sole tilt beyond this ends the episode
+shaping_gamma: 0.99        # gamma of the zmp_shaping term (the agent's discount)
 min_normal_force_fraction: 0.05   # ZMP undefined below this fraction of the weight
 reference:
   amplitude_deg: 10.0      # thesis: steps between +10 and -10 deg
@@ -29,11 +30,14 @@ reward_weights:
   tracking: 1.0
   zmp_margin: 0.0          # default 0.5
   zmp_outside: 0.0         # default -20
+  capture_margin: 0.0       # capture-point margin kernel (0: off)
+  zmp_shaping: 0.0          # potential-based shaping gamma Phi(next) - Phi(now), Phi = ZMP-margin kernel (0: off)
   control: -0.05
   alive: 0.0
 reward_scales:
   tracking_deg: 10.0       # default 3: a wider kernel still has a gradient at the PID's ~6 deg errors
   zmp_margin: 0.03         # m
+  capture_margin: 0.05      # m
 push:
   body: pendulum
   impulse: [2.0, 6.0]      # N s, uniform per push

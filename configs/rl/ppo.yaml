@@ -39,3 +39,20 @@ biped_envs/AnklePrototype-v0:
   eval: {freq: 25000, episodes: 4, seed: 10000}
   checkpoint: {freq: 25000, keep: 2}
   residual_scale: 0.3
+
+# Shipped agent ppo-dip-balance: a residual on the ZMP-clipped model-matching law (`--residual model-matching`),
+# balance on the free foot with the ZMP-stability rewards (env kwargs task=balance base=foot
+# config=envs/double_pendulum_foot.yaml). The sole reacts at most ~50 N m (heel) / ~125 N m (toe) of the 800 N m
+# ankle range, so exploration noise on the full action tips the foot in a few steps: small initial noise
+# (std e^-3 of the residual, i.e. 12 N m at the ankle).
+biped_envs/DoublePendulum-v0:
+  total_timesteps: 1200000
+  num_envs: 16
+  n_steps: 256
+  batch_size: 1024
+  gamma: 0.99
+  normalize: {gamma: 0.99}
+  eval: {freq: 100000, episodes: 4, seed: 10000}
+  checkpoint: {freq: 100000, keep: 2}
+  residual_scale: 0.3
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
