@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 import yaml
 
-import biped_envs  # noqa: F401
+import biped_envs
 from agents.controllers.balance import BalanceGains, BalancePolicy
 from agents.controllers.common import policy_settings
 from agents.evaluate import evaluate
 from agents.policy import make_policy
-from agents.push_sweep import ankle_only_bounds, push_sweep
+from agents.push_sweep import ankle_only_bounds, push_sweep, sweepable_envs
 from biped_envs.core import BatchCore
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 
@@ -214,9 +214,8 @@ def test_push_sweep_coarse(trials):
         push_sweep(ENV_ID, lambda e: make_policy("balance", e), env_kwargs={"push_schedule": []}, progress=False)
     with pytest.raises(ValueError, match="direction"):
         push_sweep(ENV_ID, lambda e: make_policy("balance", e), directions=("up",), progress=False)
-    with pytest.raises(ValueError, match=r"AnklePrototype-v0 has none. Supported envs: "
-                                         r"biped_envs/TEOBalance-v0, biped_envs/TEOSquat-v0$"):
-        push_sweep("biped_envs/AnklePrototype-v0", lambda e: None, progress=False)
+    # every registered env takes deterministic pushes now (the pendulums since base="foot" on the DIP)
+    assert sweepable_envs() == list(biped_envs.ENV_IDS)
 
 
 def test_push_sweep_cli(tmp_path, capsys):
