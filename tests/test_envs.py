@@ -544,7 +544,11 @@ def test_balance_with_pushes(env_id, pendulum_config):
     assert active.any(), "no push within 0.6 s although the interval is 0.05-0.15 s"
     np.testing.assert_array_equal(forces[:, 2:], 0.0)  # horizontal force, no torque
     mag = np.linalg.norm(forces[active], axis=1)
-    assert np.all(mag >= p.impulse[0] / p.duration - 1e-9) and np.all(mag <= p.impulse[1] / p.duration + 1e-9)
+    if task.platform.sagittal:  # the sagittal DIP keeps the push's x component only
+        np.testing.assert_array_equal(forces[:, 1], 0.0)
+        assert np.all(mag <= p.impulse[1] / p.duration + 1e-9)
+    else:
+        assert np.all(mag >= p.impulse[0] / p.duration - 1e-9) and np.all(mag <= p.impulse[1] / p.duration + 1e-9)
     # the pushes are what makes the trajectory differ from the unpushed one
     quiet = gym.make(env_id, pushes=False, **kw)
     o1, _ = env.reset(seed=1)

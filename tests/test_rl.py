@@ -10,6 +10,7 @@ import warnings
 from pathlib import Path
 
 import gymnasium as gym
+import yaml
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
@@ -357,3 +358,24 @@ def test_compare_push_sweep_and_capture_point_on_teo():
     assert all(v["max_recoverable_impulse"] > 0 for v in row["push_sweep"].values())
     assert row["metrics"]["capture_margin_min_mm"] <= row["metrics"]["capture_margin_p5_mm"]
     assert "push +x (N s)" in markdown_table(result) and "CP margin min (mm)" in markdown_table(result)
+
+
+def test_cli_train_env_kwargs_are_recorded(tmp_path, capsys):
+    """``biped train --env-kwargs k=v``: merged over the config's env_kwargs, recorded in config.yaml, and the
+    training env is built with them (the free-foot DIP's model has the foot's free joint)."""
+    run_dir = tmp_path / "dip"
+    argv = ["train", "--env", "biped_envs/DoublePendulum-v0", "--algo", "ppo", "--run-dir", str(run_dir), "--quiet",
+            "--set", "num_envs=2", "n_steps=32", "batch_size=32", "n_epochs=1", "total_timesteps=64", "eval.freq=0",
+            "checkpoint.freq=64", "env_kwargs.episode_seconds=0.2",
+            "--env-kwargs", "task=balance", "base=foot", "config=envs/double_pendulum_foot.yaml"]
+    assert main(argv) == 0
+    cfg = yaml.safe_load((run_dir / "config.yaml").read_text())["config"]["env_kwargs"]
+    assert cfg == {"episode_seconds": 0.2, "task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    env = gym.make_vec("biped_envs/DoublePendulum-v0", num_envs=1, **cfg)
+    policy = SB3Policy(env, run_dir)
+    obs, _ = env.reset(seed=0)
+    assert policy.predict(obs)[0].shape == (1, 2)
+    assert env.unwrapped.task.free_foot
+    env.close()
+    with pytest.raises(SystemExit, match="--resume continues"):
+        main(["train", "--resume", str(run_dir), "--env-kwargs", "base=fixed", "--quiet"])
