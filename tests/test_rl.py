@@ -379,3 +379,19 @@ def test_cli_train_env_kwargs_are_recorded(tmp_path, capsys):
     env.close()
     with pytest.raises(SystemExit, match="--resume continues"):
         main(["train", "--resume", str(run_dir), "--env-kwargs", "base=fixed", "--quiet"])
+
+
+def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
+    """ppo-dip-balance (a PPO residual on the ZMP-clipped model matching, trained on the free foot) loads by name;
+    its recorded env kwargs are the free foot's; on the clamped base it keeps the pushed DIP upright."""
+    from agents.evaluate import evaluate
+    from agents.rl.artifact import ZOO, ZOO_DIR, read_run_config
+
+    assert ZOO["ppo-dip-balance"][1] == "biped_envs/DoublePendulum-v0"
+    cfg = read_run_config(ZOO_DIR / ZOO["ppo-dip-balance"][0])
+    assert cfg["residual"]["policy"] == "model-matching"
+    assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    kw = {"task": "balance", "config": "envs/double_pendulum_foot.yaml", "episode_seconds": 4.0}
+    m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
+                 num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
+    assert m["fall_rate"] == 0.0

@@ -25,6 +25,7 @@ ZOO_DIR = Path(__file__).resolve().parents[1] / "zoo"
 #: shipped agent name -> (directory under agents/zoo, env id it was trained on)
 ZOO: dict[str, tuple[str, str]] = {
     "ppo-ankle": ("ppo-ankle", "biped_envs/AnklePrototype-v0"),
+    "ppo-dip-balance": ("ppo-dip-balance", "biped_envs/DoublePendulum-v0"),
 }
 PREFIX = "sb3:"
 
