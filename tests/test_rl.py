@@ -10,6 +10,7 @@ import warnings
 from pathlib import Path
 
 import gymnasium as gym
+import yaml
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
@@ -357,3 +358,40 @@ def test_compare_push_sweep_and_capture_point_on_teo():
     assert all(v["max_recoverable_impulse"] > 0 for v in row["push_sweep"].values())
     assert row["metrics"]["capture_margin_min_mm"] <= row["metrics"]["capture_margin_p5_mm"]
     assert "push +x (N s)" in markdown_table(result) and "CP margin min (mm)" in markdown_table(result)
+
+
+def test_cli_train_env_kwargs_are_recorded(tmp_path, capsys):
+    """``biped train --env-kwargs k=v``: merged over the config's env_kwargs, recorded in config.yaml, and the
+    training env is built with them (the free-foot DIP's model has the foot's free joint)."""
+    run_dir = tmp_path / "dip"
+    argv = ["train", "--env", "biped_envs/DoublePendulum-v0", "--algo", "ppo", "--run-dir", str(run_dir), "--quiet",
+            "--set", "num_envs=2", "n_steps=32", "batch_size=32", "n_epochs=1", "total_timesteps=64", "eval.freq=0",
+            "checkpoint.freq=64", "env_kwargs.episode_seconds=0.2",
+            "--env-kwargs", "task=balance", "base=foot", "config=envs/double_pendulum_foot.yaml"]
+    assert main(argv) == 0
+    cfg = yaml.safe_load((run_dir / "config.yaml").read_text())["config"]["env_kwargs"]
+    assert cfg == {"episode_seconds": 0.2, "task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    env = gym.make_vec("biped_envs/DoublePendulum-v0", num_envs=1, **cfg)
+    policy = SB3Policy(env, run_dir)
+    obs, _ = env.reset(seed=0)
+    assert policy.predict(obs)[0].shape == (1, 2)
+    assert env.unwrapped.task.free_foot
+    env.close()
+    with pytest.raises(SystemExit, match="--resume continues"):
+        main(["train", "--resume", str(run_dir), "--env-kwargs", "base=fixed", "--quiet"])
+
+
+def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
+    """ppo-dip-balance (a PPO residual on the ZMP-clipped model matching, trained on the free foot) loads by name;
+    its recorded env kwargs are the free foot's; on the clamped base it keeps the pushed DIP upright."""
+    from agents.evaluate import evaluate
+    from agents.rl.artifact import ZOO, ZOO_DIR, read_run_config
+
+    assert ZOO["ppo-dip-balance"][1] == "biped_envs/DoublePendulum-v0"
+    cfg = read_run_config(ZOO_DIR / ZOO["ppo-dip-balance"][0])
+    assert cfg["residual"]["policy"] == "model-matching"
+    assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    kw = {"task": "balance", "config": "envs/double_pendulum_foot.yaml", "episode_seconds": 4.0}
+    m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
+                 num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
+    assert m["fall_rate"] == 0.0
