@@ -119,7 +119,7 @@ def test_non_finite_action_single(env_id, bad):
     env.reset(seed=0)
     action = np.zeros(env.action_space.shape, dtype=np.float32)
     action[-1] = bad
-    with pytest.raises(ValueError, match=r"action contains NaN or inf .*component 1.*must be finite"):
+    with pytest.raises(ValueError, match=rf"action contains NaN or inf .*component {action.size - 1}\b.*must be finite"):
         env.step(action)
     # the failed call changed nothing: the env still steps
     obs, *_ = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
