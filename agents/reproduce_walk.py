@@ -32,8 +32,7 @@ THESIS = {"steps": 12, "step_length": 0.08, "com_height": 0.32, "preview_time": 
 #: knee bend kept through the pattern when choosing the multibody walking height (deg)
 MIN_WALK_KNEE_DEG = 20.0
 HEIGHT_GRID = 0.0025
-#: s: the preview sum truncated at the preview time leaves Gx[0] + sum Gp != 0, so a pattern that starts at rest
-#: away from the origin gets a small kick in its first samples (0.75 s preview: 7.6 mm at t = 0.01 s)
+#: s: the maximum is also reported after this start time (the pattern starts at rest, so both agree)
 START_TRANSIENT = 0.5
 
 
@@ -304,9 +303,10 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         f"| CoM height, period | preview | RMS (mm) | max (mm) | max after {START_TRANSIENT} s (mm) |",
         "|---|---|---|---|---|", *crow,
         "",
-        f"The largest error of the 0.75 s preview is at t = 0.01 s: the preview sum truncated at the preview time",
-        "leaves Gx[0] + sum Gp != 0, so a pattern at rest away from the origin (here x0 = -0.037 m) gets a kick in",
-        "its first samples; 1.6 s of preview makes it negligible.",
+        "RMS and max of the 2-D error |p - p_ref|; per axis (x / y) see results.json. The preview control runs",
+        "relative to the pattern's first ZMP sample (biped_envs.gait.pattern_generator): the law truncated at the",
+        "preview time is not translation invariant (Gx[0] + sum Gp != 0), so a pattern resting away from the origin",
+        "would otherwise get a kick in its first samples.",
         "",
         "## Multibody simulation (MuJoCo, zmp-preview policy, position servos)",
         "",
