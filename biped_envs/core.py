@@ -9,8 +9,8 @@ trajectories on both paths.
 
 One step: the task maps the clipped action to the MuJoCo ctrl (``Task.controls``, e.g. servo targets
 around the nominal pose, rate-limited), advances the pushes, the physics runs, the reference is
-computed once and handed to ``observe`` and ``evaluate`` (which only read the state), then the core
-records ``prev_action`` / ``prev_ctrl``.
+computed once and handed to ``observe`` and ``evaluate`` (which only read the state; ``Task.outputs``
+runs the three, or a task's fused kernel of them), then the core records ``prev_action`` / ``prev_ctrl``.
 
 Diverging physics (non-finite state or sensors, or MuJoCo's own reset after a bad
 acceleration, seen as a jump of the simulation clock) terminates the row with
@@ -24,6 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
+from . import kernels
 from .sim import BatchSim
 from .tasks.base import Task
 from .tasks.state import EpisodeState
@@ -120,9 +121,7 @@ class BatchCore:
         any_error = bool(error.any())
         if any_error:
             sensordata = np.where(error[:, None], 0.0, np.nan_to_num(sensordata))
-        ref = task.reference(st, t)
-        reward, terminated, info = task.evaluate(sensordata, action, ref, st)
-        obs = task.observe(sensordata, ref)
+        obs, reward, terminated, info = task.outputs(sensordata, action, st, t)
         st.prev_action[:] = action
         st.prev_ctrl[:] = ctrl
         if any_error:
@@ -141,9 +140,13 @@ class BatchCore:
     def _diverged(self, t: np.ndarray) -> np.ndarray:
         """Rows whose state or sensors are non-finite, whose clock jumped (MuJoCo's reset after a
         bad acceleration) or whose speed exceeds :data:`MAX_JOINT_SPEED`. Finiteness is read from
-        row sums (NaN and inf propagate), with the exact test only for rows whose sum is not finite."""
+        row sums (NaN and inf propagate), with the exact test only for rows whose sum is not finite; with
+        :data:`biped_envs.kernels.AVAILABLE` the same test entry by entry in one compiled pass."""
         sim = self.sim
         state, sensordata = sim.state, sim.sensordata
+        if kernels.AVAILABLE:
+            qv = sim.qvel_slice
+            return kernels.diverged(state, sensordata, t, 0.5 * self._timestep, qv.start, qv.stop, MAX_JOINT_SPEED)
         finite = np.isfinite(state.sum(axis=1) + sensordata.sum(axis=1))
         if not finite.all():   # a non-finite entry, or an overflowing sum of finite ones
             finite = np.isfinite(state).all(axis=1) & np.isfinite(sensordata).all(axis=1)

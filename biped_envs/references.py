@@ -41,13 +41,12 @@ class Schedule:
 
         Switch times may be ``inf`` (never); they are clipped to :data:`NEVER` so the basis stays finite.
         """
-        dt = t[:, None] - np.minimum(self.times[rows], NEVER)
+        dt = self._elapsed(t, rows)
         basis = np.empty((dt.shape[0], 3, dt.shape[1]))
         if self.transition == "filtered":
             w = self.rate
-            on = dt > 0.0
-            x = dt * on
-            e = np.exp(-w * x) * on
+            on, x, decay = self._filtered_decay(dt)
+            e = decay * on
             wx = w * x
             basis[:, 0] = on - (1.0 + wx) * e
             basis[:, 1] = (w * w) * x * e
@@ -63,6 +62,23 @@ class Schedule:
             basis[:, 2] = (60.0 * inv * inv) * tau * one_minus * (1.0 - 2.0 * tau) * inside
         out = np.einsum("nsk,nkj->nsj", basis, self.deltas[rows])
         return self.r0[rows] + out[:, 0], out[:, 1], out[:, 2]
+
+
+    def _elapsed(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """t - t_k (n, K), switch times clipped to :data:`NEVER`."""
+        return t[:, None] - np.minimum(self.times[rows], NEVER)
+
+    def _filtered_decay(self, dt: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(on = dt > 0, x = dt * on, exp(-w x)) of the ``"filtered"`` transition at elapsed times dt."""
+        on = dt > 0.0
+        x = dt * on
+        return on, x, np.exp(-self.rate * x)
+
+    def decay(self, t: np.ndarray) -> np.ndarray:
+        """exp(-w x) (N, K), x = max(t - t_k, 0), of a ``"filtered"`` schedule at times t (N,): the one
+        transcendental of :meth:`evaluate`, for a compiled kernel that evaluates the rest row by row
+        (:func:`biped_envs.kernels.pendulum_step`) with the same bits."""
+        return self._filtered_decay(self._elapsed(t))[2]
 
 
 def thesis_step_setpoints(amplitude: float, period: float, duration: float, njoints: int,

@@ -122,6 +122,15 @@ class Task(ABC):
         """(reward (N,), terminated (N,), info arrays) for the step that ended with ``sensordata``, after
         ``action``, with reference ``ref``; reads ``state`` (e.g. ``prev_action``), never writes it."""
 
+    def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """(observation, reward, terminated, info) of every row after a step that ended at times t (N,):
+        the reference computed once, then :meth:`evaluate` and :meth:`observe`. Tasks may fuse the three
+        (e.g. a compiled kernel, :mod:`biped_envs.kernels`) as long as the results are theirs."""
+        ref = self.reference(state, t)
+        reward, terminated, info = self.evaluate(sensordata, action, ref, state)
+        return self.observe(sensordata, ref), reward, terminated, info
+
     @abstractmethod
     def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(zmp (N, 2), valid (N,), signed margin to the support polygon (N,), normal force)."""

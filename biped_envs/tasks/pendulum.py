@@ -23,10 +23,10 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from .. import physics, rewards
+from .. import kernels, physics, rewards
 from ..config import ConfigError
 from ..pushes import PushGenerator
-from ..references import Schedule, interleave_joints, random_setpoints, thesis_step_setpoints
+from ..references import NEVER, Schedule, interleave_joints, random_setpoints, thesis_step_setpoints
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
@@ -114,6 +114,22 @@ class PendulumTask(Task):
             raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
         self.push_body = model.body(push_body).id
         self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled, self.dt)
+        #: fuse reference, observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`)
+        self.use_kernel = kernels.AVAILABLE
+        self._no_decay = np.zeros((1, 1))
+        scales = self.settings.reward_scales
+        if self.free_foot:
+            c = self._contact.start
+            cols = (c + 1, c + 4, c + 7)
+        else:
+            cols = (self._plate_f.start, self._plate_t.start, 0)
+        cols += (self._sole_pos.start, self._sole_x.start, self._sole_z.start)
+        self._kernel_args = (
+            self.free_foot, np.array(cols, dtype=np.int64),
+            np.zeros(3) if self._fixed_sole is None else self._fixed_sole, float(self.min_fz),
+            0.5 * float(self.foot.length), 0.5 * float(self.foot.width), math.radians(scales["tracking_deg"]),
+            float(scales["zmp_margin"]), np.array([self.weights[k] for k in kernels.PENDULUM_TERMS], dtype=np.float64),
+            math.cos(math.radians(self.settings.foot_tip_deg)), float(physics.NO_SUPPORT_MARGIN))
 
     # ----------------------------------------------------------------- batch
     def new_reference(self, n: int) -> Schedule:
@@ -221,6 +237,42 @@ class PendulumTask(Task):
         return zmp, valid, margin, force[:, 2].copy()
 
     # ------------------------------------------------------------ evaluation
+    def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """:meth:`Task.outputs`; with :attr:`use_kernel`, one pass of :func:`biped_envs.kernels.pendulum_step`
+        over the rows (same quantities as :meth:`reference`, :meth:`evaluate`, :meth:`observe`; equal to
+        them bit for bit in the observation, the ZMP and the terminations; the reward terms behind
+        ``exp``/``expm1`` and the free foot's margin (``atan2``) to within an ulp of those functions)."""
+        if not self.use_kernel:
+            return super().outputs(sensordata, action, state, t)
+        sched = state.reference
+        if sched.transition == "filtered":
+            transition, decay = kernels.FILTERED, sched.decay(t)
+        else:
+            transition, decay = kernels.MIN_JERK, self._no_decay
+        obs, f, b = kernels.pendulum_step(sensordata, action, t, self._qqd_idx, sched.r0, sched.times,
+                                          sched.deltas, transition, float(sched.rate), NEVER, decay,
+                                          *self._kernel_args)
+        nj = self.njoints
+        valid, tipping = b[:, 0], b[:, 1]
+        margin = f[:, 2]
+        info = {"zmp": f[:, 0:2], "zmp_valid": valid, "zmp_margin": margin, "tracking_error": f[:, 4:4 + nj],
+                "foot_tipping": tipping, "normal_force": f[:, 3]}
+        terminated = np.zeros(obs.shape[0], dtype=bool)
+        if self.task == "balance":
+            absolute = obs[:, :nj] @ self.platform.to_absolute.T
+            fallen = np.any(np.abs(absolute) > math.radians(self.settings.fall_deg), axis=1)
+            terminated |= fallen
+            info["fallen"] = fallen
+        if self.free_foot:
+            tipped = b[:, 2]
+            terminated |= tipped
+            info["foot_tipped"] = tipped
+        base = 4 + nj
+        for k, name in enumerate(kernels.PENDULUM_TERMS):
+            info[f"reward/{name}"] = f[:, base + k]
+        return obs, f[:, base + 5], terminated, info
+
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
                  state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """Reward (N,), terminated (N,) and the info arrays of a step ending with reference ``ref``."""
