@@ -90,14 +90,21 @@ class BatchCore:
     def check_action(self, action: np.ndarray) -> np.ndarray:
         """Validate a (N, nu) action batch; return it as float64 clipped to [-1, 1]. Raise on
         wrong shape or non-finite values. One reduction decides finiteness: a sum of finite values
-        is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs."""
+        is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs. With
+        :data:`biped_envs.kernels.AVAILABLE`, float32/float64 actions are checked and clipped in one
+        compiled pass (the same values)."""
         action = np.asarray(action)
         if action.shape != (self.num_envs, self.nu):
             raise ValueError(f"action has shape {action.shape}; expected {(self.num_envs, self.nu)} "
                              f"(num_envs, action dim) in [-1, 1]")
-        if action.dtype.kind not in "fiu":
+        kind = action.dtype.kind
+        if kind not in "fiu":
             raise TypeError(f"action dtype {action.dtype} is not a real number type")
-        if action.dtype.kind == "f" and not math.isfinite(action.sum()) and not np.isfinite(action).all():
+        if kernels.AVAILABLE and kind == "f" and action.dtype.itemsize in (4, 8):
+            clipped, finite = kernels.clip_action(action)
+            if finite:
+                return clipped
+        if kind == "f" and not math.isfinite(action.sum()) and not np.isfinite(action).all():
             bad = np.argwhere(~np.isfinite(action))[0]
             raise ValueError(f"action contains NaN or inf (env {bad[0]}, component {bad[1]}: "
                              f"{action[tuple(bad)]}); actions must be finite, in [-1, 1]")

@@ -195,3 +195,19 @@ def diverged(state: np.ndarray, sensordata: np.ndarray, t: np.ndarray, max_clock
                 bad = True
         out[i] = bad
     return out
+
+
+@_jit
+def clip_action(action: np.ndarray) -> tuple[np.ndarray, bool]:
+    """(float64 copy of a (N, nu) action clipped to [-1, 1], every entry finite): the clip of
+    :meth:`biped_envs.core.BatchCore.check_action` (``minimum(., 1)`` then ``maximum(., -1)``)."""
+    n, m = action.shape
+    out = np.empty((n, m))
+    finite = True
+    for i in range(n):
+        for j in range(m):
+            a = np.float64(action[i, j])
+            if not math.isfinite(a):
+                finite = False
+            out[i, j] = _maximum(_minimum(a, 1.0), -1.0)
+    return out, finite

@@ -84,3 +84,24 @@ def test_diverged_kernel_equals_numpy_test(monkeypatch):
     assert plain.tolist() == [False, True, True, True, True, True, False, False]
     assert compiled.tolist() == plain.tolist()
     env.close()
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_clip_action_kernel_equals_numpy_clip(dtype, monkeypatch):
+    """check_action through the kernel: the same float64 values as NumPy's clip, a fresh array, and the
+    same error for a non-finite entry."""
+    env = gym.make_vec("biped_envs/DoublePendulum-v0", num_envs=4)
+    core: BatchCore = env.unwrapped.core
+    action = np.random.default_rng(2).normal(scale=1.5, size=(4, core.nu)).astype(dtype)
+    action[0, 0], action[1, 0] = 1.0, -1.0
+    compiled = core.check_action(action)
+    assert compiled.dtype == np.float64 and not np.shares_memory(compiled, action)
+    monkeypatch.setattr(kernels, "AVAILABLE", False)
+    plain = core.check_action(action)
+    assert compiled.tobytes() == plain.tobytes()
+    assert compiled.min() == -1.0 and compiled.max() == 1.0
+    monkeypatch.setattr(kernels, "AVAILABLE", True)
+    action[2, 1] = np.nan
+    with pytest.raises(ValueError, match=r"NaN or inf \(env 2, component 1"):
+        core.check_action(action)
+    env.close()

@@ -265,6 +265,9 @@ class TEOBalanceTask(Task):
                for f in TEO_SPEC.feet):
             self._sole_sensors = [(sensors[f"{f.sole_site}_pos"], sensors[f"{f.sole_site}_xaxis"])
                                   for f in TEO_SPEC.feet]
+            #: (F, 3) sensordata columns of the sole positions and x axes (one fancy index per step)
+            self._sole_pos_idx = np.stack([cols(f"{f.sole_site}_pos") for f in TEO_SPEC.feet])
+            self._sole_x_idx = np.stack([cols(f"{f.sole_site}_xaxis") for f in TEO_SPEC.feet])
         pelvis = model.body("pelvis").id
         psite = model.site("pelvis").id
         if model.site_bodyid[psite] != pelvis or np.any(model.site_pos[psite] != 0.0) or \
@@ -371,8 +374,8 @@ class TEOBalanceTask(Task):
     def sole_frames(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sole centres (N, F, 3) and headings (N, F) of the feet."""
         if self._sole_sensors is not None:
-            centres = np.stack([sensordata[:, p] for p, _ in self._sole_sensors], axis=1)
-            xs = np.stack([sensordata[:, x] for _, x in self._sole_sensors], axis=1)
+            centres = sensordata[:, self._sole_pos_idx]
+            xs = sensordata[:, self._sole_x_idx]
         else:
             pos = sensordata[:, self._pelvis_pos]
             rot = _quat_to_mat(sensordata[:, self._pelvis_quat])
@@ -386,8 +389,10 @@ class TEOBalanceTask(Task):
         c = sensordata[:, self._contact_idx]
         return c[..., 0] > 0, c[..., 1:4], c[..., 4:7], c[..., 7:10]
 
-    def readouts(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
-        """ZMP, support polygon, margins, CoM and capture point of each row."""
+    def readouts(self, sensordata: np.ndarray, frames: tuple[np.ndarray, np.ndarray] | None = None) -> dict[
+            str, np.ndarray]:
+        """ZMP, support polygon, margins, CoM and capture point of each row (``frames``: the rows'
+        :meth:`sole_frames`, if already computed)."""
         n = sensordata.shape[0]
         found, force, torque, point = self.contact_wrenches(sensordata)
         nf = found.shape[1]
@@ -396,7 +401,7 @@ class TEOBalanceTask(Task):
         cops, valid = cops.reshape(n, nf, 2), valid.reshape(n, nf)
         fz = force[..., 2]
         zmp, zmp_valid = physics.combine_cops(cops, fz, valid, self.min_fz)
-        centres, yaw = self.sole_frames(sensordata)
+        centres, yaw = self.sole_frames(sensordata) if frames is None else frames
         foot = TEO_SPEC.feet[0]
         corners = physics.sole_corners(centres[..., :2], yaw, foot.length, foot.width)
         loaded = found & (fz >= self.min_fz)
@@ -438,14 +443,24 @@ class TEOBalanceTask(Task):
         q = sensordata[:, self._pelvis_quat]
         return 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2)
 
-    def observe(self, sensordata: np.ndarray, ref: Any = None) -> np.ndarray:
+    def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """:meth:`Task.outputs` with the sole frames read once for :meth:`evaluate` and :meth:`observe`."""
+        ref = self.reference(state, t)
+        frames = self.sole_frames(sensordata)
+        reward, terminated, info = self.evaluate(sensordata, action, ref, state, frames)
+        return self.observe(sensordata, ref, frames), reward, terminated, info
+
+    def observe(self, sensordata: np.ndarray, ref: Any = None,
+                frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """The observation (module docstring); ``frames``: the rows' :meth:`sole_frames`, if already computed."""
         q = sensordata[:, self._q]
         qd = sensordata[:, self._qd]
         height = sensordata[:, self._pelvis_pos][:, 2:3]
         w, x, y, z = sensordata[:, self._imu_quat].T
         gravity = -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
         gyro = sensordata[:, self._gyro]
-        centres, _ = self.sole_frames(sensordata)
+        centres = (self.sole_frames(sensordata) if frames is None else frames)[0]
         com = sensordata[:, self._com] - centres.mean(axis=1)
         com_vel = sensordata[:, self._com_vel]
         _, force, _, _ = self.contact_wrenches(sensordata)
@@ -465,10 +480,12 @@ class TEOBalanceTask(Task):
                 "fall_tilt": self._tilt_cos(sensordata) < self._cos_fall}
 
     # ------------------------------------------------------------ evaluation
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: Any, state: EpisodeState) -> tuple[
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: Any, state: EpisodeState,
+                 frames: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Reward, fall and info (module docstring); ``frames``: the rows' :meth:`sole_frames`, if computed."""
         n = sensordata.shape[0]
-        r = self.readouts(sensordata)
+        r = self.readouts(sensordata, frames)
         q = sensordata[:, self._q]
         cos_tilt = self._tilt_cos(sensordata)
         tilt = np.arccos(np.clip(cos_tilt, -1.0, 1.0))

@@ -182,25 +182,30 @@ class TEOSquatTask(TEOBalanceTask):
         (the same for every row: ``state`` is not read)."""
         return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
 
-    def com_reference(self, sensordata: np.ndarray, height: np.ndarray) -> np.ndarray:
+    def com_reference(self, sensordata: np.ndarray, height: np.ndarray,
+                      frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """World CoM reference (n, 3): the mid-feet point of the current soles plus the target offset
         (world-aligned, as the observation's CoM block; the feet stay at their standing headings) and
-        the reference ``height`` (n,) above it."""
-        centres, _ = self.sole_frames(sensordata)
+        the reference ``height`` (n,) above it (``frames``: the rows' :meth:`sole_frames`, if computed)."""
+        centres = (self.sole_frames(sensordata) if frames is None else frames)[0]
         mid = 0.5 * (centres[:, 0] + centres[:, 1])
         ox, oy = self.com_target_offset
         return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + height], axis=1)
 
     # ------------------------------------------------------------------------------ task hooks
-    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
-        obs = super().observe(sensordata, ref)
+    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray],
+                frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        obs = super().observe(sensordata, ref, frames)
         h, hd, hdd = ref
         return np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
 
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
-                 state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        reward, terminated, info = super().evaluate(sensordata, action, ref, state)
-        ref = self.com_reference(sensordata, ref[0])
+                 state: EpisodeState, frames: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        if frames is None:
+            frames = self.sole_frames(sensordata)
+        reward, terminated, info = super().evaluate(sensordata, action, ref, state, frames)
+        ref = self.com_reference(sensordata, ref[0], frames)
         error = info["com"] - ref
         terms = {"com_tracking": rewards.gaussian_kernel(error[:, 2], self.squat_scales["com_tracking"])}
         extra, parts = rewards.compose(terms, self.squat_weights)
