@@ -211,3 +211,288 @@ def clip_action(action: np.ndarray) -> tuple[np.ndarray, bool]:
                 finite = False
             out[i, j] = _maximum(_minimum(a, 1.0), -1.0)
     return out, finite
+
+
+#: the TEO kernel's reward terms, in summation order (:data:`biped_envs.tasks.teo_balance.REWARD_TERMS`)
+TEO_TERMS = ("zmp_margin", "zmp_outside", "capture_margin", "posture", "upright", "control", "alive")
+#: columns of the TEO kernel's float block
+TEO_ZMP, TEO_MARGIN, TEO_COM, TEO_CP, TEO_CP_MARGIN, TEO_VERTS = 0, 2, 3, 6, 8, 9
+
+
+@_jit
+def _zmp_of_wrench(o0: float, o1: float, o2: float, f0: float, f1: float, fz: float, t0: float, t1: float,
+                   min_fz: float) -> tuple[float, float, bool]:
+    """:func:`biped_envs.physics.zmp_from_wrench` of one wrench: p_x = O_x - (tau_y + O_z f_x) / f_z,
+    p_y = O_y + (tau_x - O_z f_y) / f_z (Vukobratovic & Borovac 2004); O itself where f_z < min_fz."""
+    valid = (fz >= min_fz) and (fz > 0.0)
+    inv = 1.0 / fz if valid else 0.0
+    return o0 - (t1 + o2 * f0) * inv, (t0 - o2 * f1) * inv + o1, valid
+
+
+@_jit
+def _combine_two(c: np.ndarray, fz0: float, fz1: float, v0: bool, v1: bool, min_fz: float) -> tuple[
+        float, float, bool]:
+    """:func:`biped_envs.physics.combine_cops` of two feet (CoPs ``c`` (2, 2)): p = sum p_i f_iz / sum f_iz."""
+    w0 = _maximum(fz0, 0.0) if v0 else 0.0
+    w1 = _maximum(fz1, 0.0) if v1 else 0.0
+    total = w0 + w1
+    ok = (total >= min_fz) and (total > 0.0)
+    if ok:
+        inv = 1.0 / total
+        return (0.0 + w0 * c[0, 0] + w1 * c[1, 0]) * inv, (0.0 + w0 * c[0, 1] + w1 * c[1, 1]) * inv, True
+    return (c[0, 0] + c[1, 0]) / 2.0, (c[0, 1] + c[1, 1]) / 2.0, False
+
+
+@_jit
+def _hull(zr: np.ndarray, zi: np.ndarray, mask: np.ndarray, tol: float, verts: np.ndarray) -> int:
+    """:func:`biped_envs.physics.support_polygon` of one row (M points ``zr + i zi``, ``mask``: loaded):
+    Jarvis's gift wrapping with all successors at once, same tie rules; writes ``verts`` (M, 2), returns
+    the vertex count."""
+    m = zr.shape[0]
+    any_loaded = False
+    xmin = np.inf
+    for k in range(m):
+        if mask[k]:
+            any_loaded = True
+            xmin = _minimum(xmin, zr[k])
+    start, ybest = 0, np.inf
+    for k in range(m):
+        y = zi[k] if (mask[k] and zr[k] <= xmin + tol) else np.inf
+        if y < ybest:
+            start, ybest = k, y
+    sr, si = zr[start], zi[start]
+    pr = np.empty(m)
+    pi = np.empty(m)
+    gr, gi = 0.0, 0.0
+    for k in range(m):
+        pr[k] = zr[k] if mask[k] else sr
+        pi[k] = zi[k] if mask[k] else si
+        gr += pr[k]
+        gi += pi[k]
+    gr, gi = gr / m, gi / m
+    nxt = np.empty(m, dtype=np.int64)
+    tmins = np.empty(m)
+    for i in range(m):
+        br, bi = gr - pr[i], -(gi - pi[i])
+        tmin = np.inf
+        theta = np.empty(m)
+        rad = np.empty(m)
+        for j in range(m):
+            vr, vi = pr[j] - pr[i], pi[j] - pi[i]
+            rad[j] = math.hypot(vr, vi)
+            th = math.atan2(vr * bi + vi * br, vr * br - vi * bi)
+            theta[j] = np.inf if rad[j] <= tol else th
+            tmin = _minimum(tmin, theta[j])
+        tmins[i] = tmin
+        rmax = -np.inf
+        for j in range(m):
+            rr = rad[j] if theta[j] <= tmin + 1e-9 else -1.0
+            rmax = _maximum(rmax, rr)
+        best = 0
+        for j in range(m):
+            rr = rad[j] if theta[j] <= tmin + 1e-9 else -1.0
+            if rr == rmax:
+                best = j
+        nxt[i] = best
+    count = 1 if any_loaded else 0
+    is_open = math.isfinite(tmins[start]) and count > 0
+    cur = start
+    last = start
+    verts[0, 0], verts[0, 1] = pr[start], pi[start]
+    for s in range(1, m):
+        cur = nxt[cur]
+        if math.hypot(pr[cur] - sr, pi[cur] - si) <= tol:
+            is_open = False
+        if is_open:
+            count += 1
+            last = cur
+        verts[s, 0], verts[s, 1] = pr[last], pi[last]
+    if count == 0:
+        for s in range(m):
+            verts[s, 0], verts[s, 1] = 0.0, 0.0
+    return count
+
+
+@_jit
+def _signed_distance(x0: float, x1: float, verts: np.ndarray, cnt: int, tiny: float, no_support: float) -> float:
+    """:func:`biped_envs.physics.signed_distance_to_polygon` of one point: min over the edges of the
+    distance to the edge line inside, minus the distance to the nearest edge segment outside."""
+    k = verts.shape[0]
+    seg = np.inf
+    line = np.inf
+    for a in range(k):
+        b = a + 1 if a + 1 < cnt else 0
+        ex, ey = verts[b, 0] - verts[a, 0], verts[b, 1] - verts[a, 1]
+        wx, wy = x0 - verts[a, 0], x1 - verts[a, 1]
+        e2 = ex * ex + ey * ey
+        t = _minimum(_maximum((wx * ex + wy * ey) / _maximum(e2, tiny), 0.0), 1.0)
+        rx, ry = wx - t * ex, wy - t * ey
+        if a < cnt:
+            seg = _minimum(seg, rx * rx + ry * ry)
+            if e2 > 0.0:
+                line = _minimum(line, (ex * wy - ey * wx) / math.sqrt(e2))
+    if cnt <= 0:
+        return no_support
+    if cnt >= 3 and line >= 0.0:
+        return line
+    return -math.sqrt(seg)
+
+
+@_jit
+def teo_step(sd: np.ndarray, action: np.ndarray, prev_action: np.ndarray, ix: np.ndarray, q_idx: np.ndarray,
+             qd_idx: np.ndarray, fall_cols: np.ndarray, nominal_q: np.ndarray, k: np.ndarray,
+             weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Observation and evaluation of :class:`~biped_envs.tasks.teo_balance.TEOBalanceTask` (two feet) for
+    all rows, the NumPy implementation's quantities in its order of operations: per-foot CoPs from the
+    contact wrenches combined by normal force, the support polygon of the loaded soles, the signed margins
+    of the ZMP and of the capture point (Pratt et al. 2006), the ankle-F/T ZMP, the fall flags and the
+    reward terms (see the task's docstrings).
+
+    ``ix``: sensordata columns (contact 2 x 10, F/T force, torque, position 2 x 3 each, F/T quaternion
+    2 x 4, sole position and x axis 2 x 3 each, then the starts of pelvis position, pelvis quaternion, IMU
+    quaternion, gyro, CoM, CoM velocity); ``k``: min normal force, sole half length, half width, gravity,
+    weight, the scales (zmp margin, capture margin, posture rad, upright rad), fall height, cos of the fall
+    tilt, hull tolerance, tiny, no-support margin, fall on contact (1/0).
+    Returns (obs (n, 2J + 15), float block (n, 38): zmp 2, margin, com 3, capture point 2, its margin,
+    polygon 8 x 2, normal forces 2, F/T zmp 2, tilt, the 7 weighted reward parts, reward; bool block
+    (n, 6): zmp valid, F/T zmp valid, fallen, fall contact, fall height, fall tilt; vertex counts (n,)).
+    """
+    n = sd.shape[0]
+    nj = q_idx.shape[0]
+    nu = action.shape[1]
+    obs = np.empty((n, 2 * nj + 15))
+    f = np.empty((n, 38))
+    b = np.zeros((n, 6), dtype=np.bool_)
+    counts = np.empty(n, dtype=np.int64)
+    min_fz, hl, hw, g, weight = k[0], k[1], k[2], k[3], k[4]
+    tol, tiny, no_support = k[11], k[12], k[13]
+    lx = np.array([-hl, hl, hl, -hl])
+    ly = np.array([-hw, -hw, hw, hw])
+    cops = np.empty((2, 2))
+    zr = np.empty(8)
+    zi = np.empty(8)
+    mask = np.empty(8, dtype=np.bool_)
+    verts = np.empty((8, 2))
+    fzs = np.empty(2)
+    valid = np.empty(2, dtype=np.bool_)
+    found = np.empty(2, dtype=np.bool_)
+    cx = np.empty(2)
+    cy = np.empty(2)
+    cz = np.empty(2)
+    rot = np.empty((3, 3))
+    pp, pq, iq, gy, cm, cv = ix[58], ix[59], ix[60], ix[61], ix[62], ix[63]
+    for i in range(n):
+        # contact wrenches -> per-foot CoPs -> net ZMP
+        for ft in range(2):
+            c = 10 * ft
+            found[ft] = sd[i, ix[c]] > 0
+            fzs[ft] = sd[i, ix[c + 3]]
+            cops[ft, 0], cops[ft, 1], valid[ft] = _zmp_of_wrench(
+                sd[i, ix[c + 7]], sd[i, ix[c + 8]], sd[i, ix[c + 9]], sd[i, ix[c + 1]], sd[i, ix[c + 2]], fzs[ft],
+                sd[i, ix[c + 4]], sd[i, ix[c + 5]], min_fz)
+        zx, zy, zvalid = _combine_two(cops, fzs[0], fzs[1], valid[0], valid[1], min_fz)
+        # sole frames and corners (counter-clockwise), loaded feet
+        for ft in range(2):
+            cx[ft] = sd[i, ix[46 + 3 * ft]]
+            cy[ft] = sd[i, ix[47 + 3 * ft]]
+            cz[ft] = sd[i, ix[48 + 3 * ft]]
+            yaw = math.atan2(sd[i, ix[53 + 3 * ft]], sd[i, ix[52 + 3 * ft]])
+            cs, sn = math.cos(yaw), math.sin(yaw)
+            loaded = found[ft] and fzs[ft] >= min_fz
+            for corner in range(4):
+                p = 4 * ft + corner
+                zr[p] = cx[ft] + cs * lx[corner] - sn * ly[corner]
+                zi[p] = cy[ft] + sn * lx[corner] + cs * ly[corner]
+                mask[p] = loaded
+        count = _hull(zr, zi, mask, tol, verts)
+        counts[i] = count
+        com0, com1, com2 = sd[i, cm], sd[i, cm + 1], sd[i, cm + 2]
+        s = math.sqrt(_maximum(com2, 0.0) / g)
+        cp0, cp1 = com0 + sd[i, cv] * s, com1 + sd[i, cv + 1] * s
+        margin = _signed_distance(zx, zy, verts, count, tiny, no_support) if zvalid else no_support
+        cp_margin = _signed_distance(cp0, cp1, verts, count, tiny, no_support)
+        f[i, 0], f[i, 1], f[i, 2] = zx, zy, margin
+        f[i, 3], f[i, 4], f[i, 5] = com0, com1, com2
+        f[i, 6], f[i, 7], f[i, 8] = cp0, cp1, cp_margin
+        for p in range(8):
+            f[i, 9 + 2 * p], f[i, 10 + 2 * p] = verts[p, 0], verts[p, 1]
+        f[i, 25], f[i, 26] = fzs[0], fzs[1]
+        b[i, 0] = zvalid
+        # ankle F/T sensors: the ground wrench on the sole plate is minus the reading, rotated to the world
+        # (R f summed as NumPy's einsum sums a length-3 product: (r0 f0 + r2 f2) + r1 f1, measured)
+        for ft in range(2):
+            qb = 38 + 4 * ft
+            w, x, y, z = sd[i, ix[qb]], sd[i, ix[qb + 1]], sd[i, ix[qb + 2]], sd[i, ix[qb + 3]]
+            rot[0, 0] = 1 - 2 * (y * y + z * z)
+            rot[0, 1] = 2 * (x * y - w * z)
+            rot[0, 2] = 2 * (x * z + w * y)
+            rot[1, 0] = 2 * (x * y + w * z)
+            rot[1, 1] = 1 - 2 * (x * x + z * z)
+            rot[1, 2] = 2 * (y * z - w * x)
+            rot[2, 0] = 2 * (x * z - w * y)
+            rot[2, 1] = 2 * (y * z + w * x)
+            rot[2, 2] = 1 - 2 * (x * x + y * y)
+            fb, tb, pb = 20 + 3 * ft, 26 + 3 * ft, 32 + 3 * ft
+            fw0 = (rot[0, 0] * sd[i, ix[fb]] + rot[0, 2] * sd[i, ix[fb + 2]]) + rot[0, 1] * sd[i, ix[fb + 1]]
+            fw1 = (rot[1, 0] * sd[i, ix[fb]] + rot[1, 2] * sd[i, ix[fb + 2]]) + rot[1, 1] * sd[i, ix[fb + 1]]
+            fw2 = (rot[2, 0] * sd[i, ix[fb]] + rot[2, 2] * sd[i, ix[fb + 2]]) + rot[2, 1] * sd[i, ix[fb + 1]]
+            tw0 = (rot[0, 0] * sd[i, ix[tb]] + rot[0, 2] * sd[i, ix[tb + 2]]) + rot[0, 1] * sd[i, ix[tb + 1]]
+            tw1 = (rot[1, 0] * sd[i, ix[tb]] + rot[1, 2] * sd[i, ix[tb + 2]]) + rot[1, 1] * sd[i, ix[tb + 1]]
+            cops[ft, 0], cops[ft, 1], valid[ft] = _zmp_of_wrench(
+                sd[i, ix[pb]], sd[i, ix[pb + 1]], sd[i, ix[pb + 2]], -fw0, -fw1, -fw2, -tw0, -tw1, min_fz)
+            fzs[ft] = -fw2
+        f[i, 27], f[i, 28], b[i, 1] = _combine_two(cops, fzs[0], fzs[1], valid[0], valid[1], min_fz)
+        # observation
+        for j in range(nj):
+            obs[i, j] = sd[i, q_idx[j]]
+            obs[i, nj + j] = sd[i, qd_idx[j]]
+        o = 2 * nj
+        obs[i, o] = sd[i, pp + 2]
+        w, x, y, z = sd[i, iq], sd[i, iq + 1], sd[i, iq + 2], sd[i, iq + 3]
+        obs[i, o + 1] = -(2 * (x * z - w * y))
+        obs[i, o + 2] = -(2 * (y * z + w * x))
+        obs[i, o + 3] = -(1 - 2 * (x * x + y * y))
+        obs[i, o + 4], obs[i, o + 5], obs[i, o + 6] = sd[i, gy], sd[i, gy + 1], sd[i, gy + 2]
+        obs[i, o + 7] = com0 - (cx[0] + cx[1]) / 2
+        obs[i, o + 8] = com1 - (cy[0] + cy[1]) / 2
+        obs[i, o + 9] = com2 - (cz[0] + cz[1]) / 2
+        obs[i, o + 10], obs[i, o + 11], obs[i, o + 12] = sd[i, cv], sd[i, cv + 1], sd[i, cv + 2]
+        obs[i, o + 13] = sd[i, ix[3]] / weight
+        obs[i, o + 14] = sd[i, ix[13]] / weight
+        # falls
+        contact = False
+        if k[14] > 0.0:
+            for col in fall_cols:
+                if sd[i, col] > 0:
+                    contact = True
+        low = sd[i, pp + 2] < k[9]
+        q1, q2 = sd[i, pq + 1], sd[i, pq + 2]
+        cos_tilt = 1.0 - 2.0 * (q1 * q1 + q2 * q2)
+        tipped = cos_tilt < k[10]
+        b[i, 2], b[i, 3], b[i, 4], b[i, 5] = contact or low or tipped, contact, low, tipped
+        tilt = math.acos(_minimum(_maximum(cos_tilt, -1.0), 1.0))
+        f[i, 29] = tilt
+        # reward terms (kernels as in biped_envs.rewards / physics), weighted, summed in order
+        dev = 0.0
+        for j in range(nj):
+            d = obs[i, j] - nominal_q[j]
+            dev = d * d if j == 0 else dev + d * d
+        e = math.sqrt(dev / nj) / k[7]
+        posture = math.exp(-(e * e))
+        e = tilt / k[8]
+        upright = math.exp(-(e * e))
+        ctrl = 0.0
+        for j in range(nu):
+            d = action[i, j] - prev_action[i, j]
+            ctrl = d * d if j == 0 else ctrl + d * d
+        ctrl = ctrl / nu
+        p0 = weights[0] * -math.expm1(-_maximum(margin, 0.0) / k[5])
+        p1 = weights[1] * _maximum(-margin, 0.0)
+        p2 = weights[2] * -math.expm1(-_maximum(cp_margin, 0.0) / k[6])
+        p3 = weights[3] * posture
+        p4 = weights[4] * upright
+        p5 = weights[5] * ctrl
+        p6 = weights[6] * 1.0
+        f[i, 30], f[i, 31], f[i, 32], f[i, 33], f[i, 34], f[i, 35], f[i, 36] = p0, p1, p2, p3, p4, p5, p6
+        f[i, 37] = p0 + p1 + p2 + p3 + p4 + p5 + p6
+    return obs, f, b, counts

@@ -1,9 +1,9 @@
 """The compiled per-step kernels (:mod:`biped_envs.kernels`) against the NumPy implementations they replace.
 
 Two envs with the same seed and actions, one stepping through the kernel, one through the tasks' NumPy
-code (the fallback without numba): observations, ZMP read-outs and terminations must agree bit for bit;
-the reward terms behind ``exp``/``expm1`` (and the free foot's margin, behind ``atan2``) to a few ulp, the
-documented difference of LLVM's and NumPy's transcendental functions.
+code (the fallback without numba): observations, ZMPs, support counts and terminations must agree bit for
+bit; the reward terms behind ``exp``/``expm1``/``acos`` and the margins and polygons behind ``atan2``
+headings to a few ulp, the documented difference of LLVM's and NumPy's transcendental functions.
 """
 
 from __future__ import annotations
@@ -22,9 +22,14 @@ pytestmark = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not install
 #: behind a transcendental function (each within 1 ulp; a mean of two kernels and a weighted sum of five)
 ULP_TOLERANCE = 4
 
-PENDULUMS = [("biped_envs/AnklePrototype-v0", {}), ("biped_envs/AnklePrototype-v0", {"base": "foot"}),
-             ("biped_envs/DoublePendulum-v0", {}), ("biped_envs/DoublePendulum-v0", {"task": "balance"}),
-             ("biped_envs/AnklePrototype-v0", {"reference": "min_jerk"})]
+CASES = [("biped_envs/AnklePrototype-v0", {}), ("biped_envs/AnklePrototype-v0", {"base": "foot"}),
+         ("biped_envs/DoublePendulum-v0", {}), ("biped_envs/DoublePendulum-v0", {"task": "balance"}),
+         ("biped_envs/AnklePrototype-v0", {"reference": "min_jerk"}),
+         ("biped_envs/TEOBalance-v0", {"pushes": True}), ("biped_envs/TEOSquat-v0", {})]
+
+#: info entries computed through a transcendental function (besides the reward terms): the free foot's
+#: margin (``atan2`` of its heading), TEO's polygon and margins (``atan2`` of the sole headings) and tilt (``acos``)
+NEAR = {"zmp_margin", "capture_point_margin", "support_polygon", "pelvis_tilt"}
 
 
 def _close(a: np.ndarray, b: np.ndarray) -> bool:
@@ -32,9 +37,9 @@ def _close(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.all(np.abs(a - b) <= ULP_TOLERANCE * np.finfo(float).eps * np.maximum(1.0, np.abs(b))))
 
 
-@pytest.mark.parametrize("env_id,kwargs", PENDULUMS)
-def test_pendulum_kernel_equals_numpy_implementation(env_id, kwargs):
-    n, steps = 3, 250
+@pytest.mark.parametrize("env_id,kwargs", CASES)
+def test_task_kernel_equals_numpy_implementation(env_id, kwargs):
+    n, steps = 3, 250 if "TEO" not in env_id else 120
     fast = gym.make_vec(env_id, num_envs=n, **kwargs)
     plain = gym.make_vec(env_id, num_envs=n, **kwargs)
     assert fast.unwrapped.task.use_kernel
@@ -53,7 +58,7 @@ def test_pendulum_kernel_equals_numpy_implementation(env_id, kwargs):
         for key in i1:
             x, y = np.asarray(i1[key]), np.asarray(i2[key])
             assert x.dtype == y.dtype and x.shape == y.shape, key
-            if key.startswith("reward/") or (key == "zmp_margin" and kwargs.get("base") == "foot"):
+            if key.startswith("reward/") or key in NEAR:
                 assert _close(x, y), (key, x, y)
             else:
                 assert x.tobytes() == y.tobytes(), (key, x, y)

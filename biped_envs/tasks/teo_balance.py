@@ -53,7 +53,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from .. import physics, rewards
+from .. import kernels, physics, rewards
 from ..config import load_settings, number_table_field
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
@@ -303,6 +303,24 @@ class TEOBalanceTask(Task):
             self.joint_speed_limits = limits
             self._max_dctrl = limits * self.dt / self.servo.half
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
+        #: fuse observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`); needs the
+        #: sole-frame sensors and two feet
+        self.use_kernel = kernels.AVAILABLE and self._sole_sensors is not None and len(feet) == 2
+        if self._sole_sensors is not None:
+            starts = [sensors[name].start for name in ("pelvis_pos", "pelvis_quat", "imu_quat", "imu_gyro", "com",
+                                                       "com_vel")]
+            self._kernel_ix = np.concatenate([
+                self._contact_idx.ravel(), self._ft_force_idx.ravel(), self._ft_torque_idx.ravel(),
+                self._ft_pos_idx.ravel(), self._ft_quat_idx.ravel(), self._sole_pos_idx.ravel(),
+                self._sole_x_idx.ravel(), starts]).astype(np.int64)
+        foot = TEO_SPEC.feet[0]
+        self._kernel_k = np.array([
+            self.min_fz, 0.5 * float(foot.length), 0.5 * float(foot.width), self.gravity, self.weight,
+            float(self.scales["zmp_margin"]), float(self.scales["capture_margin"]),
+            math.radians(self.scales["posture_deg"]), math.radians(self.scales["upright_deg"]),
+            s.fall_height_fraction * self.nominal_height, self._cos_fall, physics._HULL_TOL, physics._TINY,
+            physics.NO_SUPPORT_MARGIN, 1.0 if s.fall_on_contact else 0.0])
+        self._kernel_weights = np.array([self.weights[t] for t in kernels.TEO_TERMS], dtype=np.float64)
 
     # ------------------------------------------------------------------ actions
     @property
@@ -445,11 +463,34 @@ class TEOBalanceTask(Task):
 
     def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """:meth:`Task.outputs` with the sole frames read once for :meth:`evaluate` and :meth:`observe`."""
+        """:meth:`Task.outputs` with the sole frames read once for :meth:`evaluate` and :meth:`observe`; with
+        :attr:`use_kernel`, one pass of :func:`biped_envs.kernels.teo_step` over the rows (the same
+        quantities; the observation, ZMPs, polygon and flags bit for bit, the reward terms behind
+        ``exp``/``expm1``/``acos`` and the margins behind the soles' ``atan2`` headings to within an ulp of
+        those functions)."""
         ref = self.reference(state, t)
+        if self.use_kernel:
+            return self._kernel_outputs(sensordata, action, state)
         frames = self.sole_frames(sensordata)
         reward, terminated, info = self.evaluate(sensordata, action, ref, state, frames)
         return self.observe(sensordata, ref, frames), reward, terminated, info
+
+    def _kernel_outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """(obs, reward, terminated, info) of :meth:`outputs` from :func:`biped_envs.kernels.teo_step`."""
+        obs, f, b, count = kernels.teo_step(sensordata, action, state.prev_action, self._kernel_ix, self._q, self._qd,
+                                            self._fall_contact_cols, self.nominal_q, self._kernel_k,
+                                            self._kernel_weights)
+        n = obs.shape[0]
+        fallen = b[:, 2]
+        info = {"zmp": f[:, 0:2], "zmp_valid": b[:, 0], "zmp_margin": f[:, 2], "com": f[:, 3:6],
+                "capture_point": f[:, 6:8], "capture_point_margin": f[:, 8],
+                "support_polygon": f[:, 9:25].reshape(n, 8, 2), "support_count": count,
+                "normal_force": f[:, 25:27], "zmp_ft": f[:, 27:29], "zmp_ft_valid": b[:, 1], "pelvis_tilt": f[:, 29],
+                "fallen": fallen, "fall_contact": b[:, 3], "fall_height": b[:, 4], "fall_tilt": b[:, 5]}
+        for j, name in enumerate(kernels.TEO_TERMS):
+            info[f"reward/{name}"] = f[:, 30 + j]
+        return obs, f[:, 37], fallen.copy(), info
 
     def observe(self, sensordata: np.ndarray, ref: Any = None,
                 frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:

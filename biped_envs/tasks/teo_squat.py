@@ -205,6 +205,12 @@ class TEOSquatTask(TEOBalanceTask):
         if frames is None:
             frames = self.sole_frames(sensordata)
         reward, terminated, info = super().evaluate(sensordata, action, ref, state, frames)
+        return self._add_tracking(sensordata, ref, frames, reward, info), terminated, info
+
+    def _add_tracking(self, sensordata: np.ndarray, ref: tuple[np.ndarray, ...], frames: tuple[np.ndarray, ...],
+                      reward: np.ndarray, info: dict[str, np.ndarray]) -> np.ndarray:
+        """TEOBalance's ``reward`` plus the CoM-tracking term; adds ``com_reference``, ``com_error`` and
+        ``reward/com_tracking`` to ``info``."""
         ref = self.com_reference(sensordata, ref[0], frames)
         error = info["com"] - ref
         terms = {"com_tracking": rewards.gaussian_kernel(error[:, 2], self.squat_scales["com_tracking"])}
@@ -212,4 +218,17 @@ class TEOSquatTask(TEOBalanceTask):
         info["com_reference"] = ref
         info["com_error"] = error
         info.update(parts)  # after TEOBalance's reward/<term>: the info order is the summation order
-        return reward + extra, terminated, info
+        return reward + extra
+
+    def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """TEOBalance's outputs (its compiled kernel with ``use_kernel``) plus the reference block and the
+        CoM-tracking term."""
+        if not self.use_kernel:
+            return super().outputs(sensordata, action, state, t)
+        ref = self.reference(state, t)
+        obs, reward, terminated, info = self._kernel_outputs(sensordata, action, state)
+        h, hd, hdd = ref
+        obs = np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
+        frames = (sensordata[:, self._sole_pos_idx], None)  # com_reference reads the sole centres only
+        return obs, self._add_tracking(sensordata, ref, frames, reward, info), terminated, info
