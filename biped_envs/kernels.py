@@ -496,3 +496,24 @@ def teo_step(sd: np.ndarray, action: np.ndarray, prev_action: np.ndarray, ix: np
         f[i, 30], f[i, 31], f[i, 32], f[i, 33], f[i, 34], f[i, 35], f[i, 36] = p0, p1, p2, p3, p4, p5, p6
         f[i, 37] = p0 + p1 + p2 + p3 + p4 + p5 + p6
     return obs, f, b, counts
+
+
+@_jit
+def servo_controls(action: np.ndarray, nominal: np.ndarray, gain: np.ndarray, prev: np.ndarray,
+                   max_step: np.ndarray, offset: bool, limit: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Rate-limited servo targets of :meth:`TEOBalanceTask.controls`: ctrl = clip(nominal + gain * a, -1, 1)
+    (``offset``; else the action itself), then clipped to prev -/+ max_step (``limit``); returns (ctrl,
+    per-row flag: the rate limit changed an entry)."""
+    n, m = action.shape
+    out = np.empty((n, m))
+    cut = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        for j in range(m):
+            c = _minimum(_maximum(nominal[j] + gain[j] * action[i, j], -1.0), 1.0) if offset else action[i, j]
+            if limit:
+                lim = _minimum(_maximum(c, prev[i, j] - max_step[j]), prev[i, j] + max_step[j])
+                if lim != c:
+                    cut[i] = True
+                c = lim
+            out[i, j] = c
+    return out, cut

@@ -303,6 +303,7 @@ class TEOBalanceTask(Task):
             self.joint_speed_limits = limits
             self._max_dctrl = limits * self.dt / self.servo.half
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
+        self._ctrl_gain = self.action_scale / self.servo.half if self.actuation == "position" else None
         #: fuse observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`); needs the
         #: sole-frame sensors and two feet
         self.use_kernel = kernels.AVAILABLE and self._sole_sensors is not None and len(feet) == 2
@@ -352,13 +353,17 @@ class TEOBalanceTask(Task):
         ``limit * dt`` from the previous step's (``state.prev_ctrl``), limit the joint's speed limit
         (``joint_speed_limit`` in the config: ``"motor"``, ``"software"``, or ``"off"``; see
         :func:`biped_envs.robots.teo.joint_speed_limit`); the flag is set where that cut any joint.
-        Motors: the action is the normalized torque.
+        Motors: the action is the normalized torque. With :attr:`use_kernel` the rate-limited servo case runs
+        as :func:`biped_envs.kernels.servo_controls` (the same values).
         """
         n = action.shape[0]
         if self.actuation != "position":
             return action, np.zeros(n, dtype=bool)
+        if self.use_kernel and self._max_dctrl is not None:
+            return kernels.servo_controls(action, self._nominal_ctrl, self._ctrl_gain, state.prev_ctrl, self._max_dctrl,
+                                          self.action_mode == "nominal", True)
         if self.action_mode == "nominal":
-            ctrl = np.clip(self._nominal_ctrl + (self.action_scale / self.servo.half) * action, -1.0, 1.0)
+            ctrl = np.clip(self._nominal_ctrl + self._ctrl_gain * action, -1.0, 1.0)
         else:
             ctrl = action
         if self._max_dctrl is None:
