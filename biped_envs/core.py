@@ -121,16 +121,17 @@ class BatchCore:
         ctrl, saturated = task.controls(action, st)
         task.apply_pushes(st, self.time(), sim.xfrc, active)
         sim.step(ctrl)
-        st.step += 1
-        t = self.time()
+        if kernels.AVAILABLE:
+            t = kernels.tick(st.step, self.task.dt)
+        else:
+            st.step += 1
+            t = self.time()
         sensordata = sim.sensordata
         error = self._diverged(t)
         any_error = bool(error.any())
         if any_error:
             sensordata = np.where(error[:, None], 0.0, np.nan_to_num(sensordata))
         obs, reward, terminated, info = task.outputs(sensordata, action, st, t)
-        st.prev_action[:] = action
-        st.prev_ctrl[:] = ctrl
         if any_error:
             obs[error] = self.obs[error]
             reward = np.where(error, 0.0, reward)
@@ -138,10 +139,16 @@ class BatchCore:
                 if key.startswith("reward/"):
                     info[key] = np.where(error, 0.0, info[key])
             terminated = terminated | error
-        truncated = (self.steps >= task.max_steps) & ~terminated
+        if kernels.AVAILABLE and ctrl.dtype == np.float64 and terminated.dtype == np.bool_:
+            truncated = kernels.finish_step(st.step, task.max_steps, terminated, st.prev_action, action,
+                                            st.prev_ctrl, ctrl, self.obs, obs)
+        else:
+            st.prev_action[:] = action
+            st.prev_ctrl[:] = ctrl
+            truncated = (self.steps >= task.max_steps) & ~terminated
+            self.obs[:] = obs
         info["physics_error"] = error
         info["speed_saturated"] = saturated
-        self.obs[:] = obs
         return obs, reward, terminated, truncated, info
 
     def _diverged(self, t: np.ndarray) -> np.ndarray:

@@ -517,3 +517,32 @@ def servo_controls(action: np.ndarray, nominal: np.ndarray, gain: np.ndarray, pr
                 c = lim
             out[i, j] = c
     return out, cut
+
+
+@_jit
+def tick(step: np.ndarray, dt: float) -> np.ndarray:
+    """Advance every row's step counter by one (in place); return the rows' times step * dt."""
+    t = np.empty(step.shape[0])
+    for i in range(step.shape[0]):
+        step[i] += 1
+        t[i] = step[i] * dt
+    return t
+
+
+@_jit
+def finish_step(step: np.ndarray, max_steps: int, terminated: np.ndarray, prev_action: np.ndarray,
+                action: np.ndarray, prev_ctrl: np.ndarray, ctrl: np.ndarray, obs_store: np.ndarray,
+                obs: np.ndarray) -> np.ndarray:
+    """The end of :meth:`BatchCore.step`: record ``prev_action`` / ``prev_ctrl`` and the observation,
+    return ``truncated`` = (step >= max_steps) and not terminated."""
+    n = step.shape[0]
+    truncated = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        for j in range(action.shape[1]):
+            prev_action[i, j] = action[i, j]
+        for j in range(ctrl.shape[1]):
+            prev_ctrl[i, j] = ctrl[i, j]
+        for j in range(obs.shape[1]):
+            obs_store[i, j] = obs[i, j]
+        truncated[i] = step[i] >= max_steps and not terminated[i]
+    return truncated
