@@ -546,3 +546,28 @@ def finish_step(step: np.ndarray, max_steps: int, terminated: np.ndarray, prev_a
             obs_store[i, j] = obs[i, j]
         truncated[i] = step[i] >= max_steps and not terminated[i]
     return truncated
+
+
+@_jit
+def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarray, transition: float) -> tuple[
+        np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`biped_envs.tasks.teo_squat.knee_bend_reference` row by row: minimum-jerk transitions
+    (Flash & Hogan 1985) summed transition by transition in the same order."""
+    n = t.shape[0]
+    inv = 1.0 / transition
+    h = np.empty(n)
+    hd = np.empty(n)
+    hdd = np.empty(n)
+    for i in range(n):
+        a, b, c = h0, 0.0, 0.0
+        for k in range(times.shape[0]):
+            delta = -depth if k % 2 == 0 else depth
+            tau = _minimum(_maximum((t[i] - times[k]) * inv, 0.0), 1.0)
+            tau2 = tau * tau
+            inside = tau > 0.0 and tau < 1.0
+            om = 1.0 - tau
+            a = a + delta * (tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2))
+            b = b + (delta * 30.0 * tau2 * (om * om) * inv if inside else 0.0)
+            c = c + (delta * 60.0 * tau * om * (1.0 - 2.0 * tau) * inv * inv if inside else 0.0)
+        h[i], hd[i], hdd[i] = a, b, c
+    return h, hd, hdd

@@ -47,7 +47,7 @@ from typing import Any, Mapping
 import numpy as np
 from gymnasium import spaces
 
-from .. import rewards
+from .. import kernels, rewards
 from ..config import number_table_field, section_field
 from ..robots.squat_ik import COM_OVER_OPTIONS, LEG_KINDS, SIDES, SquatKinematics, squat_kinematics  # noqa: F401
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
@@ -179,7 +179,11 @@ class TEOSquatTask(TEOBalanceTask):
     def reference(self, state: EpisodeState | None, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
             np.ndarray, np.ndarray, np.ndarray]:
         """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)
-        (the same for every row: ``state`` is not read)."""
+        (the same for every row: ``state`` is not read); with ``use_kernel`` through
+        :func:`biped_envs.kernels.knee_bend_reference` (the same bits)."""
+        if self.use_kernel:
+            return kernels.knee_bend_reference(np.asarray(t, dtype=np.float64), self.com_height0, self.depth,
+                                               self._times, self.squat.transition)
         return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
 
     def com_reference(self, sensordata: np.ndarray, height: np.ndarray,
