@@ -9,8 +9,8 @@ trajectories on both paths.
 
 One step: the task maps the clipped action to the MuJoCo ctrl (``Task.controls``, e.g. servo targets
 around the nominal pose, rate-limited), advances the pushes, the physics runs, the reference is
-computed once and handed to ``observe`` and ``evaluate`` (which only read the state), then the core
-records ``prev_action`` / ``prev_ctrl``.
+computed once and handed to ``observe`` and ``evaluate`` (which only read the state; ``Task.outputs``
+runs the three, or a task's fused kernel of them), then the core records ``prev_action`` / ``prev_ctrl``.
 
 Diverging physics (non-finite state or sensors, or MuJoCo's own reset after a bad
 acceleration, seen as a jump of the simulation clock) terminates the row with
@@ -24,6 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
+from . import kernels
 from .sim import BatchSim
 from .tasks.base import Task
 from .tasks.state import EpisodeState
@@ -92,14 +93,21 @@ class BatchCore:
     def check_action(self, action: np.ndarray) -> np.ndarray:
         """Validate a (N, nu) action batch; return it as float64 clipped to [-1, 1]. Raise on
         wrong shape or non-finite values. One reduction decides finiteness: a sum of finite values
-        is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs."""
+        is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs. With
+        :data:`biped_envs.kernels.AVAILABLE`, float32/float64 actions are checked and clipped in one
+        compiled pass (the same values)."""
         action = np.asarray(action)
         if action.shape != (self.num_envs, self.nu):
             raise ValueError(f"action has shape {action.shape}; expected {(self.num_envs, self.nu)} "
                              f"(num_envs, action dim) in [-1, 1]")
-        if action.dtype.kind not in "fiu":
+        kind = action.dtype.kind
+        if kind not in "fiu":
             raise TypeError(f"action dtype {action.dtype} is not a real number type")
-        if action.dtype.kind == "f" and not math.isfinite(action.sum()) and not np.isfinite(action).all():
+        if kernels.AVAILABLE and kind == "f" and action.dtype.itemsize in (4, 8):
+            clipped, finite = kernels.clip_action(action)
+            if finite:
+                return clipped
+        if kind == "f" and not math.isfinite(action.sum()) and not np.isfinite(action).all():
             bad = np.argwhere(~np.isfinite(action))[0]
             raise ValueError(f"action contains NaN or inf (env {bad[0]}, component {bad[1]}: "
                              f"{action[tuple(bad)]}); actions must be finite, in [-1, 1]")
@@ -116,18 +124,17 @@ class BatchCore:
         ctrl, saturated = task.controls(action, st)
         task.apply_pushes(st, self.time(), sim.xfrc, active)
         sim.step(ctrl)
-        st.step += 1
-        t = self.time()
+        if kernels.AVAILABLE:
+            t = kernels.tick(st.step, self.task.dt)
+        else:
+            st.step += 1
+            t = self.time()
         sensordata = sim.sensordata
         error = self._diverged(t)
         any_error = bool(error.any())
         if any_error:
             sensordata = np.where(error[:, None], 0.0, np.nan_to_num(sensordata))
-        ref = task.reference(st, t)
-        reward, terminated, info = task.evaluate(sensordata, action, ref, st)
-        obs = task.observe(sensordata, ref)
-        st.prev_action[:] = action
-        st.prev_ctrl[:] = ctrl
+        obs, reward, terminated, info = task.outputs(sensordata, action, st, t)
         if "potential" in info:
             st.potential[:] = info["potential"]
         if any_error:
@@ -137,18 +144,28 @@ class BatchCore:
                 if key.startswith("reward/"):
                     info[key] = np.where(error, 0.0, info[key])
             terminated = terminated | error
-        truncated = (self.steps >= task.max_steps) & ~terminated
+        if kernels.AVAILABLE and ctrl.dtype == np.float64 and terminated.dtype == np.bool_:
+            truncated = kernels.finish_step(st.step, task.max_steps, terminated, st.prev_action, action,
+                                            st.prev_ctrl, ctrl, self.obs, obs)
+        else:
+            st.prev_action[:] = action
+            st.prev_ctrl[:] = ctrl
+            truncated = (self.steps >= task.max_steps) & ~terminated
+            self.obs[:] = obs
         info["physics_error"] = error
         info["speed_saturated"] = saturated
-        self.obs[:] = obs
         return obs, reward, terminated, truncated, info
 
     def _diverged(self, t: np.ndarray) -> np.ndarray:
         """Rows whose state or sensors are non-finite, whose clock jumped (MuJoCo's reset after a
         bad acceleration) or whose speed exceeds :data:`MAX_JOINT_SPEED`. Finiteness is read from
-        row sums (NaN and inf propagate), with the exact test only for rows whose sum is not finite."""
+        row sums (NaN and inf propagate), with the exact test only for rows whose sum is not finite; with
+        :data:`biped_envs.kernels.AVAILABLE` the same test entry by entry in one compiled pass."""
         sim = self.sim
         state, sensordata = sim.state, sim.sensordata
+        if kernels.AVAILABLE:
+            qv = sim.qvel_slice
+            return kernels.diverged(state, sensordata, t, 0.5 * self._timestep, qv.start, qv.stop, MAX_JOINT_SPEED)
         finite = np.isfinite(state.sum(axis=1) + sensordata.sum(axis=1))
         if not finite.all():   # a non-finite entry, or an overflowing sum of finite ones
             finite = np.isfinite(state).all(axis=1) & np.isfinite(sensordata).all(axis=1)

@@ -53,7 +53,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from .. import physics, rewards
+from .. import kernels, physics, rewards
 from ..config import load_settings, number_table_field
 from ..pushes import PushGenerator, check_push_schedule
 from ..robots.spec import RobotSpec
@@ -265,6 +265,9 @@ class TEOBalanceTask(Task):
                for f in TEO_SPEC.feet):
             self._sole_sensors = [(sensors[f"{f.sole_site}_pos"], sensors[f"{f.sole_site}_xaxis"])
                                   for f in TEO_SPEC.feet]
+            #: (F, 3) sensordata columns of the sole positions and x axes (one fancy index per step)
+            self._sole_pos_idx = np.stack([cols(f"{f.sole_site}_pos") for f in TEO_SPEC.feet])
+            self._sole_x_idx = np.stack([cols(f"{f.sole_site}_xaxis") for f in TEO_SPEC.feet])
         pelvis = model.body("pelvis").id
         psite = model.site("pelvis").id
         if model.site_bodyid[psite] != pelvis or np.any(model.site_pos[psite] != 0.0) or \
@@ -300,6 +303,25 @@ class TEOBalanceTask(Task):
             self.joint_speed_limits = limits
             self._max_dctrl = limits * self.dt / self.servo.half
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
+        self._ctrl_gain = self.action_scale / self.servo.half if self.actuation == "position" else None
+        #: fuse observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`); needs the
+        #: sole-frame sensors and two feet
+        self.use_kernel = kernels.AVAILABLE and self._sole_sensors is not None and len(feet) == 2
+        if self._sole_sensors is not None:
+            starts = [sensors[name].start for name in ("pelvis_pos", "pelvis_quat", "imu_quat", "imu_gyro", "com",
+                                                       "com_vel")]
+            self._kernel_ix = np.concatenate([
+                self._contact_idx.ravel(), self._ft_force_idx.ravel(), self._ft_torque_idx.ravel(),
+                self._ft_pos_idx.ravel(), self._ft_quat_idx.ravel(), self._sole_pos_idx.ravel(),
+                self._sole_x_idx.ravel(), starts]).astype(np.int64)
+        foot = TEO_SPEC.feet[0]
+        self._kernel_k = np.array([
+            self.min_fz, 0.5 * float(foot.length), 0.5 * float(foot.width), self.gravity, self.weight,
+            float(self.scales["zmp_margin"]), float(self.scales["capture_margin"]),
+            math.radians(self.scales["posture_deg"]), math.radians(self.scales["upright_deg"]),
+            s.fall_height_fraction * self.nominal_height, self._cos_fall, physics._HULL_TOL, physics._TINY,
+            physics.NO_SUPPORT_MARGIN, 1.0 if s.fall_on_contact else 0.0])
+        self._kernel_weights = np.array([self.weights[t] for t in kernels.TEO_TERMS], dtype=np.float64)
 
     # ------------------------------------------------------------------ actions
     @property
@@ -331,13 +353,17 @@ class TEOBalanceTask(Task):
         ``limit * dt`` from the previous step's (``state.prev_ctrl``), limit the joint's speed limit
         (``joint_speed_limit`` in the config: ``"motor"``, ``"software"``, or ``"off"``; see
         :func:`biped_envs.robots.teo.joint_speed_limit`); the flag is set where that cut any joint.
-        Motors: the action is the normalized torque.
+        Motors: the action is the normalized torque. With :attr:`use_kernel` the rate-limited servo case runs
+        as :func:`biped_envs.kernels.servo_controls` (the same values).
         """
         n = action.shape[0]
         if self.actuation != "position":
             return action, np.zeros(n, dtype=bool)
+        if self.use_kernel and self._max_dctrl is not None:
+            return kernels.servo_controls(action, self._nominal_ctrl, self._ctrl_gain, state.prev_ctrl, self._max_dctrl,
+                                          self.action_mode == "nominal", True)
         if self.action_mode == "nominal":
-            ctrl = np.clip(self._nominal_ctrl + (self.action_scale / self.servo.half) * action, -1.0, 1.0)
+            ctrl = np.clip(self._nominal_ctrl + self._ctrl_gain * action, -1.0, 1.0)
         else:
             ctrl = action
         if self._max_dctrl is None:
@@ -371,8 +397,8 @@ class TEOBalanceTask(Task):
     def sole_frames(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sole centres (N, F, 3) and headings (N, F) of the feet."""
         if self._sole_sensors is not None:
-            centres = np.stack([sensordata[:, p] for p, _ in self._sole_sensors], axis=1)
-            xs = np.stack([sensordata[:, x] for _, x in self._sole_sensors], axis=1)
+            centres = sensordata[:, self._sole_pos_idx]
+            xs = sensordata[:, self._sole_x_idx]
         else:
             pos = sensordata[:, self._pelvis_pos]
             rot = _quat_to_mat(sensordata[:, self._pelvis_quat])
@@ -386,8 +412,10 @@ class TEOBalanceTask(Task):
         c = sensordata[:, self._contact_idx]
         return c[..., 0] > 0, c[..., 1:4], c[..., 4:7], c[..., 7:10]
 
-    def readouts(self, sensordata: np.ndarray) -> dict[str, np.ndarray]:
-        """ZMP, support polygon, margins, CoM and capture point of each row."""
+    def readouts(self, sensordata: np.ndarray, frames: tuple[np.ndarray, np.ndarray] | None = None) -> dict[
+            str, np.ndarray]:
+        """ZMP, support polygon, margins, CoM and capture point of each row (``frames``: the rows'
+        :meth:`sole_frames`, if already computed)."""
         n = sensordata.shape[0]
         found, force, torque, point = self.contact_wrenches(sensordata)
         nf = found.shape[1]
@@ -396,7 +424,7 @@ class TEOBalanceTask(Task):
         cops, valid = cops.reshape(n, nf, 2), valid.reshape(n, nf)
         fz = force[..., 2]
         zmp, zmp_valid = physics.combine_cops(cops, fz, valid, self.min_fz)
-        centres, yaw = self.sole_frames(sensordata)
+        centres, yaw = self.sole_frames(sensordata) if frames is None else frames
         foot = TEO_SPEC.feet[0]
         corners = physics.sole_corners(centres[..., :2], yaw, foot.length, foot.width)
         loaded = found & (fz >= self.min_fz)
@@ -438,14 +466,47 @@ class TEOBalanceTask(Task):
         q = sensordata[:, self._pelvis_quat]
         return 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2)
 
-    def observe(self, sensordata: np.ndarray, ref: Any = None) -> np.ndarray:
+    def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """:meth:`Task.outputs` with the sole frames read once for :meth:`evaluate` and :meth:`observe`; with
+        :attr:`use_kernel`, one pass of :func:`biped_envs.kernels.teo_step` over the rows (the same
+        quantities; the observation, ZMPs, polygon and flags bit for bit, the reward terms behind
+        ``exp``/``expm1``/``acos`` and the margins behind the soles' ``atan2`` headings to within an ulp of
+        those functions)."""
+        ref = self.reference(state, t)
+        if self.use_kernel:
+            return self._kernel_outputs(sensordata, action, state)
+        frames = self.sole_frames(sensordata)
+        reward, terminated, info = self.evaluate(sensordata, action, ref, state, frames)
+        return self.observe(sensordata, ref, frames), reward, terminated, info
+
+    def _kernel_outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """(obs, reward, terminated, info) of :meth:`outputs` from :func:`biped_envs.kernels.teo_step`."""
+        obs, f, b, count = kernels.teo_step(sensordata, action, state.prev_action, self._kernel_ix, self._q, self._qd,
+                                            self._fall_contact_cols, self.nominal_q, self._kernel_k,
+                                            self._kernel_weights)
+        n = obs.shape[0]
+        fallen = b[:, 2]
+        info = {"zmp": f[:, 0:2], "zmp_valid": b[:, 0], "zmp_margin": f[:, 2], "com": f[:, 3:6],
+                "capture_point": f[:, 6:8], "capture_point_margin": f[:, 8],
+                "support_polygon": f[:, 9:25].reshape(n, 8, 2), "support_count": count,
+                "normal_force": f[:, 25:27], "zmp_ft": f[:, 27:29], "zmp_ft_valid": b[:, 1], "pelvis_tilt": f[:, 29],
+                "fallen": fallen, "fall_contact": b[:, 3], "fall_height": b[:, 4], "fall_tilt": b[:, 5]}
+        for j, name in enumerate(kernels.TEO_TERMS):
+            info[f"reward/{name}"] = f[:, 30 + j]
+        return obs, f[:, 37], fallen.copy(), info
+
+    def observe(self, sensordata: np.ndarray, ref: Any = None,
+                frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """The observation (module docstring); ``frames``: the rows' :meth:`sole_frames`, if already computed."""
         q = sensordata[:, self._q]
         qd = sensordata[:, self._qd]
         height = sensordata[:, self._pelvis_pos][:, 2:3]
         w, x, y, z = sensordata[:, self._imu_quat].T
         gravity = -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
         gyro = sensordata[:, self._gyro]
-        centres, _ = self.sole_frames(sensordata)
+        centres = (self.sole_frames(sensordata) if frames is None else frames)[0]
         com = sensordata[:, self._com] - centres.mean(axis=1)
         com_vel = sensordata[:, self._com_vel]
         _, force, _, _ = self.contact_wrenches(sensordata)
@@ -465,10 +526,12 @@ class TEOBalanceTask(Task):
                 "fall_tilt": self._tilt_cos(sensordata) < self._cos_fall}
 
     # ------------------------------------------------------------ evaluation
-    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: Any, state: EpisodeState) -> tuple[
+    def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: Any, state: EpisodeState,
+                 frames: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Reward, fall and info (module docstring); ``frames``: the rows' :meth:`sole_frames`, if computed."""
         n = sensordata.shape[0]
-        r = self.readouts(sensordata)
+        r = self.readouts(sensordata, frames)
         q = sensordata[:, self._q]
         cos_tilt = self._tilt_cos(sensordata)
         tilt = np.arccos(np.clip(cos_tilt, -1.0, 1.0))

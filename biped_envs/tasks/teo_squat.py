@@ -47,7 +47,7 @@ from typing import Any, Mapping
 import numpy as np
 from gymnasium import spaces
 
-from .. import rewards
+from .. import kernels, rewards
 from ..config import number_table_field, section_field
 from ..robots.squat_ik import COM_OVER_OPTIONS, LEG_KINDS, SIDES, SquatKinematics, squat_kinematics  # noqa: F401
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
@@ -179,32 +179,60 @@ class TEOSquatTask(TEOBalanceTask):
     def reference(self, state: EpisodeState | None, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[
             np.ndarray, np.ndarray, np.ndarray]:
         """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)
-        (the same for every row: ``state`` is not read)."""
+        (the same for every row: ``state`` is not read); with ``use_kernel`` through
+        :func:`biped_envs.kernels.knee_bend_reference` (the same bits)."""
+        if self.use_kernel:
+            return kernels.knee_bend_reference(np.asarray(t, dtype=np.float64), self.com_height0, self.depth,
+                                               self._times, self.squat.transition)
         return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
 
-    def com_reference(self, sensordata: np.ndarray, height: np.ndarray) -> np.ndarray:
+    def com_reference(self, sensordata: np.ndarray, height: np.ndarray,
+                      frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """World CoM reference (n, 3): the mid-feet point of the current soles plus the target offset
         (world-aligned, as the observation's CoM block; the feet stay at their standing headings) and
-        the reference ``height`` (n,) above it."""
-        centres, _ = self.sole_frames(sensordata)
+        the reference ``height`` (n,) above it (``frames``: the rows' :meth:`sole_frames`, if computed)."""
+        centres = (self.sole_frames(sensordata) if frames is None else frames)[0]
         mid = 0.5 * (centres[:, 0] + centres[:, 1])
         ox, oy = self.com_target_offset
         return np.stack([mid[:, 0] + ox, mid[:, 1] + oy, mid[:, 2] + height], axis=1)
 
     # ------------------------------------------------------------------------------ task hooks
-    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
-        obs = super().observe(sensordata, ref)
+    def observe(self, sensordata: np.ndarray, ref: tuple[np.ndarray, np.ndarray, np.ndarray],
+                frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        obs = super().observe(sensordata, ref, frames)
         h, hd, hdd = ref
         return np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
 
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
-                 state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        reward, terminated, info = super().evaluate(sensordata, action, ref, state)
-        ref = self.com_reference(sensordata, ref[0])
+                 state: EpisodeState, frames: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[
+            np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        if frames is None:
+            frames = self.sole_frames(sensordata)
+        reward, terminated, info = super().evaluate(sensordata, action, ref, state, frames)
+        return self._add_tracking(sensordata, ref, frames, reward, info), terminated, info
+
+    def _add_tracking(self, sensordata: np.ndarray, ref: tuple[np.ndarray, ...], frames: tuple[np.ndarray, ...],
+                      reward: np.ndarray, info: dict[str, np.ndarray]) -> np.ndarray:
+        """TEOBalance's ``reward`` plus the CoM-tracking term; adds ``com_reference``, ``com_error`` and
+        ``reward/com_tracking`` to ``info``."""
+        ref = self.com_reference(sensordata, ref[0], frames)
         error = info["com"] - ref
         terms = {"com_tracking": rewards.gaussian_kernel(error[:, 2], self.squat_scales["com_tracking"])}
         extra, parts = rewards.compose(terms, self.squat_weights)
         info["com_reference"] = ref
         info["com_error"] = error
         info.update(parts)  # after TEOBalance's reward/<term>: the info order is the summation order
-        return reward + extra, terminated, info
+        return reward + extra
+
+    def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """TEOBalance's outputs (its compiled kernel with ``use_kernel``) plus the reference block and the
+        CoM-tracking term."""
+        if not self.use_kernel:
+            return super().outputs(sensordata, action, state, t)
+        ref = self.reference(state, t)
+        obs, reward, terminated, info = self._kernel_outputs(sensordata, action, state)
+        h, hd, hdd = ref
+        obs = np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
+        frames = (sensordata[:, self._sole_pos_idx], None)  # com_reference reads the sole centres only
+        return obs, self._add_tracking(sensordata, ref, frames, reward, info), terminated, info
