@@ -51,6 +51,21 @@ def check_push_schedule(value: Any, name: str = "push_schedule") -> np.ndarray:
     return np.array(sorted(rows), dtype=np.float64).reshape(-1, 3)
 
 
+def check_push_impulse(value: Any) -> tuple[float, float]:
+    """``push_impulse``: a float (fixed impulse) or a [low, high] pair, N s, 0 <= low <= high."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        pair = tuple(value)
+        if len(pair) != 2:
+            raise ValueError(f"push_impulse={value!r} must be a number or a [low, high] pair")
+    else:
+        pair = (value, value)
+    low = check_real("push_impulse", pair[0], low=0.0)
+    high = check_real("push_impulse", pair[1], low=0.0)
+    if low > high:
+        raise ValueError(f"push_impulse={[low, high]!r} must have low <= high")
+    return low, high
+
+
 class PushGenerator:
     """Pushes on body ``body`` for N rows: ``random`` pushes, or the deterministic ``schedule`` (K, 3);
     ``dt`` is the control period (s)."""

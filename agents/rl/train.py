@@ -149,8 +149,9 @@ class Run:
                 _copy_atomic(checkpoint / name, self.path / name)
 
 
-class CheckpointCallback(BaseCallback):
-    """Checkpoint every ``freq`` env steps (all rows together)."""
+class _PeriodicCallback(BaseCallback):
+    """Calls :meth:`fire` every ``freq`` env steps (all rows together; 0 = never), counted from the start
+    of training (a resumed run counts from its restored step)."""
 
     def __init__(self, run: Run, freq: int):
         super().__init__()
@@ -164,30 +165,31 @@ class CheckpointCallback(BaseCallback):
     def _on_step(self) -> bool:
         if self.freq > 0 and self.model.num_timesteps - self.last >= self.freq:
             self.last = self.model.num_timesteps
-            self.run.checkpoint(self.model, self.training_env)
-            self.run.write_status("running", self.model.num_timesteps)
+            self.fire()
         return True
 
+    def fire(self) -> None:
+        raise NotImplementedError
 
-class EvalCallback(BaseCallback):
+
+class CheckpointCallback(_PeriodicCallback):
+    """Checkpoint every ``freq`` env steps (all rows together)."""
+
+    def fire(self) -> None:
+        self.run.checkpoint(self.model, self.training_env)
+        self.run.write_status("running", self.model.num_timesteps)
+
+
+class EvalCallback(_PeriodicCallback):
     """Every ``freq`` steps: :func:`agents.evaluate.evaluate` of the deterministic policy on fixed seeds."""
 
     def __init__(self, run: Run, freq: int, episodes: int, seed: int):
-        super().__init__()
-        self.run = run
-        self.freq = freq
+        super().__init__(run, freq)
         self.episodes = episodes
         self.seed = seed
-        self.last = 0
 
-    def _on_training_start(self) -> None:
-        self.last = self.model.num_timesteps
-
-    def _on_step(self) -> bool:
-        if self.freq > 0 and self.model.num_timesteps - self.last >= self.freq:
-            self.last = self.model.num_timesteps
-            self.evaluate()
-        return True
+    def fire(self) -> None:
+        self.evaluate()
 
     def evaluate(self) -> dict[str, Any]:
         import pickle

@@ -142,3 +142,21 @@ class Task(ABC):
 
     def close(self) -> None:
         """Release resources (renderers etc.)."""
+
+    def init_weight_rewards_pushes(self, settings: Any) -> None:
+        """Set the robot's ``total_mass``, ``gravity`` (from ``model.opt.gravity``), ``weight``, the contact
+        threshold ``min_fz`` (``settings.min_normal_force_fraction`` of the weight), the reward ``weights`` and
+        ``scales`` and the ``pusher`` of ``settings.push`` on its body (random with ``self.pushes_enabled``,
+        scheduled with ``self.push_schedule``): the standing and walking tasks of the legged robots share them."""
+        from ..robots.stance import gravity
+
+        model = self.model
+        self.total_mass = float(model.body_subtreemass[0])
+        self.gravity = gravity(model)
+        self.weight = self.total_mass * self.gravity
+        self.min_fz = settings.min_normal_force_fraction * self.weight
+        self.weights = dict(settings.reward_weights)
+        self.scales = dict(settings.reward_scales)
+        pushed = self.pushes_enabled or self.push_schedule is not None
+        self.push_body = model.body(settings.push.body).id if pushed else -1
+        self.pusher = PushGenerator(settings.push, self.push_body, self.pushes_enabled, self.dt, self.push_schedule)

@@ -55,10 +55,9 @@ from gymnasium import spaces
 
 from .. import kernels, physics, rewards
 from ..config import load_settings, number_table_field
-from ..pushes import PushGenerator, check_push_schedule
+from ..pushes import check_push_impulse, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.servo import ServoMap
-from ..robots.stance import gravity
 from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model,
                           joint_speed_limit, standing_qpos)
 from ..validation import check_bool, check_choice, check_kwargs, check_positive, check_real
@@ -95,23 +94,6 @@ class TEOBalanceSettings(BaseTaskSettings):
         check_choice("action_mode", self.action_mode, ACTION_MODES)
         check_positive("action_scale", self.action_scale)
         check_choice("joint_speed_limit", self.joint_speed_limit, SPEED_LIMIT_OPTIONS)
-
-
-def _check_push_impulse(value: Any) -> tuple[float, float]:
-    """``push_impulse``: a float (fixed impulse) or a [low, high] pair, N s, 0 <= low <= high."""
-    if isinstance(value, (list, tuple, np.ndarray)):
-        pair = tuple(value)
-        if len(pair) != 2:
-            raise ValueError(f"push_impulse={value!r} must be a number or a [low, high] pair")
-    else:
-        pair = (value, value)
-    low = check_real("push_impulse", pair[0], low=0.0)
-    high = check_real("push_impulse", pair[1], low=0.0)
-    if low > high:
-        raise ValueError(f"push_impulse={[low, high]!r} must have low <= high")
-    return low, high
-
-
 
 
 def _has_sensor(model: mujoco.MjModel, name: str) -> bool:
@@ -213,7 +195,7 @@ class TEOBalanceTask(Task):
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
         overrides: dict[str, Any] = {}
         if "push_impulse" in kwargs:
-            overrides["push.impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
+            overrides["push.impulse"] = check_push_impulse(kwargs.pop("push_impulse"))
         if "action_mode" in kwargs:
             overrides["action_mode"] = check_choice("action_mode", kwargs.pop("action_mode"), ACTION_MODES)
         for key in ("episode_seconds", "reset_noise_deg"):
@@ -275,14 +257,7 @@ class TEOBalanceTask(Task):
             raise ValueError("the pelvis site must sit at the pelvis body frame")
         self._chains = [_SoleChain(model, f.sole_site, pelvis, sensors) for f in TEO_SPEC.feet]
 
-        self.total_mass = float(model.body_subtreemass[0])
-        self.gravity = gravity(model)
-        self.weight = self.total_mass * self.gravity
-        self.min_fz = s.min_normal_force_fraction * self.weight
-        self.weights = dict(s.reward_weights)
-        self.scales = dict(s.reward_scales)
-        self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
-        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.dt, self.push_schedule)
+        self.init_weight_rewards_pushes(s)
 
         qpos = standing_qpos(model)
         self.standing_qpos = qpos

@@ -60,16 +60,14 @@ from ..gait.footsteps import LEFT, RIGHT, FootstepPlan, max_step_length, plan_fo
 from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
 from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
 from ..gait.preview import preview_samples
-from ..pushes import PushGenerator, check_push_schedule
+from ..pushes import check_push_impulse, check_push_schedule
 from ..robots.leg_ik import LegGeometry, leg_ik_batch
 from ..robots.servo import holding_ctrl
 from ..robots.spec import RobotSpec
-from ..robots.stance import gravity
 from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
 from .base import Task, sensor_slice
 from .state import EpisodeState
 from .settings import PushSettings
-from .teo_balance import _check_push_impulse
 
 REWARD_TERMS = ("progress", "zmp_margin", "zmp_outside", "capture_margin", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin")
@@ -287,7 +285,7 @@ class WalkTask(Task):
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
         push_overrides = {}
         if "push_impulse" in kwargs:
-            push_overrides["impulse"] = _check_push_impulse(kwargs.pop("push_impulse"))
+            push_overrides["impulse"] = check_push_impulse(kwargs.pop("push_impulse"))
         velocity = kwargs.pop("velocity", None)
         episode_seconds = kwargs.pop("episode_seconds", None)
         if episode_seconds is not None:
@@ -405,15 +403,8 @@ class WalkTask(Task):
                     pts.append(site.pos[:2] - sole.pos[:2])
             self._fsr_local = np.array(pts).reshape(2, 4, 2)
 
-        self.total_mass = float(model.body_subtreemass[0])
-        self.gravity = gravity(model)
-        self.weight = self.total_mass * self.gravity
-        self.min_fz = s.min_normal_force_fraction * self.weight
-        self.weights = dict(s.reward_weights)
-        self.scales = dict(s.reward_scales)
+        self.init_weight_rewards_pushes(s)
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
-        self.push_body = model.body(s.push.body).id if (self.pushes_enabled or self.push_schedule is not None) else -1
-        self.pusher = PushGenerator(s.push, self.push_body, self.pushes_enabled, self.dt, self.push_schedule)
         self._build_reference_tables()
 
         nj = self.njoints
