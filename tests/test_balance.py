@@ -184,7 +184,8 @@ def test_balance_survives_default_pushes(episodes):
     assert m["fall_rate"] == 0.0 and m["episode_length_mean"] == 500
 
 
-@pytest.mark.parametrize("episodes", [6, pytest.param(20, marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("episodes", [20])
 def test_nominal_hold_falls_more_than_balance(episodes):
     """Under the former default pushes (10-30 N s, any direction; beyond the ankle bound backwards)
     the capture-point feedback falls less often than holding the nominal pose (zero feedback)."""
