@@ -91,24 +91,28 @@ def test_batch_matches_scalar(side):
 def test_ik_matches_mujoco_model(side):
     """leg_fk / leg_ik against the compiled MJCF: the sole site relative to the pelvis site."""
     m = build_teo_model("rigid")
-    d = mujoco.MjData(m)
-    geom = teo_leg_geometry(side)
-    foot = TEO_SPEC.feet[SIDES.index(side)]
     rng = np.random.default_rng(99 + SIDES.index(side))
-    adrs = [m.joint(j).qposadr[0] for j in _leg_joints(side)]
-    for q in _sample_q(side, rng, 50):
+    _check_leg_against_model(m, teo_leg_geometry(side), TEO_SPEC.feet[SIDES.index(side)].sole_site,
+                             _leg_joints(side), _sample_q(side, rng, 50), rng)
+
+
+def _check_leg_against_model(m, geom, sole_site, joints, qs, rng) -> None:
+    """For each leg configuration of ``qs`` at a random pelvis pose: leg_fk equals the model's sole site relative
+    to its pelvis site (1e-12), and leg_ik of the model's two frames gives the configuration back (1e-9)."""
+    d = mujoco.MjData(m)
+    adrs = [m.joint(j).qposadr[0] for j in joints]
+    for q in qs:
         d.qpos[:] = m.qpos0
         d.qpos[:3] = rng.normal(size=3)
         quat = rng.normal(size=4)
         d.qpos[3:7] = quat / np.linalg.norm(quat)
         d.qpos[adrs] = q
         mujoco.mj_kinematics(m, d)
-        pelvis, sole = d.site("pelvis"), d.site(foot.sole_site)
+        pelvis, sole = d.site("pelvis"), d.site(sole_site)
         rp, rs = pelvis.xmat.reshape(3, 3), sole.xmat.reshape(3, 3)
-        rel = (rp.T @ (sole.xpos - pelvis.xpos), rp.T @ rs)
         pos, rot = leg_fk(geom, q)
-        np.testing.assert_allclose(pos, rel[0], atol=1e-12)
-        np.testing.assert_allclose(rot, rel[1], atol=1e-12)
+        np.testing.assert_allclose(pos, rp.T @ (sole.xpos - pelvis.xpos), atol=1e-12)
+        np.testing.assert_allclose(rot, rp.T @ rs, atol=1e-12)
         q_ik = leg_ik(geom, (pelvis.xpos.copy(), rp), (sole.xpos.copy(), rs))
         np.testing.assert_allclose(q_ik, q, atol=1e-9)
 
@@ -244,26 +248,9 @@ def test_hoap3_ik_matches_mujoco_model(side):
     """leg_fk / leg_ik against the compiled HOAP-3 MJCF: the sole site relative to the pelvis (WAIST) site."""
     from biped_envs.robots.hoap3 import HOAP3_SPEC, build_hoap3_model
 
-    m = build_hoap3_model()
-    d = mujoco.MjData(m)
-    geom = hoap3_leg_geometry(side)
-    foot = HOAP3_SPEC.feet[SIDES.index(side)]
     rng = np.random.default_rng(77 + SIDES.index(side))
-    adrs = [m.joint(j).qposadr[0] for j in _hoap3_leg_joints(side)]
-    for q in _sample_hoap3_q(side, rng, 50):
-        d.qpos[:] = m.qpos0
-        d.qpos[:3] = rng.normal(size=3)
-        quat = rng.normal(size=4)
-        d.qpos[3:7] = quat / np.linalg.norm(quat)
-        d.qpos[adrs] = q
-        mujoco.mj_kinematics(m, d)
-        pelvis, sole = d.site("pelvis"), d.site(foot.sole_site)
-        rp, rs = pelvis.xmat.reshape(3, 3), sole.xmat.reshape(3, 3)
-        pos, rot = leg_fk(geom, q)
-        np.testing.assert_allclose(pos, rp.T @ (sole.xpos - pelvis.xpos), atol=1e-12)
-        np.testing.assert_allclose(rot, rp.T @ rs, atol=1e-12)
-        q_ik = leg_ik(geom, (pelvis.xpos.copy(), rp), (sole.xpos.copy(), rs))
-        np.testing.assert_allclose(q_ik, q, atol=1e-9)
+    _check_leg_against_model(build_hoap3_model(), hoap3_leg_geometry(side), HOAP3_SPEC.feet[SIDES.index(side)].sole_site,
+                             _hoap3_leg_joints(side), _sample_hoap3_q(side, rng, 50), rng)
 
 
 def test_hoap3_unreachable_target_names_the_reach():

@@ -23,7 +23,8 @@ from biped_envs.robots.hoap3 import (
     HOAP3_TRUNK_JOINTS,
     build_hoap3_model,
 )
-from biped_envs.robots.teo import TEO_ASSET, _spec_to_radians
+from biped_envs.robots.actuation import spec_to_radians
+from biped_envs.robots.teo import TEO_ASSET
 from biped_envs.torso_wrench import (
     COMPONENTS,
     GRAVITY,
@@ -194,7 +195,7 @@ def test_torso_option_errors():
 def _fixed_base_emulator(actuation: str = "torque") -> tuple[mujoco.MjModel, T.EmulatorDesign]:
     """HOAP-3 with its pelvis welded to the world (the free joint removed) and the emulator on the waist."""
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
-    _spec_to_radians(spec)
+    spec_to_radians(spec)
     spec.delete(spec.joint("root"))
     design = T.emulator_torso(spec, "chest", control="policy", actuation=actuation)
     return spec.compile(), design
@@ -251,7 +252,7 @@ def test_analytic_wrench_in_forward_simulation():
     """Forward dynamics too: servo-driven emulator on the fixed base, sensors vs the analytic wrench of the
     simulated (q, qd, qacc) at each step."""
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
-    _spec_to_radians(spec)
+    spec_to_radians(spec)
     spec.delete(spec.joint("root"))
     design = T.emulator_torso(spec, "chest", control="trajectory")
     model = spec.compile()
@@ -451,7 +452,7 @@ def test_teo_variants_on_its_asset():
     """TEO's trunk-yaw subtree (trunk, arms, head) as rigid / emulator on a spec of TEO's asset."""
     def spec() -> mujoco.MjSpec:
         s = mujoco.MjSpec.from_file(str(TEO_ASSET))
-        _spec_to_radians(s)
+        spec_to_radians(s)
         return s
 
     full = spec()

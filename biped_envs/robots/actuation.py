@@ -9,7 +9,7 @@ Either way the environment's action is the MuJoCo ``ctrl`` itself.
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -60,3 +60,17 @@ def spec_to_radians(spec: mujoco.MjSpec) -> None:
         if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
             joint.range = np.radians(joint.range)
     spec.compiler.degree = False
+
+
+def compile_with_home(spec: mujoco.MjSpec, joints: Sequence[str], mode: str, torque_limits: Sequence[float],
+                      kp: Sequence[float], kv: Sequence[float],
+                      standing_qpos: "Callable[[mujoco.MjModel], np.ndarray]") -> mujoco.MjModel:
+    """Configure the actuators of ``joints`` (:func:`configure_actuators`), then compile the model with a keyframe
+    ``home``: ``standing_qpos(model)`` and, for servos, the ctrl that holds it."""
+    from .servo import holding_ctrl
+
+    configure_actuators(spec, joints, mode, torque_limits, kp, kv)
+    model = spec.compile()
+    qpos = standing_qpos(model)
+    spec.add_key(name="home", qpos=qpos, ctrl=holding_ctrl(model, qpos, mode))
+    return spec.compile()

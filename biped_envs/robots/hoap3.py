@@ -46,8 +46,7 @@ import numpy as np
 
 from biped_envs.physics import combine_cops
 from biped_envs.robots import torso as torso_variants
-from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators, spec_to_radians
-from biped_envs.robots.servo import holding_ctrl
+from biped_envs.robots.actuation import ACTUATION_MODES, compile_with_home, spec_to_radians
 from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_ik
 from biped_envs.robots.spec import FootSpec, RobotSpec
 from biped_envs.robots.stance import floor_standing_qpos
@@ -349,18 +348,9 @@ def build_hoap3_model(
         joint = spec.joint(name)
         joint.armature = ARMATURE_EST[rc]
         joint.damping = [DAMPING_EST[rc], 0.0, 0.0]
-    configure_actuators(
-        spec,
-        joints,
-        actuation,
-        [actuator_force_range(name, scale) for name in joints],
-        [HOAP3_SERVO_GAINS[_joint_kind(name)][0] for name in joints],
-        [HOAP3_SERVO_GAINS[_joint_kind(name)][1] for name in joints],
-    )
-    model = spec.compile()
-    qpos = standing_qpos(model)
-    spec.add_key(name="home", qpos=qpos, ctrl=holding_ctrl(model, qpos, actuation))
-    return spec.compile()
+    kinds = [_joint_kind(name) for name in joints]
+    return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
+                             [HOAP3_SERVO_GAINS[k][0] for k in kinds], [HOAP3_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
 
 
 # --- stances -------------------------------------------------------------------------------------------------

@@ -46,8 +46,7 @@ from typing import Mapping
 import mujoco
 import numpy as np
 
-from biped_envs.robots.actuation import ACTUATION_MODES, configure_actuators, spec_to_radians
-from biped_envs.robots.servo import holding_ctrl
+from biped_envs.robots.actuation import ACTUATION_MODES, compile_with_home, spec_to_radians
 from biped_envs.robots.spec import FootSpec, RobotSpec
 from biped_envs.robots.stance import floor_standing_qpos
 from biped_envs.validation import check_choice, check_positive
@@ -324,21 +323,9 @@ def build_teo_model(
         joint = spec.joint(name)
         joint.armature = ROTOR_INERTIA_EST * TEO_GEAR_RATIO[_joint_kind(name)] ** 2
         joint.damping = [JOINT_DAMPING_EST, 0.0, 0.0]
-    configure_actuators(
-        spec,
-        joints,
-        actuation,
-        [actuator_force_range(name, scale) for name in joints],
-        [TEO_SERVO_GAINS[_joint_kind(name)][0] for name in joints],
-        [TEO_SERVO_GAINS[_joint_kind(name)][1] for name in joints],
-    )
-    model = spec.compile()
-    qpos = standing_qpos(model)
-    spec.add_key(name="home", qpos=qpos, ctrl=holding_ctrl(model, qpos, actuation))
-    return spec.compile()
-
-
-_spec_to_radians = spec_to_radians  # kept for callers of the old private name
+    kinds = [_joint_kind(name) for name in joints]
+    return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
+                             [TEO_SERVO_GAINS[k][0] for k in kinds], [TEO_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
 
 
 def _apply_upper_body(spec: mujoco.MjSpec, upper_body: str) -> None:
