@@ -41,7 +41,7 @@ class BatchCore:
         self.sim = BatchSim(task.model, self.num_envs, task.frame_skip, nthread)
         self.state: EpisodeState = task.new_state(self.num_envs)
         self.obs = np.zeros((self.num_envs,) + task.observation_space.shape)
-        self.nu = task.model.nu
+        self.nu = int(task.action_space.shape[0])  # the action dim (a task may drive some actuators itself)
         self._timestep = task.model.opt.timestep
         self._all = np.ones(self.num_envs, dtype=bool)
 

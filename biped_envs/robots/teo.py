@@ -46,6 +46,7 @@ from typing import Mapping
 import mujoco
 import numpy as np
 
+from biped_envs.robots import torso as torso_variants
 from biped_envs.robots.actuation import ACTUATION_MODES, compile_with_home, spec_to_radians
 from biped_envs.robots.spec import FootSpec, RobotSpec
 from biped_envs.robots.stance import floor_standing_qpos
@@ -289,7 +290,8 @@ def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
 
 @functools.lru_cache(maxsize=32)
 def build_teo_model(
-    upper_body: str = "rigid", actuation: str = "position", torque_scale: float = 1.0
+    upper_body: str = "rigid", actuation: str = "position", torque_scale: float = 1.0, torso: str | None = None,
+    emulator_control: str | None = None,
 ) -> mujoco.MjModel:
     """Compile TEO's model from ``assets/teo.xml``.
 
@@ -301,6 +303,14 @@ def build_teo_model(
             control is normalized to [-1, 1] (:mod:`biped_envs.robots.actuation`): a servo target maps affinely
             onto the joint's soft range, a motor torque is ``ctrl x limit``.
         torque_scale: factor (> 0) on every actuator torque limit.
+        torso: None (the ``upper_body`` model as it is) or a torso variant of :mod:`biped_envs.robots.torso` on
+            the ``"trunk_joints"`` model (``upper_body`` must be that): ``"full"`` (trunk yaw and pitch
+            actuated, arms and head rigid on the torso), ``"rigid"`` (the trunk links, arms and head lumped
+            into one body at the zero trunk angles: same mass, CoM and inertia about the waist) or
+            ``"emulator"`` (the RPPP torso emulator sized to that upper body).  Each has the waist wrench
+            sensor ``torso_force`` / ``torso_torque`` (:func:`biped_envs.robots.torso.teo_torso`).
+        emulator_control: with ``torso="emulator"`` only: ``"trajectory"`` (default) or ``"policy"``
+            (:func:`biped_envs.robots.torso.emulator_torso`).
 
     The torque limits are 1.5 x the DM design-max torques of docs/sources.md#teo-actuators (EST; :func:`actuator_force_range`),
     times ``torque_scale``.  The model has a keyframe ``home``: the nominal stance with the soles on the floor
@@ -308,17 +318,28 @@ def build_teo_model(
     returned model as read-only (copy it to modify it).
 
     Raises:
-        ValueError: for an unknown ``upper_body`` or ``actuation`` (naming the parameter, the value and the
-            allowed values), or a non-positive ``torque_scale`` (TypeError if it is not a real number).
+        ValueError: for an unknown ``upper_body``, ``actuation``, ``torso`` or ``emulator_control`` (naming the
+            parameter, the value and the allowed values), ``torso`` with an ``upper_body`` other than
+            ``"trunk_joints"``, ``emulator_control`` without ``torso="emulator"``, or a non-positive
+            ``torque_scale`` (TypeError if it is not a real number).
     """
     check_choice("upper_body", upper_body, UPPER_BODY_OPTIONS)
     check_choice("actuation", actuation, ACTUATION_OPTIONS)
     scale = check_positive("torque_scale", torque_scale)
+    if torso is not None:
+        torso_variants.check_torso_options(torso, emulator_control)
+        if upper_body != "trunk_joints":
+            raise ValueError(f"torso={torso!r} applies to upper_body='trunk_joints' (got upper_body={upper_body!r})")
+    elif emulator_control is not None:
+        raise ValueError(f"emulator_control={emulator_control!r} is only allowed with torso='emulator' "
+                         "(got torso=None)")
 
     spec = mujoco.MjSpec.from_file(str(TEO_ASSET))
     spec_to_radians(spec)
     _apply_upper_body(spec, upper_body)
-    joints = [actuator.target for actuator in spec.actuators]
+    if torso is not None:
+        torso_variants.teo_torso(spec, torso, emulator_control, actuation, scale)
+    joints = [actuator.target for actuator in spec.actuators if _joint_kind(actuator.target) in TEO_GEAR_RATIO]
     for name in joints:
         joint = spec.joint(name)
         joint.armature = ROTOR_INERTIA_EST * TEO_GEAR_RATIO[_joint_kind(name)] ** 2

@@ -401,7 +401,7 @@ def emulator_torso(
     rest of I after the sliders' own) turns on ``torso_yaw`` about z at ``(dx, dy, a)``, and carries the three
     slider bodies (``torso_fore_aft`` along x, ``torso_vertical`` along z, ``torso_lateral`` along y), all
     centred on the yaw axis at height ``a`` at q = 0.  Joints have no armature, damping or friction (the paper's
-    ideal mechanism).
+    ideal mechanism); each has ``<joint>_pos`` and ``<joint>_vel`` sensors.
 
     Args:
         control: ``"trajectory"``: each joint gets a position servo ``<joint>_trajectory`` in actuator group
@@ -459,6 +459,11 @@ def emulator_torso(
         slider.add_joint(name=joint, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axes[joint], range=[-half, half])
         slider.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5 * slider_size] * 3, contype=0, conaffinity=0,
                         group=2, rgba=colours[joint])
+    for joint in EMULATOR_JOINTS:
+        spec.add_sensor(name=f"{joint}_pos", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objtype=mujoco.mjtObj.mjOBJ_JOINT,
+                        objname=joint)
+        spec.add_sensor(name=f"{joint}_vel", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objtype=mujoco.mjtObj.mjOBJ_JOINT,
+                        objname=joint)
     _add_emulator_actuators(spec, design, control, actuation)
     return design
 

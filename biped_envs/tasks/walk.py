@@ -64,19 +64,21 @@ from ..pushes import check_push_impulse, check_push_schedule
 from ..robots.leg_ik import LegGeometry, leg_ik_batch
 from ..robots.servo import holding_ctrl
 from ..robots.spec import RobotSpec
-from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
+from ..validation import check_bool, check_int, check_kwargs, check_positive, check_real
 from .base import Task, sensor_slice
 from .state import EpisodeState
 from .settings import PushSettings
+from .walk_torso import TORSO_KWARGS, TorsoDrive, torso_drive, torso_options
+from ..robots.torso import EMULATOR_JOINTS, TORSO_VARIANTS, TRAJECTORY_ACTUATOR_GROUP
 
 REWARD_TERMS = ("progress", "zmp_margin", "zmp_outside", "capture_margin", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin")
-TORSO_OPTIONS = ("full",)
+TORSO_OPTIONS = TORSO_VARIANTS
 SIDES = ("right", "left")
 LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
-                    "preview_time", "torso", "velocity", "pushes", "push_impulse", "push_schedule",
-                    "episode_seconds", "reset_noise_deg", "config"})
+                    "preview_time", "velocity", "pushes", "push_impulse", "push_schedule",
+                    "episode_seconds", "reset_noise_deg", "config"}) | TORSO_KWARGS
 
 
 # ------------------------------------------------------------------------------------------ platform
@@ -84,28 +86,32 @@ KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "latera
 class WalkRobot:
     """What the walking task needs of a robot.
 
-    ``build(torso, torque_scale)`` compiles the position-servo model; ``legs(side)`` is the analytic leg
-    geometry; ``standing_qpos(model)`` the nominal standing pose (soles flat on z = 0).
+    ``build(torso, torque_scale, emulator_control)`` compiles the position-servo model; ``legs(side)`` is the
+    analytic leg geometry; ``standing_qpos(model)`` the nominal standing pose (soles flat on z = 0);
+    ``upper_body_swing``: swing kind -> ((joint, sign), ...) of the ``upper_body_motion="gait"`` motion
+    (:mod:`biped_envs.tasks.walk_torso`) and ``swing_defaults`` its default amplitudes (deg).
     """
 
     env_id: str
     spec: RobotSpec
-    build: Callable[[str, float], mujoco.MjModel]
+    build: Callable[[str, float, str | None], mujoco.MjModel]
     legs: Callable[[str], LegGeometry]
     standing_qpos: Callable[[mujoco.MjModel], np.ndarray]
     config: str
     fsr: bool = False
+    upper_body_swing: Mapping[str, tuple[tuple[str, float], ...]] = dataclasses.field(default_factory=dict)
+    swing_defaults: Mapping[str, float] = dataclasses.field(default_factory=dict)
 
 
-def _hoap3_build(torso: str, torque_scale: float) -> mujoco.MjModel:
+def _hoap3_build(torso: str, torque_scale: float, emulator_control: str | None = None) -> mujoco.MjModel:
     from ..robots.hoap3 import build_hoap3_model
-    return build_hoap3_model(torso, "position", torque_scale)
+    return build_hoap3_model(torso, "position", torque_scale, emulator_control)
 
 
-def _teo_build(torso: str, torque_scale: float) -> mujoco.MjModel:
+def _teo_build(torso: str, torque_scale: float, emulator_control: str | None = None) -> mujoco.MjModel:
     from ..robots.teo import build_teo_model
     # TEO's "full" torso: the trunk yaw and pitch joints held by their servos (arms and head rigid on the chest)
-    return build_teo_model("trunk_joints", "position", torque_scale)
+    return build_teo_model("trunk_joints", "position", torque_scale, torso=torso, emulator_control=emulator_control)
 
 
 def _hoap3_legs(side: str) -> LegGeometry:
@@ -130,14 +136,21 @@ def _teo_standing(model: mujoco.MjModel) -> np.ndarray:
 
 def hoap3_robot() -> WalkRobot:
     from ..robots.hoap3 import HOAP3_SPEC
+    # shoulder pitch + swings the arm backward (as hip pitch the leg): the right arm comes forward with the left leg
+    swing = {"arm_swing": (("right_shoulder_pitch", -1.0), ("left_shoulder_pitch", 1.0)),
+             "trunk_pitch": (("waist_pitch", 1.0),)}
     return WalkRobot("biped_envs/HOAP3Walk-v0", HOAP3_SPEC, _hoap3_build, _hoap3_legs, _hoap3_standing,
-                     "envs/hoap3_walk.yaml", fsr=True)
+                     "envs/hoap3_walk.yaml", fsr=True, upper_body_swing=swing,
+                     swing_defaults={"arm_swing": 20.0, "trunk_pitch": 3.0})
 
 
 def teo_robot() -> WalkRobot:
     from ..robots.teo import TEO_SPEC
+    # TEO's arms carry no joints in the model: its gait motion is the trunk's (yaw with the forward shoulder)
+    swing = {"trunk_yaw": (("trunk_yaw", 1.0),), "trunk_pitch": (("trunk_pitch", 1.0),)}
     return WalkRobot("biped_envs/TEOWalk-v0", TEO_SPEC, _teo_build, _teo_legs, _teo_standing,
-                     "envs/teo_walk.yaml")
+                     "envs/teo_walk.yaml", upper_body_swing=swing,
+                     swing_defaults={"trunk_yaw": 8.0, "trunk_pitch": 2.0})
 
 
 # ------------------------------------------------------------------------------------------ settings
@@ -279,7 +292,8 @@ class WalkTask(Task):
     def __init__(self, robot: WalkRobot, **kwargs: Any):
         check_kwargs(robot.env_id, kwargs, KWARGS)
         self.robot = robot
-        self.torso = check_choice("torso", kwargs.pop("torso", "full"), TORSO_OPTIONS)
+        self.torso_options = torso_options(robot.env_id, kwargs, robot.upper_body_swing, robot.swing_defaults)
+        self.torso = self.torso_options.torso
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
         schedule = kwargs.pop("push_schedule", None)
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
@@ -312,13 +326,15 @@ class WalkTask(Task):
             overrides["push"] = push_overrides
         self.settings = s = load_settings(WalkSettings, kwargs.pop("config", robot.config), overrides)
 
-        model = copy.deepcopy(robot.build(self.torso, s.torque_scale))
+        model = copy.deepcopy(robot.build(self.torso, s.torque_scale, self.torso_options.emulator_control))
         model.opt.timestep = s.timestep
-        # servo gains scaled for walking (actuation.py: gain kp*half, bias [kp*mid, -kp, -kv])
-        model.actuator_gainprm[:, 0] *= s.servo_kp_scale
-        model.actuator_biasprm[:, 0] *= s.servo_kp_scale
-        model.actuator_biasprm[:, 1] *= s.servo_kp_scale
-        model.actuator_biasprm[:, 2] *= s.servo_kv_scale
+        # servo gains scaled for walking (actuation.py: gain kp*half, bias [kp*mid, -kp, -kv]); the emulator's
+        # trajectory servos keep their own (sized to the emulator, robots/torso.py)
+        scaled = model.actuator_group != TRAJECTORY_ACTUATOR_GROUP
+        model.actuator_gainprm[scaled, 0] *= s.servo_kp_scale
+        model.actuator_biasprm[scaled, 0] *= s.servo_kp_scale
+        model.actuator_biasprm[scaled, 1] *= s.servo_kp_scale
+        model.actuator_biasprm[scaled, 2] *= s.servo_kv_scale
         self.model = model
         self.spec = robot.spec
         self.frame_skip = s.frame_skip
@@ -370,7 +386,13 @@ class WalkTask(Task):
         qpos[self._leg_qadr] = q_legs0
         self.start_qpos = qpos
         self.start_pelvis_height = float(pelvis0[2])
-        self._nominal_action = holding_ctrl(model, qpos, "position")
+        full_ctrl = holding_ctrl(model, qpos, "position")
+        self.drive: TorsoDrive = torso_drive(model, self.torso_options, full_ctrl, qpos, pattern, self.dt,
+                                             robot.upper_body_swing)
+        self._nominal_action = full_ctrl[self.drive.action_actuators]
+        self._nominal_ctrl = full_ctrl if self.drive.ctrl_table is None else self.drive.ctrl_table[0].copy()
+        #: the action's actuator names, in action order
+        self.action_names = tuple(model.actuator(int(i)).name for i in self.drive.action_actuators)
 
         # ---------------- sensors
         sensors = {model.sensor(i).name: sensor_slice(model, model.sensor(i).name) for i in range(model.nsensor)}
@@ -402,6 +424,9 @@ class WalkTask(Task):
                         raise ValueError(f"FSR site {n!r} is not on the sole body of {f.sole_site!r}")
                     pts.append(site.pos[:2] - sole.pos[:2])
             self._fsr_local = np.array(pts).reshape(2, 4, 2)
+        policy_emulator = self.torso_options.emulator_control == "policy"
+        self._emulator_q = np.concatenate([cols(f"{j}_pos") for j in EMULATOR_JOINTS]) if policy_emulator else None
+        self._emulator_qd = np.concatenate([cols(f"{j}_vel") for j in EMULATOR_JOINTS]) if policy_emulator else None
 
         self.init_weight_rewards_pushes(s)
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
@@ -412,13 +437,22 @@ class WalkTask(Task):
                  ("com_vel", 3), ("foot_force", 2), ("phase", len(PHASE_NAMES)), ("time_in_phase", 1),
                  ("next_footsteps", 6), ("zmp", 2), ("zmp_reference", 2), ("com_reference", 3),
                  ("feet_reference", 8)]
+        if self._emulator_q is not None:
+            sizes += [("emulator_q", len(EMULATOR_JOINTS)), ("emulator_qd", len(EMULATOR_JOINTS))]
         self.obs_layout: dict[str, slice] = {}
         at = 0
         for name, size in sizes:
             self.obs_layout[name] = slice(at, at + size)
             at += size
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(at,), dtype=np.float64)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(model.nu,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.drive.action_actuators.size,), dtype=np.float32)
+        #: action block -> slice: ``robot`` (the robot's servos, model order) and, with
+        #: ``emulator_control="policy"``, ``emulator`` (:data:`biped_envs.robots.torso.EMULATOR_JOINTS` order)
+        n_emulator = len(EMULATOR_JOINTS) if policy_emulator else 0
+        n_action = self.drive.action_actuators.size
+        self.action_layout: dict[str, slice] = {"robot": slice(0, n_action - n_emulator)}
+        if policy_emulator:
+            self.action_layout["emulator"] = slice(n_action - n_emulator, n_action)
         self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
 
     # ------------------------------------------------------------------ construction helpers
@@ -577,6 +611,22 @@ class WalkTask(Task):
         """The normalized ctrl whose servo targets hold the start stance (the pattern's first sample)."""
         return self._nominal_action
 
+    @property
+    def nominal_ctrl(self) -> np.ndarray:
+        """The MuJoCo ctrl of the first step under the nominal action (task-driven actuators included)."""
+        return self._nominal_ctrl
+
+    def controls(self, action: np.ndarray, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
+        """The ctrl: the action itself, or, with task-driven actuators (``upper_body_motion="gait"``, the
+        emulator's trajectory servos), their row of the ctrl table at each row's step with the action's
+        actuators filled in."""
+        table = self.drive.ctrl_table
+        if table is None:
+            return action, np.zeros(action.shape[0], dtype=bool)
+        ctrl = table[np.minimum(state.step, self.n_ticks - 1)]
+        ctrl[:, self.drive.action_actuators] = action
+        return ctrl, np.zeros(action.shape[0], dtype=bool)
+
     # ------------------------------------------------------------------ batch
     def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
         """The start stance with uniform leg-joint noise (``reset_noise_deg``); previous action and ctrl hold it."""
@@ -586,7 +636,7 @@ class WalkTask(Task):
         if noise > 0:
             qpos[self._leg_qadr] += rng.uniform(-noise, noise, size=self.njoints)
         state.prev_action[row] = self._nominal_action
-        state.prev_ctrl[row] = self._nominal_action
+        state.prev_ctrl[row] = self._nominal_ctrl
         self.pusher.reset_row(state.push, row, rng)
         return qpos, np.zeros(self.model.nv)
 
@@ -727,10 +777,12 @@ def walk_observation(task: WalkTask, sensordata: np.ndarray, k: np.ndarray, r: d
     com_ref = to_heading(task.ref_com[k] - pelvis, yaw)
     feet = to_heading(task.ref_feet[k] - pelvis[:, None, :], yaw).reshape(n, 6)
     feet_yaw = wrap_angle(task.ref_feet_yaw[k] - yaw[:, None])
-    return np.concatenate([sensordata[:, task._q], sensordata[:, task._qd], pelvis[:, 2:3], gravity,
-                           sensordata[:, task._gyro], com, com_vel, fz, onehot,
-                           task.ref_time_in_phase[k][:, None], nxt.reshape(n, 6), zmp, zmp_ref, com_ref, feet,
-                           feet_yaw], axis=1)
+    blocks = [sensordata[:, task._q], sensordata[:, task._qd], pelvis[:, 2:3], gravity,
+              sensordata[:, task._gyro], com, com_vel, fz, onehot,
+              task.ref_time_in_phase[k][:, None], nxt.reshape(n, 6), zmp, zmp_ref, com_ref, feet, feet_yaw]
+    if task._emulator_q is not None:
+        blocks += [sensordata[:, task._emulator_q], sensordata[:, task._emulator_qd]]
+    return np.concatenate(blocks, axis=1)
 
 
 def walk_reward(task: WalkTask, sensordata: np.ndarray, action: np.ndarray, prev_action: np.ndarray,
