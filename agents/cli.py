@@ -9,6 +9,7 @@
     biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png
     biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4
     biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk
+    biped reproduce paper-torso --out out/paper-torso [--robot hoap3|teo]
 """
 
 from __future__ import annotations
@@ -180,7 +181,15 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.name not in EXPERIMENTS:
         raise SystemExit(f"error: experiment {args.name!r} is not known; choose one of {', '.join(EXPERIMENTS)}")
     runner = EXPERIMENTS[args.name][0]
-    report = runner(Path(args.out), progress=not args.quiet)
+    extra = {}
+    if args.robot is not None:
+        if args.name != "paper-torso":
+            raise SystemExit(f"error: --robot applies to paper-torso only (got experiment {args.name!r})")
+        extra["robot"] = args.robot
+    try:
+        report = runner(Path(args.out), progress=not args.quiet, **extra)
+    except (RuntimeError, ValueError) as exc:
+        raise SystemExit(f"error: {exc}")
     print(f"wrote {report}")
     return 0
 
@@ -287,6 +296,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", help="experiment name (see biped list)")
     p.add_argument("--out", default="out", help="output folder")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--robot", choices=("hoap3", "teo"), default=None,
+                   help="paper-torso only: the walking robot (default hoap3)")
     p.set_defaults(func=cmd_reproduce)
     from .rl.cli import add_rl_commands
     add_rl_commands(sub)

@@ -9,6 +9,7 @@
   model's linearization against the A of thesis eq. 2.18, and LQR balance from a 5 deg tilt.
 
 * ``thesis-hoap3-walk`` (thesis §6.4.2): :mod:`agents.reproduce_walk`.
+* ``paper-torso`` (Mohamed, Gravez, Ouezdou, torso emulation, option ``robot``): :mod:`agents.reproduce_torso`.
 
 Each writes ``DIR/report.md``, ``DIR/results.json`` (with a ``metrics`` object) and figures.
 """
@@ -24,6 +25,7 @@ import numpy as np
 from .evaluate import evaluate, versions
 from .plots import plot_tracking_and_zmp
 from .policy import make_policy
+from .reproduce_torso import paper_torso
 from .reproduce_walk import thesis_hoap3_walk
 
 CONTROLLERS = (
@@ -405,4 +407,5 @@ EXPERIMENTS: dict[str, tuple[Callable[..., Path], str]] = {
     "thesis-dip": (thesis_dip, "double pendulum, smooth references, controllers + eigenvalue check"),
     "thesis-teo-squat": (thesis_teo_squat, "TEO bends its knees twice in 8 s: CoM tracking, ZMP, joint curves"),
     "thesis-hoap3-walk": (thesis_hoap3_walk, "HOAP-3 walks 12 steps of 8 cm: cart-table and multibody ZMP, joints"),
+    "paper-torso": (paper_torso, "waist wrench of the walking robot, couplings k1 k2, RPPP emulator replay, RR/RPP"),
 }

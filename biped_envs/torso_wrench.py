@@ -61,6 +61,7 @@ __all__ = [
     "reproduction_table",
     "rpp_wrench",
     "rppp_accelerations",
+    "rppp_inverse_momentum",
     "rppp_wrench",
     "rr_wrench",
     "solve_inverse",
@@ -252,6 +253,51 @@ def rppp_accelerations(q: ArrayLike, qd: ArrayLike, wrench: ArrayLike,
     out[:, 1] = q[:, 1] * w1 * w1 + (f1 + p.m5 * (q[:, 3] * out[:, 0] + 2.0 * w1 * qd[:, 3])) / p.m3
     out[:, 3] = q[:, 3] * w1 * w1 + (f2 - p.m3 * (q[:, 1] * out[:, 0] + 2.0 * w1 * qd[:, 1])) / p.m5
     return out
+
+
+def rppp_inverse_momentum(com_offset: ArrayLike, ang_mom_z: ArrayLike, dt: float,
+                          params: RPPPParams = RPPPParams(), iterations: int = 20) -> FloatArray:
+    """``(N, 4)`` RPPP joint positions from the GSE's first integrals (the inverse problem in closed form).
+
+    The RPPP's inputs are the force and the vertical moment; Newton-Euler at O integrates once to
+    ``F - M g z = M c''`` and ``Mz = dL_z / dt`` (``L_z``: angular momentum about the vertical through O; gravity
+    has no vertical moment).  So a body with CoM offset ``dc(t)`` (from the emulator's rest CoM ``(dx, dy, a)``)
+    and vertical angular momentum ``L_z(t)`` about O has the emulator's four inputs exactly when the emulator's
+    CoM and momentum match:
+
+        m3 q2 e1(q1) + m5 q4 e2(q1) = M dc_h,    m4 q3 = M dc_z,
+        (I + m3 q2^2 + m5 q4^2) qd1 = L_z - (d x M dc')_z,   d = (dx, dy)
+
+    (the sliders' momentum about the axis is ``m q^2 qd1``, their radial motion has none).  Solved by fixed-point
+    iteration on q1 (sliders from the CoM rotated by ``-q1``, ``qd1`` integrated by the trapezoidal rule from 0;
+    ``dc'`` by central differences).  No double integration of a force, so no drift: a periodic ``dc``, ``L_z``
+    gives periodic joints.
+
+    Args:
+        com_offset: ``(N, 3)`` CoM offset ``dc`` (m, package axes) sampled every ``dt`` s.
+        ang_mom_z: ``(N,)`` vertical angular momentum about O (kg m^2 / s).
+    """
+    dc = _cols(com_offset, 3, "com_offset")
+    lz = np.asarray(ang_mom_z, dtype=float).reshape(-1)
+    step = check_positive("dt", dt)
+    p = params
+    dx, dy = p.offset
+    dcd = np.gradient(dc, step, axis=0)
+    h = lz - p.mass * (dx * dcd[:, 1] - dy * dcd[:, 0])
+    n = dc.shape[0]
+    q = np.zeros((n, 4))
+    q[:, 2] = p.mass * dc[:, 2] / p.m4
+    for _ in range(iterations):
+        c, s = np.cos(q[:, 0]), np.sin(q[:, 0])
+        q[:, 1] = p.mass * (c * dc[:, 0] + s * dc[:, 1]) / p.m3
+        q[:, 3] = p.mass * (-s * dc[:, 0] + c * dc[:, 1]) / p.m5
+        rate = h / (p.inertia + p.m3 * q[:, 1] ** 2 + p.m5 * q[:, 3] ** 2)
+        q1 = np.concatenate([[0.0], np.cumsum(0.5 * step * (rate[1:] + rate[:-1]))])
+        if np.max(np.abs(q1 - q[:, 0])) < 1e-13:
+            q[:, 0] = q1
+            break
+        q[:, 0] = q1
+    return q
 
 
 def _rigid_bodies_wrench(bodies: list[tuple[float, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]],
@@ -545,16 +591,21 @@ def reproduction_errors(
     mechanism: str,
     params: RRParams | RPPParams | RPPPParams | None = None,
     q_mean: ArrayLike | None = None,
+    centred: bool = False,
 ) -> tuple[dict[str, float], InverseSolution]:
     """Solve ``mechanism``'s inverse problem for its inputs of ``wrench`` (``drift="periodic"``), compute its full
     six-component wrench and return the per-component relative RMS error (package component names) with the
     solution.  The error is ``RMS(W_mech - W) / std(W)`` per component: about 0 where the mechanism reproduces the
-    component, about 1 or more where it does not."""
+    component, about 1 or more where it does not.  With ``centred`` each component's mean is removed from both
+    first (the dynamic part only: a mechanism's static moments depend on where its axis stands, the paper's at
+    O)."""
     _, _, default = _FORWARD[check_choice("mechanism", mechanism, MECHANISMS)]
     prm = params if params is not None else default()
     target = _cols(wrench, 6, "wrench")
     sol = solve_inverse(target, dt, mechanism, prm, drift="periodic", q_mean=q_mean)
     model = mechanism_wrench(mechanism, sol.q, sol.qd, sol.qdd, prm)
+    if centred:
+        model, target = model - model.mean(axis=0), target - target.mean(axis=0)
     errs = _relative_rms(model, target)
     return {name: float(e) for name, e in zip(COMPONENTS, errs)}, sol
 
@@ -563,10 +614,12 @@ def reproduction_table(
     wrench: ArrayLike,
     dt: float,
     params: Mapping[str, RRParams | RPPParams | RPPPParams] | None = None,
+    centred: bool = False,
 ) -> dict[str, dict[str, float]]:
     """Which components each mechanism reproduces (the paper's sections 4.1-4.3): mechanism -> component ->
     relative RMS error (:func:`reproduction_errors`), for RR, RPP and RPPP with the paper's parameters (or
-    ``params[mechanism]``).  Components are named in this package's axes (:data:`PAPER_COMPONENT` maps them)."""
+    ``params[mechanism]``).  Components are named in this package's axes (:data:`PAPER_COMPONENT` maps them);
+    ``centred``: see :func:`reproduction_errors`."""
     given = dict(params or {})
-    return {m: reproduction_errors(wrench, dt, m, given.get(m))[0] for m in MECHANISMS}
+    return {m: reproduction_errors(wrench, dt, m, given.get(m), centred=centred)[0] for m in MECHANISMS}
 

@@ -183,7 +183,7 @@ def emulator_servo_command(model: mujoco.MjModel, qpos: np.ndarray, q: np.ndarra
     data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
     full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, full, data.qM)
+    mujoco.mj_fullM(model, data, full)
     u = np.empty_like(q)
     for i, joint in enumerate(torso_variants.EMULATOR_JOINTS):
         act = model.actuator(torso_variants.trajectory_actuator(joint))

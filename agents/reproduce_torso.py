@@ -1,0 +1,481 @@
+"""``biped reproduce paper-torso [--robot hoap3|teo]``: the torso-emulator paper as a walking experiment.
+
+Source: B. Mohamed, F. Gravez, F. B. Ouezdou, "Emulation of the Human Torso Dynamic Effects During Walking Gait",
+IEEE RO-MAN workshop (Laboratoire de Robotique de Paris).  The paper embeds a walking manikin's 13-DOF upper body at
+O, measures its wrench on the lower limbs (Fig. 3), finds ``Mx = k1 Fz`` (k1 > 0) and ``Mz = k2 Fx`` (k2 < 0)
+(eqs. 1-2), shows that RR and RPP mechanisms reproduce only some components (Figs. 5, 7) and that the RPPP of
+Fig. 8 / Table 3 reproduces all six (Figs. 9-10) with joint motions periodic in the gait (Fig. 11).
+
+Here, with the robot's walking env and the ``zmp-preview`` policy (paper axes throughout the report: x walking
+direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
+
+1. **Measure**: walk with ``torso="full"`` and the gait-synchronized upper-body motion
+   (``upper_body_motion="gait"``: arm swing, trunk motion); every control step the waist's 6-axis sensor gives the
+   wrench of the pelvis on the upper body at O, in the pelvis frame (:func:`biped_envs.robots.torso.waist_wrench`).
+2. **Couplings**: least-squares ``Mx = k1 Fz + c1`` and ``Mz = k2 Fx + c2`` with R^2 (:func:`fit_couplings`).
+3. **Inverse problem**: the measured wrench contains the pelvis' own motion carrying the upper body; the emulator
+   on the same pelvis carries that part itself, so its joints must produce the rest: the paper's fixed-base
+   wrench.  The upper body is embedded at O on a fixed base and animated with the joints recorded in the walk
+   (:func:`fixed_base_wrench`, inverse dynamics).  The RPPP's four inputs (the paper's My, Fx, Fy, Fz) are
+   reproduced exactly when the emulator's CoM and vertical angular momentum follow the upper body's (the GSE's
+   first integrals, :func:`rppp_inverse_momentum`; no double integration of a force, so no drift over the whole
+   walk); periodicity is checked over the steady gait cycles.
+4. **Replay**: the same walk with ``torso="emulator"`` on those trajectories (``emulator_trajectory``) and with
+   ``torso="rigid"``; the emulator's measured wrench against the full torso's, per component RMS error as a
+   fraction of the full torso's range (Figs. 9-10); pelvis trajectory and ZMP of the three options.
+5. **Negative results**: RR (inputs My, Mz) and RPP (inputs My, Fy, Fz) with the paper's Tables 1-2 scaled to the
+   robot like the emulator (masses x M / 54 kg, lengths x a / 0.35 m, inertias x both), on the same target:
+   per-component relative RMS error (:func:`reproduction_table`).
+
+Writes ``report.md``, ``results.json`` (``metrics``: ``k1``, ``k2``, ``r2_k1``, ``r2_k2``, ``rel_rms_Fx`` ..
+``rel_rms_Mz``, ``zmp_diff_rms_mm``, ...), ``emulator_trajectory.npz`` and PNG figures.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROBOTS: dict[str, str] = {"hoap3": "biped_envs/HOAP3Walk-v0", "teo": "biped_envs/TEOWalk-v0"}
+#: paper-axes component names (the report's columns)
+PAPER_NAMES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+#: the RPPP's GSE inputs (the paper's section 4.3) and the components its couplings carry
+INPUTS: tuple[str, ...] = ("Fx", "Fy", "Fz", "My")
+COUPLED: tuple[str, ...] = ("Mx", "Mz")
+TARGET_REL_RMS = 0.10
+
+
+def fixed_base_wrench(model: Any, start_qpos: np.ndarray, qpos: np.ndarray, dt: float,
+                      joints: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The upper body embedded on a fixed base and animated with the recorded ``joints`` of ``qpos`` (N, nq):
+    the paper's section 2 procedure.  The robot hangs 1 m above the floor at ``start_qpos`` (pelvis upright,
+    unturned) with the pelvis held still; the joints' velocities and accelerations are central differences of
+    the record (one-sided at the ends).
+
+    Returns:
+        ``(wrench (N, 6), com (N, 3), ang_mom_z (N,))``: the waist wrench sensor at O after inverse dynamics
+        (``mj_inverse``; pelvis frame, package axes), the upper body's CoM relative to O and its angular
+        momentum about the vertical through O, ``L_O = L_G + (c - O) x M v_G`` (``mj_subtreeVel``).
+    """
+    import mujoco
+
+    from biped_envs.robots.torso import WRENCH_SITE, waist_wrench
+
+    data = mujoco.MjData(model)
+    adr = np.array([model.jnt_qposadr[model.joint(j).id] for j in joints])
+    dof = np.array([model.jnt_dofadr[model.joint(j).id] for j in joints])
+    root = int(model.jnt_qposadr[model.joint("root").id])
+    q = qpos[:, adr]
+    qd = np.gradient(q, dt, axis=0)
+    qdd = np.gradient(qd, dt, axis=0)
+    out = np.empty((q.shape[0], 6))
+    com = np.empty((q.shape[0], 3))
+    lz = np.empty(q.shape[0])
+    site = model.site(WRENCH_SITE)
+    body = int(site.bodyid[0])
+    mass = float(model.body_subtreemass[body])
+    base = start_qpos.copy()
+    base[root + 2] += 1.0
+    for k in range(q.shape[0]):
+        data.qpos[:] = base
+        data.qpos[adr] = q[k]
+        data.qvel[:] = 0.0
+        data.qacc[:] = 0.0
+        data.qvel[dof] = qd[k]
+        data.qacc[dof] = qdd[k]
+        mujoco.mj_inverse(model, data)
+        mujoco.mj_rnePostConstraint(model, data)
+        mujoco.mj_subtreeVel(model, data)
+        out[k] = waist_wrench(model, data)
+        r = data.subtree_com[body] - data.site_xpos[site.id]
+        com[k] = r
+        lz[k] = data.subtree_angmom[body][2] + mass * (r[0] * data.subtree_linvel[body][1]
+                                                      - r[1] * data.subtree_linvel[body][0])
+    return out, com, lz
+
+
+def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """One ``zmp-preview`` episode; per control step the waist wrench (pelvis frame, package axes), qpos, pelvis
+    position, ZMP and its reference, and the emulator's joint positions if it has them."""
+    import gymnasium as gym
+    import mujoco
+
+    from agents.policy import make_policy
+    from biped_envs.robots.torso import EMULATOR_JOINTS, waist_wrench
+    from biped_envs.sim import ROW_SPEC
+
+    env = gym.make(env_id, reset_noise_deg=0.0, **env_kwargs)
+    task = env.unwrapped.task
+    sim = env.unwrapped.core.sim
+    model = task.model
+    data = mujoco.MjData(model)
+    policy = make_policy("zmp-preview", env)
+    pelvis = model.body("pelvis").id
+    emu = [model.joint(j).id for j in EMULATOR_JOINTS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0]
+    keys = ("t", "wrench", "qpos", "pelvis", "zmp", "zmp_ref", "q_emulator")
+    rec: dict[str, list] = {k: [] for k in keys}
+    obs, _ = env.reset(seed=0)
+    start, info, terminated = True, {}, False
+    while True:
+        action, _ = policy.predict(obs, None, np.array([start]))
+        start = False
+        obs, _, terminated, truncated, info = env.step(action)
+        mujoco.mj_setState(model, data, sim.rows[0], ROW_SPEC)
+        mujoco.mj_forward(model, data)
+        mujoco.mj_rnePostConstraint(model, data)
+        rec["qpos"].append(data.qpos.copy())
+        rec["wrench"].append(waist_wrench(model, data))
+        rec["t"].append(data.time)
+        rec["pelvis"].append(data.xpos[pelvis].copy())
+        rec["zmp"].append(np.asarray(info["zmp"], float).copy())
+        rec["zmp_ref"].append(np.asarray(info["zmp_reference"], float).copy())
+        rec["q_emulator"].append(data.qpos[model.jnt_qposadr[emu]].copy() if emu else np.zeros(0))
+        if terminated or truncated:
+            break
+    out: dict[str, Any] = {k: np.asarray(v) for k, v in rec.items()}
+    err = out["zmp"] - out["zmp_ref"]
+    out.update({"fell": bool(terminated), "steps_completed": int(info["steps_completed"]),
+                "plan_steps": int(task.plan.n_steps), "dt": task.dt,
+                "gait_period": 2.0 * (task.settings.single_support + task.settings.double_support),
+                "zmp_rms_mm": float(1000 * np.sqrt(np.mean(np.sum(err ** 2, axis=1)))), "task": task,
+                "first_touch_down": float(task.plan.touch_down[2]), "last_touch_down": float(task.plan.touch_down[-1])})
+    env.close()
+    return out
+
+
+def _check_walk(name: str, env_id: str, w: dict[str, Any]) -> None:
+    if w["fell"] or w["steps_completed"] < w["plan_steps"]:
+        raise RuntimeError(f"{env_id} with {name} did not complete its walk (fell={w['fell']}, steps "
+                           f"{w['steps_completed']} of {w['plan_steps']}, t={w['t'][-1]:.2f} s): the torso analysis "
+                           "needs a complete zmp-preview walk of this robot")
+
+
+def _emulator_inertia(env_id: str) -> Any:
+    """The emulator's design and its mass properties about O at q = 0 (the frozen body of the carry wrench)."""
+    import gymnasium as gym
+    import mujoco
+
+    from biped_envs.robots.torso import WRENCH_SITE, upper_body_inertia
+
+    env = gym.make(env_id, torso="emulator")
+    model = env.unwrapped.task.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    mujoco.mj_kinematics(model, data)
+    waist = model.body(int(model.site(WRENCH_SITE).bodyid[0])).name
+    inertia = upper_body_inertia(model, data, waist)
+    env.close()
+    return inertia
+
+
+def _rel_rms(model: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Per column RMS(model - target) / (max - min of target)."""
+    span = target.max(axis=0) - target.min(axis=0)
+    return np.sqrt(np.mean((model - target) ** 2, axis=0)) / np.where(span > 0, span, 1.0)
+
+
+def _coupling_residuals(w_paper: np.ndarray) -> dict[str, float]:
+    """RMS residual of each coupling line over the coupled component's range (paper axes)."""
+    out = {}
+    for name, (xi, yi) in (("Mx", (2, 3)), ("Mz", (0, 5))):
+        x, y = w_paper[:, xi], w_paper[:, yi]
+        a = np.stack([x, np.ones_like(x)], axis=1)
+        coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+        out[name] = float(np.sqrt(np.mean((y - a @ coef) ** 2)) / (y.max() - y.min()))
+    return out
+
+
+def scaled_mechanisms(mass: float, a: float) -> dict[str, Any]:
+    """The paper's RR (Table 1) and RPP (Table 2) scaled like the emulator: masses x ``mass`` / 54 kg, lengths x
+    ``a`` / 0.35 m, inertias x both (mass x length^2); the RPPP as the emulator's own parameters."""
+    from biped_envs.torso_wrench import RPPParams, RRParams
+
+    mu, lam = mass / 54.0, a / 0.35
+    rr, rpp = RRParams(), RPPParams()
+    return {
+        "RR": RRParams(a=rr.a * lam, b=rr.b * lam, m12=rr.m12 * mu, m3=rr.m3 * mu, i2z=rr.i2z * mu * lam ** 2,
+                       i3=tuple(v * mu * lam ** 2 for v in rr.i3)),
+        "RPP": RPPParams(a=rpp.a * lam, m12=rpp.m12 * mu, m3=rpp.m3 * mu, m4=rpp.m4 * mu,
+                         inertia=rpp.inertia * mu * lam ** 2),
+    }
+
+
+def _periodicity(q: np.ndarray, t: np.ndarray, period: float, t0: float, t1: float) -> list[float]:
+    """Per joint: max |q(t + T) - q(t)| over the steady cycles [t0, t1 - T], over the joint's range there."""
+    dt = float(t[1] - t[0])
+    shift = int(round(period / dt))
+    sel = np.flatnonzero((t >= t0) & (t + period <= t1))
+    diff = np.abs(q[sel + shift] - q[sel]).max(axis=0)
+    span = q[sel[0]:sel[-1] + shift + 1].max(axis=0) - q[sel[0]:sel[-1] + shift + 1].min(axis=0)
+    return (diff / np.where(span > 0, span, 1.0)).tolist()
+
+
+def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
+    """Run the experiment (module docstring) for ``robot`` (``"hoap3"`` or ``"teo"``) and write the report."""
+    from biped_envs.robots.torso import EMULATOR_JOINTS
+    from biped_envs.torso_wrench import (InverseSolution, RPPPParams, fit_couplings, mechanism_wrench,
+                                         package_to_paper, reproduction_table, rppp_inverse_momentum)
+    from biped_envs.validation import check_choice
+
+    from .reproduce import _write
+
+    check_choice("robot", robot, tuple(ROBOTS))
+    env_id = ROBOTS[robot]
+    out.mkdir(parents=True, exist_ok=True)
+    say = print if progress else (lambda *a, **k: None)
+
+    say(f"[paper-torso] {env_id}: walk with torso='full' and the gait motion of the upper body")
+    full = walk(env_id, {"torso": "full", "upper_body_motion": "gait"})
+    _check_walk("torso='full'", env_id, full)
+    dt = full["dt"]
+    w_full = full["wrench"]
+    couplings = fit_couplings(w_full)
+    paper_full = package_to_paper(w_full)
+
+    # the fixed-base target: the upper body embedded at O and animated with its recorded joints (paper section 2)
+    body = _emulator_inertia(env_id)
+    task = full["task"]
+    model = task.model
+    upper = tuple(model.joint(j).name for j in range(model.njnt)
+                  if model.joint(j).name != "root" and model.joint(j).name not in task.joints)
+    target, com, lz = fixed_base_wrench(model, task.start_qpos, full["qpos"], dt, upper)
+    couplings_fixed = fit_couplings(target)
+    a = float(body.com[2])
+    params = RPPPParams.scaled(body.mass, a, (float(body.com[0]), float(body.com[1])))
+    q = rppp_inverse_momentum(com - body.com, lz, dt, params)
+    qd = np.gradient(q, dt, axis=0)
+    sol = InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4))
+    w_fixed = mechanism_wrench("RPPP", sol.q, sol.qd, sol.qdd, params)
+    t = full["t"]
+    period = full["gait_period"]
+    periodic = _periodicity(sol.q, t, period, full["first_touch_down"] + period, full["last_touch_down"] - period)
+    traj = {"t": t, "q": sol.q, "qd": sol.qd, "qdd": sol.qdd}
+    np.savez(out / "emulator_trajectory.npz", **traj)
+
+    say("[paper-torso] replay: torso='emulator' on the solved trajectories, torso='rigid'")
+    emu = walk(env_id, {"torso": "emulator", "emulator_trajectory": traj})
+    _check_walk("torso='emulator'", env_id, emu)
+    rigid = walk(env_id, {"torso": "rigid"})
+    _check_walk("torso='rigid'", env_id, rigid)
+    n = min(len(t), len(emu["t"]), len(rigid["t"]))
+    paper_emu = package_to_paper(emu["wrench"][:n])
+    rel = _rel_rms(paper_emu, paper_full[:n])
+    rel_rigid = _rel_rms(package_to_paper(rigid["wrench"][:n]), paper_full[:n])
+    rel_fixed = _rel_rms(package_to_paper(w_fixed), package_to_paper(target))
+    residual = _coupling_residuals(paper_full)
+
+    def diff_mm(x: dict, key: str) -> float:
+        d = x[key][:n] - full[key][:n]
+        return float(1000 * np.sqrt(np.mean(np.sum(d ** 2, axis=1))))
+
+    lower = {name: {"zmp_rms_mm": x["zmp_rms_mm"], "zmp_diff_rms_mm": diff_mm(x, "zmp"),
+                    "pelvis_diff_rms_mm": diff_mm(x, "pelvis"), "steps_completed": x["steps_completed"]}
+             for name, x in (("full", full), ("rigid", rigid), ("emulator", emu))}
+
+    # negative results: RR and RPP (scaled Tables 1-2) and the RPPP on the same fixed-base target
+    mech = scaled_mechanisms(body.mass, a)
+    mech["RPPP"] = params
+    k0 = int(round((full["first_touch_down"] + period) / dt))  # whole steady gait cycles: a periodic window
+    cycles = max(1, int((full["last_touch_down"] - period - k0 * dt) // period))
+    window = slice(k0, k0 + int(round(cycles * period / dt)))
+    table_pkg = reproduction_table(target[window], dt, mech, centred=True)
+    from biped_envs.torso_wrench import COMPONENTS, PAPER_COMPONENT
+    table = {m: {PAPER_COMPONENT[c][0]: v for c, v in comps.items()} for m, comps in table_pkg.items()}
+    # the emulator's own row: its first-integral solution (the one replayed) over the same window
+    fixed_c, target_c = (x[window] - x[window].mean(axis=0) for x in (w_fixed, target))
+    err = np.sqrt(np.mean((fixed_c - target_c) ** 2, axis=0)) / np.maximum(target_c.std(axis=0), 1e-12)
+    table["RPPP"] = {PAPER_COMPONENT[c][0]: float(e) for c, e in zip(COMPONENTS, err)}
+
+    metrics: dict[str, Any] = {
+        "k1": couplings["k1"], "k2": couplings["k2"], "r2_k1": couplings["r2_k1"], "r2_k2": couplings["r2_k2"],
+        **{f"rel_rms_{c}": float(v) for c, v in zip(PAPER_NAMES, rel)},
+        "zmp_diff_rms_mm": lower["emulator"]["zmp_diff_rms_mm"],
+        "zmp_rms_mm_full": full["zmp_rms_mm"], "zmp_rms_mm_emulator": emu["zmp_rms_mm"],
+        "zmp_diff_rms_mm_rigid": lower["rigid"]["zmp_diff_rms_mm"],
+        "pelvis_diff_rms_mm_emulator": lower["emulator"]["pelvis_diff_rms_mm"],
+        "pelvis_diff_rms_mm_rigid": lower["rigid"]["pelvis_diff_rms_mm"],
+        **{f"rel_rms_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_rigid)},
+        **{f"rel_rms_fixed_base_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_fixed)},
+        **{f"coupling_residual_{c}": v for c, v in residual.items()},
+        "periodicity": dict(zip(EMULATOR_JOINTS, periodic)),
+        "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
+        **{f"{k}_fixed_base": v for k, v in couplings_fixed.items()},
+        "upper_body_mass_kg": body.mass, "emulator_a_m": a,
+        "steps_completed": full["steps_completed"],
+    }
+    targets = {
+        **{f"rel_rms_{c}_le_10pct": bool(metrics[f"rel_rms_{c}"] <= TARGET_REL_RMS) for c in INPUTS},
+        **{f"rel_rms_{c}_within_coupling_residual": bool(metrics[f"rel_rms_{c}"] <= residual[c]) for c in COUPLED},
+        "zmp_diff_below_tracking_error": bool(metrics["zmp_diff_rms_mm"] < full["zmp_rms_mm"]),
+        "k1_positive": bool(couplings["k1"] > 0), "k2_negative": bool(couplings["k2"] < 0),
+    }
+    metrics["targets"] = targets
+    figures = _figures(out, t[:n], paper_full[:n], paper_emu, package_to_paper(rigid["wrench"][:n]), sol, full,
+                       emu, rigid, couplings, n)
+    body_md = _report(env_id, metrics, lower, table, couplings, residual, targets)
+    results = {"experiment": "paper-torso", "robot": robot, "env": env_id,
+               "env_kwargs": {"full": {"torso": "full", "upper_body_motion": "gait"},
+                              "emulator": {"torso": "emulator", "emulator_trajectory": "emulator_trajectory.npz"},
+                              "rigid": {"torso": "rigid"}},
+               "policy": "zmp-preview", "metrics": metrics, "lower_body": lower, "reproduction_table": table,
+               "figures": figures}
+    return _write(out, f"Reproduction: torso emulator (Mohamed, Gravez, Ouezdou), {robot}", body_md, results)
+
+
+def _fmt(x: float) -> str:
+    return f"{100 * x:.1f} %"
+
+
+def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, residual: dict,
+            targets: dict) -> list[str]:
+    lines = [
+        f"Env `{env_id}`, policy `zmp-preview`; full torso with `upper_body_motion='gait'`. Upper body "
+        f"{m['upper_body_mass_kg']:.3f} kg, its CoM {m['emulator_a_m'] * 1000:.1f} mm above the waist (the "
+        "emulator's a). Paper axes: x walking, y vertical, z lateral.",
+        "",
+        "## Couplings (paper eqs. 1-2, fitted on the measured full-torso wrench)",
+        "",
+        "| coupling | slope | R² | paper sign | residual RMS / range |",
+        "|---|---|---|---|---|",
+        f"| Mx = k1 Fz | k1 = {couplings['k1']:.4f} m | {couplings['r2_k1']:.4f} | k1 > 0: "
+        f"{'yes' if couplings['k1'] > 0 else 'no'} | {_fmt(residual['Mx'])} |",
+        f"| Mz = k2 Fx | k2 = {couplings['k2']:.4f} m | {couplings['r2_k2']:.4f} | k2 < 0: "
+        f"{'yes' if couplings['k2'] < 0 else 'no'} | {_fmt(residual['Mz'])} |",
+        "",
+        f"On the fixed-base wrench (the upper body embedded at O, the paper's setting): k1 = {m['k1_fixed_base']:.4f} m "
+        f"(R² {m['r2_k1_fixed_base']:.3f}), k2 = {m['k2_fixed_base']:.4f} m (R² {m['r2_k2_fixed_base']:.3f}).",
+        "",
+        "## Emulator replay vs full torso (RMS error / full torso's range, per component)",
+        "",
+        "| | Fx | Fy | Fz | Mx | My | Mz |",
+        "|---|---|---|---|---|---|---|",
+        "| emulator (walk replay) | " + " | ".join(_fmt(m[f"rel_rms_{c}"]) for c in PAPER_NAMES) + " |",
+        "| rigid torso (walk) | " + " | ".join(_fmt(m[f"rel_rms_rigid_{c}"]) for c in PAPER_NAMES) + " |",
+        "| RPPP fixed base vs target | " + " | ".join(_fmt(m[f"rel_rms_fixed_base_{c}"]) for c in PAPER_NAMES)
+        + " |",
+        "",
+        "Targets: " + ", ".join(f"{k}: {'met' if v else 'NOT met'}" for k, v in targets.items()) + ".",
+        "",
+        "Emulator joint periodicity (max |q(t+T) - q(t)| over the steady cycles / range): "
+        + ", ".join(f"{j} {_fmt(v)}" for j, v in m["periodicity"].items()) + "; joint spans "
+        + ", ".join(f"{j} {v:.4f}" for j, v in m["joint_span"].items()) + " (rad, m).",
+        "",
+        "## Lower body across the torso options",
+        "",
+        "| torso | steps | ZMP tracking RMS (mm) | ZMP diff vs full RMS (mm) | pelvis diff vs full RMS (mm) |",
+        "|---|---|---|---|---|",
+    ]
+    for name, v in lower.items():
+        lines.append(f"| {name} | {v['steps_completed']} | {v['zmp_rms_mm']:.2f} | {v['zmp_diff_rms_mm']:.3f} | "
+                     f"{v['pelvis_diff_rms_mm']:.3f} |")
+    lines += [
+        "",
+        "## Which components each mechanism reproduces (paper sections 4.1-4.3)",
+        "",
+        "Fixed-base target (the upper body embedded at O, animated with its recorded joints) over whole steady "
+        "gait cycles, each mechanism's GSE solved for its inputs (periodic); RMS error / std of the component, "
+        "means removed (about 0: reproduced, about 1 or more: not). RR and RPP with the paper's Tables 1-2 scaled "
+        "to the upper body (masses x M/54 kg, lengths x a/0.35 m); the RPPP row is the emulator's first-integral "
+        "solution (the trajectories replayed in the walk).",
+        "",
+        "| mechanism | inputs | " + " | ".join(PAPER_NAMES) + " |",
+        "|---|---|" + "---|" * len(PAPER_NAMES),
+    ]
+    inputs = {"RR": "My, Mz", "RPP": "My, Fy, Fz", "RPPP": "My, Fx, Fy, Fz"}
+    for mech, comps in table.items():
+        lines.append(f"| {mech} | {inputs[mech]} | " + " | ".join(
+            f"{comps[c]:.2f}{' ✓' if comps[c] < 0.3 else ''}" for c in PAPER_NAMES) + " |")
+    lines += [
+        "",
+        "✓: error below 0.3 of the component's std. The paper's My (vertical moment) sums both sliders' "
+        "terms here: the paper prints a minus before the m5 term, a sign error (tests/test_torso.py checks the "
+        "analytic wrench against MuJoCo's sensors).",
+        "",
+        "Figures: `wrench_forces.png` (Fig. 9), `wrench_moments.png` (Fig. 10), `emulator_joints.png` (Fig. 11), "
+        "`couplings.png`, `lower_body.png`.",
+    ]
+    return lines
+
+
+def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid: np.ndarray, sol: Any,
+             wf: dict, we: dict, wr: dict, couplings: dict, n: int) -> list[str]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from biped_envs.robots.torso import EMULATOR_JOINTS
+
+    names = []
+    for fname, cols, unit, title in (("wrench_forces.png", (0, 1, 2), "N", "forces (paper Fig. 9)"),
+                                     ("wrench_moments.png", (3, 4, 5), "N m", "moments (paper Fig. 10)")):
+        fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+        for ax, c in zip(axes, cols):
+            ax.plot(t, full[:, c], "k", lw=1.0, label=f"{PAPER_NAMES[c]} full torso")
+            ax.plot(t, emu[:, c], "C3--", lw=0.9, label=f"{PAPER_NAMES[c]} emulator")
+            ax.plot(t, rigid[:, c], "C0:", lw=0.8, label=f"{PAPER_NAMES[c]} rigid")
+            ax.set_ylabel(f"{PAPER_NAMES[c]} ({unit})")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, ncol=3, loc="upper right")
+        axes[0].set_title(f"Waist wrench on the upper body, {title}; paper axes")
+        axes[-1].set_xlabel("t (s)")
+        fig.tight_layout()
+        fig.savefig(out / fname, dpi=100)
+        plt.close(fig)
+        names.append(fname)
+
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for j, name in enumerate(EMULATOR_JOINTS):
+        ax, scale, unit = (axes[0], 1.0, "rad") if j == 0 else (axes[1], 1000.0, "mm")
+        ax.plot(t, scale * sol.q[:n, j], lw=1, label=f"{name} ({unit}, solved)")
+        ax.plot(we["t"][:n], scale * we["q_emulator"][:n, j], "k:", lw=0.6)
+    axes[0].set_ylabel("yaw q1 (rad)")
+    axes[1].set_ylabel("sliders q2..q4 (mm)")
+    axes[-1].set_xlabel("t (s)")
+    axes[0].set_title("Emulator joint motions (paper Fig. 11); dotted: measured in the replay")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "emulator_joints.png", dpi=100)
+    plt.close(fig)
+    names.append("emulator_joints.png")
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, (xi, yi, k, r2, lab) in zip(axes, ((2, 3, couplings["k1"], couplings["r2_k1"], "k1"),
+                                               (0, 5, couplings["k2"], couplings["r2_k2"], "k2"))):
+        ax.plot(full[:, xi], full[:, yi], ".", ms=1.5)
+        xs = np.linspace(full[:, xi].min(), full[:, xi].max(), 2)
+        b = float(np.mean(full[:, yi] - k * full[:, xi]))
+        ax.plot(xs, k * xs + b, "r", lw=1, label=f"{lab} = {k:.4f} m, R² = {r2:.3f}")
+        ax.set_xlabel(f"{PAPER_NAMES[xi]} (N)")
+        ax.set_ylabel(f"{PAPER_NAMES[yi]} (N m)")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.suptitle("Couplings Mx = k1 Fz, Mz = k2 Fx (paper eqs. 1-2), full torso")
+    fig.tight_layout()
+    fig.savefig(out / "couplings.png", dpi=100)
+    plt.close(fig)
+    names.append("couplings.png")
+
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    for ax, (key, i, lab) in zip(axes, (("zmp", 1, "ZMP y (mm)"), ("zmp", 0, "ZMP x (mm)"),
+                                        ("pelvis", 1, "pelvis y (mm)"))):
+        if key == "zmp":
+            ax.plot(wf["t"][:n], 1000 * wf["zmp_ref"][:n, i], "k--", lw=0.8, label="reference")
+        for w, style, name in ((wf, "k", "full"), (we, "C3", "emulator"), (wr, "C0", "rigid")):
+            ax.plot(w["t"][:n], 1000 * w[key][:n, i], style, lw=0.8, label=name)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=4)
+    axes[-1].set_xlabel("t (s)")
+    axes[0].set_title("Lower body across the torso options")
+    fig.tight_layout()
+    fig.savefig(out / "lower_body.png", dpi=100)
+    plt.close(fig)
+    names.append("lower_body.png")
+    return names
+
+
+__all__ = ["ROBOTS", "paper_torso", "scaled_mechanisms", "walk"]
