@@ -12,6 +12,7 @@ import math
 
 import mujoco
 import numpy as np
+import gymnasium as gym
 import pytest
 
 from biped_envs.robots import torso as T
@@ -166,9 +167,18 @@ def test_emulator_sizing_and_actuators(full):
     for joint, axis in zip(T.EMULATOR_JOINTS[1:], ([1, 0, 0], [0, 0, 1], [0, 1, 0])):
         assert model.jnt_type[model.joint(joint).id] == mujoco.mjtJoint.mjJNT_SLIDE
         np.testing.assert_allclose(data.xaxis[model.joint(joint).id], axis, atol=1e-12)
-    # yaw inertia scaled from the paper's 3 kg m^2 by M a^2
-    a = com[2]
-    izz = sum(model.body_inertia[model.body(n).id][2] for n in names if n.startswith("torso_"))
+    # default inertia: at q = 0 the emulator has the upper body's inertia about O (its diagonal about the CoM)
+    ub = T.upper_body_inertia(fm, fd, "chest")
+    emu = T.upper_body_inertia(model, data, "chest")
+    shift = mass * (com @ com * np.eye(3) - np.outer(com, com))
+    np.testing.assert_allclose(emu.inertia, np.diag(np.diag(ub.inertia_about_com())) + shift, atol=1e-12)
+    assert abs(ub.inertia_about_com()[0, 2]) < 0.02 * ub.inertia_about_com()[0, 0]  # the dropped product is small
+    # inertia="paper": the yaw inertia scaled from the paper's 3 kg m^2 by M a^2
+    spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
+    spec_to_radians(spec)
+    a = T.emulator_torso(spec, "chest", inertia="paper").params.a
+    paper = spec.compile()
+    izz = sum(paper.body_inertia[paper.body(n).id][2] for n in names if n.startswith("torso_"))
     assert izz == pytest.approx(3.0 * mass * a * a / (54 * 0.35**2), rel=1e-12)
     # trajectory control (default): servos in group 3, ctrl in joint units; legs stay the 12 policy actuators
     traj = [model.actuator(T.trajectory_actuator(j)) for j in T.EMULATOR_JOINTS]
@@ -481,3 +491,246 @@ def test_teo_variants_on_its_asset():
     assert em.body_subtreemass[0] == pytest.approx(fm.body_subtreemass[0], rel=1e-12)
     for j in T.EMULATOR_JOINTS:
         em.actuator(j)
+
+
+# --- the walking envs' torso options ---------------------------------------------------------------------------
+
+HOAP3_WALK = "biped_envs/HOAP3Walk-v0"
+TEO_WALK = "biped_envs/TEOWalk-v0"
+#: every torso option of the walking envs: (kwargs, action dim, observation blocks beyond the default layout)
+WALK_TORSO_OPTIONS = (
+    ({"torso": "full"}, 28, ()),
+    ({"torso": "full", "upper_body_motion": "gait"}, 25, ()),
+    ({"torso": "rigid"}, 12, ()),
+    ({"torso": "emulator"}, 12, ()),
+    ({"torso": "emulator", "emulator_control": "policy"}, 16, ("emulator_q", "emulator_qd")),
+)
+
+
+@pytest.mark.parametrize("kwargs", [
+    ({"torso": "soft"}, ("torso", "'soft'", "full", "rigid", "emulator")),
+    ({"emulator_control": "policy"}, ("emulator_control", "'policy'", "torso='emulator'")),
+    ({"torso": "rigid", "emulator_control": "trajectory"}, ("emulator_control", "torso='rigid'")),
+    ({"torso": "emulator", "emulator_control": "joystick"}, ("emulator_control", "joystick", "'trajectory', 'policy'")),
+    ({"torso": "rigid", "upper_body_motion": "gait"}, ("upper_body_motion", "torso='full'")),
+    ({"upper_body_motion": "dance"}, ("upper_body_motion", "dance", "'policy', 'gait'")),
+    ({"arm_swing_deg": 10.0}, ("arm_swing_deg", "upper_body_motion='gait'")),
+    ({"upper_body_motion": "gait", "trunk_yaw_deg": 5.0}, ("trunk_yaw_deg", "no joint", "arm_swing_deg")),
+    ({"torso": "emulator", "emulator_control": "policy", "emulator_trajectory": {"t": [0, 1], "q": [[0] * 4] * 2}},
+     ("emulator_trajectory", "'trajectory'")),
+    ({"torso": "emulator", "emulator_trajectory": {"t": [0, 1], "q": [[0] * 3] * 2}}, ("'q'", "(2, 4)")),
+], ids=lambda kw: "-".join(f"{k}={v}" for k, v in kw[0].items())[:60])
+def test_walk_torso_option_errors(kwargs):
+    """Bad torso kwargs fail at construction, naming the parameter, the value and what is allowed."""
+    kw, words = kwargs
+    with pytest.raises(ValueError) as err:
+        gym.make(HOAP3_WALK, **kw)
+    for word in words:
+        assert word in str(err.value), (word, str(err.value))
+
+
+def test_teo_walk_torso_option_errors():
+    """TEO has no arm joints in the model: its gait motion is the trunk's."""
+    with pytest.raises(ValueError, match="arm_swing_deg.*no joint"):
+        gym.make(TEO_WALK, upper_body_motion="gait", arm_swing_deg=10.0)
+    with pytest.raises(ValueError, match="emulator_control='trajectory' is only allowed with torso='emulator'"):
+        gym.make(TEO_WALK, torso="full", emulator_control="trajectory")
+
+
+@pytest.mark.parametrize("option", WALK_TORSO_OPTIONS, ids=lambda o: "-".join(map(str, o[0].values())))
+def test_walk_torso_option_layouts_and_steps(option):
+    """Each option builds, its action and observation layouts cover the spaces, and zmp-preview steps it."""
+    from agents.policy import make_policy
+
+    kw, n_action, extra = option
+    env = gym.make(HOAP3_WALK, reset_noise_deg=0.0, **kw)
+    task = env.unwrapped.task
+    assert env.action_space.shape == (n_action,) and len(task.action_names) == n_action
+    n_emulator = 4 if extra else 0
+    assert task.action_layout["robot"] == slice(0, n_action - n_emulator)
+    assert task.action_layout.get("emulator", slice(n_action, n_action)) == slice(n_action - n_emulator, n_action)
+    blocks = list(task.obs_layout)
+    assert blocks[len(blocks) - len(extra):] == list(extra) and ("emulator_q" in blocks) == bool(extra)
+    assert max(s.stop for s in task.obs_layout.values()) == env.observation_space.shape[0]
+    if "emulator" in task.action_layout:
+        assert [task.action_names[i] for i in range(12, 16)] == list(T.EMULATOR_JOINTS)
+    policy = make_policy("zmp-preview", env)
+    obs, _ = env.reset(seed=0)
+    for k in range(5):
+        action, _ = policy.predict(obs, None, np.array([k == 0]))
+        obs, _, terminated, _, _ = env.step(action)
+        assert not terminated
+    ctrl = env.unwrapped.core.state.prev_ctrl[0]
+    assert ctrl.shape == (task.model.nu,)
+    np.testing.assert_array_equal(ctrl[task.drive.action_actuators], np.clip(action, -1, 1))
+    env.close()
+
+
+def test_gait_motion_and_emulator_trajectory_drive_the_servos():
+    """upper_body_motion='gait' swings the arms in anti-phase with the legs; an emulator trajectory becomes the
+    servo command u = q + (kv/kp) qd + (m/kp) qdd (checked against the servo's own force law)."""
+    env = gym.make(HOAP3_WALK, upper_body_motion="gait", arm_swing_deg=20.0, trunk_pitch_deg=0.0)
+    task = env.unwrapped.task
+    table = task.drive.ctrl_table
+    names = [task.model.actuator(i).name for i in range(task.model.nu)]
+    right, left = (table[:, names.index(f"{s}_shoulder_pitch")] for s in ("right", "left"))
+    feet = task.pattern["feet_pos"]
+    lead = feet[:, 1, 0] - feet[:, 0, 0]  # left foot ahead: the right arm swings forward (pitch -)
+    k = int(np.argmax(lead))
+    assert right[k] < right[0] < right[int(np.argmin(lead))] and left[k] > left[0]
+    np.testing.assert_allclose(table[:, names.index("waist_pitch")], table[0, names.index("waist_pitch")])
+    env.close()
+
+    period, n = 1.2, 120
+    t = np.arange(n) * period / n
+    w = 2 * np.pi / period
+    q = np.stack([0.1 * np.sin(w * t), 0.01 * np.cos(w * t), 0.005 * np.sin(2 * w * t), 0.01 * np.sin(w * t)], 1)
+    qd = np.stack([0.1 * w * np.cos(w * t), -0.01 * w * np.sin(w * t), 0.01 * w * np.cos(2 * w * t),
+                   0.01 * w * np.cos(w * t)], 1)
+    qdd = np.stack([-0.1 * w * w * np.sin(w * t), -0.01 * w * w * np.cos(w * t), -0.02 * w * w * np.sin(2 * w * t),
+                    -0.01 * w * w * np.sin(w * t)], 1)
+    env = gym.make(HOAP3_WALK, torso="emulator",
+                   emulator_trajectory={"t": t, "q": q, "qd": qd, "qdd": qdd, "period": period})
+    task = env.unwrapped.task
+    model = task.model
+    cols = [[model.actuator(i).name for i in range(model.nu)].index(T.trajectory_actuator(j))
+            for j in T.EMULATOR_JOINTS]
+    k = 37  # the command of the step starting at tick k, for the middle of that step
+    tm = (k + 0.5) * task.dt % period
+    ref = np.array([np.interp(tm, np.append(t, period), np.append(x[:, j], x[0, j]))
+                    for x in (q, qd, qdd) for j in range(4)]).reshape(3, 4)
+    u = task.drive.ctrl_table[k, cols]
+    design_mass = [T.emulator_design(T.upper_body_inertia(*_nominal_full())).params.inertia]
+    for i, joint in enumerate(T.EMULATOR_JOINTS):
+        act = model.actuator(T.trajectory_actuator(joint))
+        kp, kv = act.gainprm[0], -act.biasprm[2]
+        if i > 0:
+            m = model.body_mass[model.body(f"{joint}_slider").id]
+            assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + m / kp * ref[2, i], rel=1e-9)
+        else:  # the yaw: the whole platform's inertia about the axis (the emulator design's I at q = 0)
+            assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + design_mass[0] / kp * ref[2, i],
+                                         rel=1e-6)
+    env.close()
+
+
+def _nominal_full() -> tuple[mujoco.MjModel, mujoco.MjData, str]:
+    from biped_envs.robots.hoap3 import HOAP3_SPEC
+    model = build_hoap3_model("full")
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    for j in HOAP3_ARM_JOINTS + HOAP3_TRUNK_JOINTS + HOAP3_HEAD_JOINTS:
+        data.qpos[model.jnt_qposadr[model.joint(j).id]] = HOAP3_SPEC.nominal_pose[j]
+    mujoco.mj_kinematics(model, data)
+    return model, data, "chest"
+
+
+def test_teo_builder_torso_variants():
+    """build_teo_model(torso=...): the rigid torso has the full upper body's mass, CoM and inertia about the
+    waist, the emulator the upper body's mass (and the whole robot's), every variant the waist wrench sensor."""
+    from biped_envs.robots.teo import build_teo_model
+
+    models = {v: build_teo_model("trunk_joints", torso=v) for v in T.TORSO_VARIANTS}
+    base = build_teo_model("trunk_joints")
+    props = {}
+    for v, m in models.items():
+        d = mujoco.MjData(m)
+        d.qpos[:] = m.qpos0
+        mujoco.mj_kinematics(m, d)
+        props[v] = T.upper_body_inertia(m, d, T.TEO_WAIST_BODY)
+        assert m.body_subtreemass[0] == pytest.approx(base.body_subtreemass[0], rel=1e-12)
+        assert m.sensor(T.FORCE_SENSOR).dim[0] == 3 and m.sensor(T.TORQUE_SENSOR).dim[0] == 3
+    full, rigid, emu = props["full"], props["rigid"], props["emulator"]
+    assert rigid.mass == pytest.approx(full.mass, rel=1e-12) and emu.mass == pytest.approx(full.mass, rel=1e-12)
+    np.testing.assert_allclose(rigid.com, full.com, atol=1e-12)
+    np.testing.assert_allclose(rigid.inertia, full.inertia, atol=1e-10)
+    np.testing.assert_allclose(emu.com, full.com, atol=1e-12)  # the emulator's rest CoM is the upper body's
+    assert models["rigid"].nu == 12 and models["emulator"].nu == 16 and models["full"].nu == 14
+    assert build_teo_model("trunk_joints", torso="emulator", emulator_control="policy").actuator(
+        "torso_yaw").name == "torso_yaw"
+    with pytest.raises(ValueError, match="upper_body='trunk_joints'"):
+        build_teo_model("rigid", torso="rigid")
+    with pytest.raises(ValueError, match="emulator_control='policy' is only allowed with torso='emulator'"):
+        build_teo_model("trunk_joints", emulator_control="policy")
+
+
+def test_rppp_inverse_from_first_integrals():
+    """rppp_inverse_momentum recovers known joint trajectories from the emulator's own CoM offset and vertical
+    angular momentum, and its wrench then equals the original one in the GSE's four inputs."""
+    from biped_envs.torso_wrench import rppp_inverse_momentum
+
+    prm = RPPPParams.scaled(5.0, 0.08, (-0.04, 0.01))
+    n, period = 4000, 2.4
+    dt = period / n
+    t = np.arange(n) * dt
+    w = 2 * np.pi / period
+    q = np.stack([0.3 * np.sin(w * t) ** 2 * np.sign(np.sin(w * t)), 0.03 * np.sin(w * t + 0.3),
+                  0.02 * np.sin(2 * w * t), 0.01 * np.cos(w * t) - 0.01], axis=1)
+    q[:, 0] = 0.3 * np.sin(w * t)
+    qd = np.gradient(q, dt, axis=0)
+    c, s = np.cos(q[:, 0]), np.sin(q[:, 0])
+    dc = np.stack([prm.m3 * q[:, 1] * c - prm.m5 * q[:, 3] * s, prm.m3 * q[:, 1] * s + prm.m5 * q[:, 3] * c,
+                   prm.m4 * q[:, 2]], axis=1) / prm.mass
+    dx, dy = prm.offset
+    dcd = np.gradient(dc, dt, axis=0)
+    lz = (prm.inertia + prm.m3 * q[:, 1] ** 2 + prm.m5 * q[:, 3] ** 2) * qd[:, 0] \
+        + prm.mass * (dx * dcd[:, 1] - dy * dcd[:, 0])
+    got = rppp_inverse_momentum(dc, lz, dt, prm)
+    np.testing.assert_allclose(got, q, atol=2e-6)
+    inner = slice(5, -5)
+    qdd = np.gradient(qd, dt, axis=0)
+    gd = np.gradient(got, dt, axis=0)
+    a = rppp_wrench(q, qd, qdd, prm)[inner]
+    b = rppp_wrench(got, gd, np.gradient(gd, dt, axis=0), prm)[inner]
+    for comp in ("Fx", "Fy", "Fz", "Mz"):  # the inputs (the paper's Fx, Fz, Fy, My)
+        i = COMPONENTS.index(comp)
+        assert np.sqrt(np.mean((a[:, i] - b[:, i]) ** 2)) < 1e-3 * (np.std(a[:, i]) + 1e-9), comp
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("option", WALK_TORSO_OPTIONS, ids=lambda o: "-".join(map(str, o[0].values())))
+def test_zmp_preview_walks_with_every_torso(option):
+    """HOAP3Walk with zmp-preview completes its 12 steps without a fall under every torso option."""
+    from agents.policy import make_policy
+
+    env = gym.make(HOAP3_WALK, reset_noise_deg=0.0, **option[0])
+    policy = make_policy("zmp-preview", env)
+    obs, _ = env.reset(seed=0)
+    start = True
+    while True:
+        action, _ = policy.predict(obs, None, np.array([start]))
+        start = False
+        obs, _, terminated, truncated, info = env.step(action)
+        if terminated or truncated:
+            break
+    assert not terminated and info["steps_completed"] >= 12
+    env.close()
+
+
+@pytest.mark.slow
+def test_paper_torso_end_to_end(tmp_path):
+    """``biped reproduce paper-torso``: the targets it meets (see the README's torso section)."""
+    import json
+
+    from agents.reproduce_torso import paper_torso
+
+    paper_torso(tmp_path, progress=False)
+    res = json.loads((tmp_path / "results.json").read_text())
+    m = res["metrics"]
+    for key in ("k1", "k2", "r2_k1", "r2_k2", "zmp_diff_rms_mm", *(f"rel_rms_{c}" for c in COMPONENTS)):
+        assert math.isfinite(m[key]), key
+    assert m["k1"] > 0 and m["k2"] < 0  # the paper's signs
+    for c in ("Fx", "Fy", "Fz", "My"):  # the emulator's inputs: on a fixed base and on the full walk's pelvis motion
+        assert m[f"rel_rms_fixed_base_{c}"] < 0.01, c
+        assert m[f"rel_rms_same_base_{c}"] <= 0.10, c
+    for c in ("Mx", "Mz"):
+        assert m[f"rel_rms_same_base_{c}"] <= m[f"coupling_residual_{c}"], c
+        assert m[f"rel_rms_{c}"] < 0.5, c
+    assert m["zmp_diff_rms_mm"] < m["zmp_rms_mm_full"]
+    assert max(m["periodicity"].values()) < 0.05
+    table = res["reproduction_table"]
+    for mech, good, bad in (("RR", ("My", "Mz", "Fx"), ("Fy", "Fz")), ("RPP", ("My", "Fy", "Fz"), ("Fx", "Mz")),
+                            ("RPPP", ("Fx", "Fy", "Fz", "My"), ())):
+        assert all(table[mech][c] < 0.3 for c in good), (mech, table[mech])
+        assert all(table[mech][c] > 0.5 for c in bad), (mech, table[mech])
+    for name in res["figures"]:
+        assert (tmp_path / name).stat().st_size > 10_000

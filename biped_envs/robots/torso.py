@@ -25,6 +25,7 @@ with the waist joint (:func:`waist_wrench` rotates any variant's reading into th
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Mapping
@@ -62,6 +63,8 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 TORSO_VARIANTS: tuple[str, ...] = ("full", "rigid", "emulator")
+#: how the emulator's inertia is sized (:func:`emulator_design`)
+EMULATOR_INERTIAS: tuple[str, ...] = ("upper_body", "paper")
 EMULATOR_CONTROLS: tuple[str, ...] = ("trajectory", "policy")
 #: the emulator's joints: yaw q1, fore-aft slider q2, vertical q3, lateral q4 (the paper's q1..q4).
 EMULATOR_JOINTS: tuple[str, ...] = ("torso_yaw", "torso_fore_aft", "torso_vertical", "torso_lateral")
@@ -82,6 +85,7 @@ _YAW_RANGE = 0.5  # rad, covers the -0.1 .. 0.3 rad axis of Fig. 11 with margin
 #: weight (500-575 N), lateral 100 N, vertical moment 20 N m.
 _PAPER_PEAK = {"torso_yaw": 20.0, "torso_fore_aft": 200.0, "torso_vertical": 45.0, "torso_lateral": 100.0}
 _LOAD_MARGIN = 2.0
+_SLIDER_EDGE = 0.12  # m at the paper's scale: the sliders are cubes of this edge
 _SERVO_HZ = 5.0  # servo bandwidth at the paper's scale (6x its 0.83 Hz gait frequency)
 
 
@@ -306,6 +310,7 @@ class EmulatorDesign:
         force_limits: joint -> actuator force limit (N or N m).
         gains: joint -> (kp, kv) of its servo.
         upper_body: the replaced upper body's mass properties.
+        platform_inertia: ``(3,)`` principal inertia of the platform about its CoM (kg m^2), axes of the pelvis.
     """
 
     params: RPPPParams
@@ -313,20 +318,25 @@ class EmulatorDesign:
     force_limits: Mapping[str, float]
     gains: Mapping[str, tuple[float, float]]
     upper_body: UpperBodyInertia
+    platform_inertia: FloatArray
 
 
 def _slider_inertia(mass: float, size: float) -> FloatArray:
     return np.full(3, mass * size * size / 6.0)  # a cube of edge ``size``
 
 
-def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0) -> EmulatorDesign:
+def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0,
+                    inertia: str = "upper_body") -> EmulatorDesign:
     """Size the paper's RPPP (Fig. 8, Table 3) to ``upper_body``.
 
     * Masses 35 : 7 : 5 : 7 (of the manikin's 54 kg) of the upper body's mass ``M`` (summing to it exactly);
       ``a`` = the upper body's CoM height above O; the yaw axis stands over the CoM (``offset`` = its horizontal
-      position), so at q = 0 the emulator's CoM is the upper body's;
-      the yaw inertia scales with ``M a^2``: ``I = 3 kg m^2 M a^2 / (54 kg (0.35 m)^2)``
-      (:meth:`RPPPParams.scaled`).
+      position), so at q = 0 the emulator's CoM is the upper body's.
+    * Inertia (``inertia``): ``"upper_body"`` (default): at q = 0 the emulator's inertia about the common CoM is
+      the diagonal of the upper body's (its products about the CoM are dropped), so the frozen emulator is the
+      rigid torso on a moving pelvis too; the GSE's yaw inertia ``I`` is then the upper body's about the vertical
+      through its CoM.  ``"paper"``: the yaw inertia scaled from the paper's with ``M a^2``,
+      ``I = 3 kg m^2 M a^2 / (54 kg (0.35 m)^2)`` (:meth:`RPPPParams.scaled`), the platform a flat disc.
     * Lengths scale with ``lam = a / 0.35 m``: slider ranges +-0.3 lam m (the span of Fig. 11's slider motions),
       yaw range +-0.5 rad (Fig. 11's rotation stays within -0.1 .. 0.3 rad).
     * Loads: under gravity (Froude) similarity accelerations are unchanged, forces scale with ``mu = M / 54 kg``
@@ -337,10 +347,21 @@ def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0) -> 
       scale with ``1/sqrt(lam)``), ``m`` the slider mass or, for the yaw, the yaw inertia.
     """
     scale = check_positive("torque_scale", torque_scale)
+    check_choice("inertia", inertia, EMULATOR_INERTIAS)
     a = float(upper_body.com[2])
     if a <= 0.0:
         raise ValueError(f"the upper body's CoM is {a!r} m above the waist; the emulator needs it above (> 0)")
     params = RPPPParams.scaled(upper_body.mass, a, (float(upper_body.com[0]), float(upper_body.com[1])))
+    lam0 = a / _PAPER_A
+    own = sum(_slider_inertia(m, _SLIDER_EDGE * lam0) for m in (params.m3, params.m4, params.m5))
+    if inertia == "upper_body":
+        target = np.diag(upper_body.inertia_about_com()).copy()
+        params = dataclasses.replace(params, inertia=float(target[2]))
+    else:
+        target = np.array([0.5, 0.5, 1.0]) * (params.inertia - own[2]) + own  # a flat disc plus the sliders
+    platform = target - own
+    if np.any(platform <= 0.0):
+        raise ValueError(f"the sliders' own inertia {own.tolist()} exceeds the emulator's {target.tolist()}")
     lam = a / _PAPER_A
     mu = upper_body.mass / _PAPER_MASS
     ranges = {"torso_yaw": _YAW_RANGE, "torso_fore_aft": _PAPER_SLIDER_RANGE * lam,
@@ -352,7 +373,7 @@ def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0) -> 
     inertias = {"torso_yaw": params.inertia, "torso_fore_aft": params.m3, "torso_vertical": params.m4,
                 "torso_lateral": params.m5}
     gains = {j: (m * omega * omega, 2.0 * m * omega) for j, m in inertias.items()}
-    return EmulatorDesign(params, ranges, limits, gains, upper_body)
+    return EmulatorDesign(params, ranges, limits, gains, upper_body, platform)
 
 
 def trajectory_actuator(joint: str) -> str:
@@ -393,6 +414,7 @@ def emulator_torso(
     actuation: str = "position",
     torque_scale: float = 1.0,
     collision: tuple[int, int] = (2, 1),
+    inertia: str = "upper_body",
 ) -> EmulatorDesign:
     """``emulator``: replace the upper body by the RPPP of :func:`emulator_design`.
 
@@ -413,10 +435,11 @@ def emulator_torso(
         actuation: ``"position"`` or ``"torque"`` (used with ``control="policy"``).
         collision: ``(contype, conaffinity)`` of the platform's collision box (default: the assets' upper-body
             collision class, floor contacts only).
+        inertia: ``"upper_body"`` or ``"paper"`` (:func:`emulator_design`).
     """
     check_choice("emulator_control", control, EMULATOR_CONTROLS)
     ub = _weld_upper_body(spec, waist_body, pose, keep_geoms=False)
-    design = emulator_design(ub, torque_scale)
+    design = emulator_design(ub, torque_scale, inertia)
     prm = design.params
     base = spec.body(waist_body)
     base.explicitinertial = True
@@ -427,17 +450,14 @@ def emulator_torso(
     dx, dy = prm.offset
     base.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, fromto=[dx, dy, 0.0, dx, dy, prm.a], size=[0.03 * lam, 0, 0],
                   contype=0, conaffinity=0, group=2, rgba=[0.5, 0.5, 0.55, 1.0])
-    slider_size = 0.12 * lam
+    slider_size = _SLIDER_EDGE * lam
     own = {j: _slider_inertia(m, slider_size) for j, m in
            (("torso_fore_aft", prm.m3), ("torso_vertical", prm.m4), ("torso_lateral", prm.m5))}
-    izz_platform = prm.inertia - sum(v[2] for v in own.values())
-    if izz_platform <= 0.0:
-        raise ValueError("the sliders' own inertia exceeds the scaled yaw inertia")
     platform = base.add_body(name="torso_platform", pos=[dx, dy, prm.a])
     platform.explicitinertial = True
     platform.mass = prm.m12
     platform.ipos, platform.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
-    platform.inertia = [0.5 * izz_platform, 0.5 * izz_platform, izz_platform]  # a flat disc
+    platform.inertia = list(design.platform_inertia)
     platform.add_joint(name="torso_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
                        range=[-design.ranges["torso_yaw"], design.ranges["torso_yaw"]])
     radius = 0.3 * lam
