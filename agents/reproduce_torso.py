@@ -96,6 +96,50 @@ def fixed_base_wrench(model: Any, start_qpos: np.ndarray, qpos: np.ndarray, dt: 
     return out, com, lz
 
 
+def moving_base_wrench(model: Any, qpos: np.ndarray, dt: float) -> np.ndarray:
+    """(N, 6) waist wrench (pelvis frame, package axes) of ``model`` moved kinematically along ``qpos`` (N, nq),
+    pelvis included: velocities by ``mj_differentiatePos`` between the neighbouring samples (central, one-sided
+    at the ends), accelerations by central differences of those, then inverse dynamics (``mj_inverse``).  The
+    waist wrench depends only on the upper body's motion, so two torsos moved on the same pelvis motion compare
+    without the walk's own divergence."""
+    import mujoco
+
+    from biped_envs.robots.torso import waist_wrench
+
+    n = qpos.shape[0]
+    qvel = np.empty((n, model.nv))
+    for k in range(n):
+        lo, hi = max(k - 1, 0), min(k + 1, n - 1)
+        mujoco.mj_differentiatePos(model, qvel[k], (hi - lo) * dt, qpos[lo], qpos[hi])
+    qacc = np.gradient(qvel, dt, axis=0)
+    data = mujoco.MjData(model)
+    out = np.empty((n, 6))
+    for k in range(n):
+        data.qpos[:], data.qvel[:], data.qacc[:] = qpos[k], qvel[k], qacc[k]
+        mujoco.mj_inverse(model, data)
+        mujoco.mj_rnePostConstraint(model, data)
+        out[k] = waist_wrench(model, data)
+    return out
+
+
+def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, np.ndarray]) -> np.ndarray:
+    """(N, target.nq) qpos of ``target``: the joints both models share from ``qpos`` (of ``source``), the
+    joints of ``extra`` (name -> (N,)) from it, the rest at ``target.qpos0``."""
+    import mujoco
+
+    out = np.tile(target.qpos0, (qpos.shape[0], 1))
+    for j in range(target.njnt):
+        name = target.joint(j).name
+        width = {0: 7, 1: 4}.get(int(target.jnt_type[j]), 1)
+        a = int(target.jnt_qposadr[j])
+        if name in extra:
+            out[:, a] = extra[name]
+        elif mujoco.mj_name2id(source, mujoco.mjtObj.mjOBJ_JOINT, name) >= 0:
+            b = int(source.jnt_qposadr[source.joint(name).id])
+            out[:, a:a + width] = qpos[:, b:b + width]
+    return out
+
+
 def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     """One ``zmp-preview`` episode; per control step the waist wrench (pelvis frame, package axes), qpos, pelvis
     position, ZMP and its reference, and the emulator's joint positions if it has them."""
@@ -265,6 +309,14 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     rel_rigid = _rel_rms(package_to_paper(rigid["wrench"][:n]), paper_full[:n])
     rel_fixed = _rel_rms(package_to_paper(w_fixed), package_to_paper(target))
     residual = _coupling_residuals(paper_full)
+    # the same comparison on one pelvis motion: the full walk's, both torsos moved along it (inverse dynamics)
+    same_full = moving_base_wrench(model, full["qpos"], dt)
+    emu_model, rigid_model = emu["task"].model, rigid["task"].model
+    same_emu = moving_base_wrench(emu_model, _transfer_qpos(model, emu_model, full["qpos"], dict(
+        zip(EMULATOR_JOINTS, sol.q.T))), dt)
+    same_rigid = moving_base_wrench(rigid_model, _transfer_qpos(model, rigid_model, full["qpos"], {}), dt)
+    rel_same = _rel_rms(package_to_paper(same_emu), package_to_paper(same_full))
+    rel_same_rigid = _rel_rms(package_to_paper(same_rigid), package_to_paper(same_full))
 
     def diff_mm(x: dict, key: str) -> float:
         d = x[key][:n] - full[key][:n]
@@ -298,6 +350,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "pelvis_diff_rms_mm_rigid": lower["rigid"]["pelvis_diff_rms_mm"],
         **{f"rel_rms_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_rigid)},
         **{f"rel_rms_fixed_base_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_fixed)},
+        **{f"rel_rms_same_base_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_same)},
+        **{f"rel_rms_same_base_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_same_rigid)},
         **{f"coupling_residual_{c}": v for c, v in residual.items()},
         "periodicity": dict(zip(EMULATOR_JOINTS, periodic)),
         "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
@@ -305,12 +359,15 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "upper_body_mass_kg": body.mass, "emulator_a_m": a,
         "steps_completed": full["steps_completed"],
     }
-    targets = {
-        **{f"rel_rms_{c}_le_10pct": bool(metrics[f"rel_rms_{c}"] <= TARGET_REL_RMS) for c in INPUTS},
-        **{f"rel_rms_{c}_within_coupling_residual": bool(metrics[f"rel_rms_{c}"] <= residual[c]) for c in COUPLED},
+    targets = {}
+    for label, prefix in (("walk", "rel_rms_"), ("same_base", "rel_rms_same_base_")):
+        targets.update({f"{label}_{c}_le_10pct": bool(metrics[prefix + c] <= TARGET_REL_RMS) for c in INPUTS})
+        targets.update({f"{label}_{c}_within_coupling_residual": bool(metrics[prefix + c] <= residual[c])
+                        for c in COUPLED})
+    targets.update({
         "zmp_diff_below_tracking_error": bool(metrics["zmp_diff_rms_mm"] < full["zmp_rms_mm"]),
         "k1_positive": bool(couplings["k1"] > 0), "k2_negative": bool(couplings["k2"] < 0),
-    }
+    })
     metrics["targets"] = targets
     figures = _figures(out, t[:n], paper_full[:n], paper_emu, package_to_paper(rigid["wrench"][:n]), sol, full,
                        emu, rigid, couplings, n)
@@ -353,8 +410,17 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "|---|---|---|---|---|---|---|",
         "| emulator (walk replay) | " + " | ".join(_fmt(m[f"rel_rms_{c}"]) for c in PAPER_NAMES) + " |",
         "| rigid torso (walk) | " + " | ".join(_fmt(m[f"rel_rms_rigid_{c}"]) for c in PAPER_NAMES) + " |",
+        "| emulator on the full walk's pelvis motion | " + " | ".join(
+            _fmt(m[f"rel_rms_same_base_{c}"]) for c in PAPER_NAMES) + " |",
+        "| rigid on the full walk's pelvis motion | " + " | ".join(
+            _fmt(m[f"rel_rms_same_base_rigid_{c}"]) for c in PAPER_NAMES) + " |",
         "| RPPP fixed base vs target | " + " | ".join(_fmt(m[f"rel_rms_fixed_base_{c}"]) for c in PAPER_NAMES)
         + " |",
+        "",
+        "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table). "
+        "Rows 3-4: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
+        "the emulator on its solved joint trajectories), so only the mechanisms differ. Row 5: the emulator "
+        "on a fixed base (the paper's setting) against the fixed-base target.",
         "",
         "Targets: " + ", ".join(f"{k}: {'met' if v else 'NOT met'}" for k, v in targets.items()) + ".",
         "",
