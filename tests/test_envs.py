@@ -30,6 +30,18 @@ from biped_envs.tasks.pendulum import PendulumTask
 from biped_envs.vector import BipedVectorEnv
 
 ALL_IDS = list(biped_envs.ENV_IDS)
+#: env-kwarg variants that change an env's spaces or dynamics (the walking envs' torso options): (id, kwargs,
+#: slow tier); HOAP-3's in the default tier, TEO's in the slow one
+_VARIANTS = [
+    ("biped_envs/HOAP3Walk-v0", {"torso": "full", "upper_body_motion": "gait"}, False),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "rigid"}, False),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "emulator"}, False),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "emulator_control": "policy"}, False),
+    ("biped_envs/TEOWalk-v0", {"torso": "rigid"}, True),
+    ("biped_envs/TEOWalk-v0", {"torso": "emulator", "emulator_control": "policy"}, True),
+]
+VARIANTS = [pytest.param(e, kw, marks=[pytest.mark.slow] if slow else [],
+                         id="-".join([e.split("/")[1], *map(str, kw.values())])) for e, kw, slow in _VARIANTS]
 MODES = [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP]
 
 #: warnings of the checkers that are expected and harmless: the observation space is an
@@ -587,3 +599,25 @@ def test_trajectories_do_not_depend_on_thread_count(env_id):
         runs.append(out)
     for x, y in zip(*runs):
         assert_same(x, y, "thread count changed the trajectory")
+
+
+@pytest.mark.parametrize("env_id, kwargs", VARIANTS)
+def test_variant_vector_equals_single_envs(env_id, kwargs):
+    """The torso options keep row i of a vector env (seed s) bit-identical to the single env seeded s + i."""
+    n, seed, steps = 2, 7, 12
+    venv = gym.make_vec(env_id, num_envs=n, **kwargs)
+    envs = [gym.make(env_id, **kwargs) for _ in range(n)]
+    vobs, _ = venv.reset(seed=seed)
+    for i, env in enumerate(envs):
+        assert_same(vobs[i], env.reset(seed=seed + i)[0], f"row {i} reset obs")
+    for t, a in enumerate(actions(venv.action_space, steps, seed=3)):
+        vobs, vrew, vterm, vtrunc, vinfo = venv.step(a)
+        for i, env in enumerate(envs):
+            obs, reward, terminated, truncated, info = env.step(a[i])
+            assert_same(vobs[i], obs, f"t={t} row {i} obs")
+            assert_same(vrew[i], reward, f"t={t} row {i} reward")
+            for key, value in info.items():
+                assert_same(vinfo[key][i], value, f"t={t} row {i} info[{key!r}]")
+    venv.close()
+    for env in envs:
+        env.close()

@@ -23,6 +23,18 @@ from biped_envs.sim import (ROW_SPEC, THREAD_MIN_CALL_SECONDS, BatchSim, default
                             step_seconds_estimate)
 
 IDS = sorted(biped_envs.ENV_IDS)
+#: the walking envs' torso options (they change the spaces and the dynamics): (id, kwargs); the default tier's
+#: single == vector check of each is tests/test_envs.py::test_variant_vector_equals_single_envs
+TORSO_VARIANTS = [
+    ("biped_envs/HOAP3Walk-v0", {"torso": "full", "upper_body_motion": "gait"}),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "rigid"}),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "emulator"}),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "emulator_control": "policy"}),
+    ("biped_envs/TEOWalk-v0", {"torso": "rigid"}),
+    ("biped_envs/TEOWalk-v0", {"torso": "emulator"}),
+    ("biped_envs/TEOWalk-v0", {"torso": "emulator", "emulator_control": "policy"}),
+]
+TORSO_IDS = ["-".join([e.split("/")[1]] + [str(v) for v in kw.values()]) for e, kw in TORSO_VARIANTS]
 TEO = "biped_envs/TEOBalance-v0"
 
 
@@ -189,3 +201,30 @@ def test_default_threads_is_a_deterministic_cost_model():
         assert default_threads(model, n, fs, cpus=8) == want == default_threads(model, n, fs, cpus=8)
     assert default_threads(model, 1024, fs, cpus=8) == 8     # 1024 * 10 steps of 18 dofs: well above the bar
     assert default_threads(model, 2, fs, cpus=8) == 0        # 2 rows: below it
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id, kwargs", TORSO_VARIANTS, ids=TORSO_IDS)
+def test_torso_variants_check_env_and_round_trip(env_id, kwargs):
+    """Gymnasium's checker, the same seed twice and a pickled clone, for each torso option."""
+    env = gym.make(env_id, **kwargs).unwrapped
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", category=UserWarning)
+        warnings.filterwarnings("ignore", message=".*infinity.*")
+        check_env(env, skip_render_check=True)
+    env.close()
+    runs = []
+    for _ in range(2):
+        env = gym.make(env_id, **kwargs)
+        obs, _ = env.reset(seed=11)
+        runs.append([bits(obs)] + rollout(env, actions_for(env.action_space, 20)))
+        env.close()
+    assert runs[0] == runs[1]
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=5)
+    acts = actions_for(env.action_space, 30)
+    rollout(env, acts[:10])
+    clone = pickle.loads(pickle.dumps(env))
+    assert rollout(clone, acts[10:]) == rollout(env, acts[10:])
+    env.close()
+    clone.close()
