@@ -43,7 +43,7 @@ def hoap3_env():
     ({"com_height": 0.0}, "com_height"),
     ({"com_height": -0.1}, "com_height"),
     ({"com_height": 0.35}, "reach"),
-    ({"torso": "rigid"}, "torso"),
+    ({"torso": "soft"}, "torso"),
     ({"velocity": 0.05, "step_length": 0.05}, "not both"),
     ({"stride": 0.1}, "stride"),
 ])
