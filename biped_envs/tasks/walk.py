@@ -16,10 +16,15 @@ origin at the measured pelvis, axes of the world turned by the measured pelvis y
     phase (4: one-hot double support, single left, single right, final stance), time_in_phase (1, s),
     next_footsteps (6: the next two planned footsteps, x, y, yaw each, heading frame),
     zmp (2: measured ZMP, heading frame), zmp_reference (2), com_reference (3),
-    feet_reference (8: right x, y, z, left x, y, z, right yaw, left yaw), all heading frame.
+    feet_reference (8: right x, y, z, left x, y, z, right yaw, left yaw), all heading frame;
+    with ``emulator_control="policy"`` also emulator_q (4), emulator_qd (4) (yaw, fore-aft, vertical, lateral).
 
-Action (float32, [-1, 1]^nu): the normalized position-servo targets of every actuator
-(:mod:`biped_envs.robots.actuation`); :attr:`WalkTask.nominal_action` holds the start pose.
+Action (float32, [-1, 1]^n): the normalized position-servo targets of the actuators the action drives
+(:mod:`biped_envs.robots.actuation`; :attr:`WalkTask.action_names`, blocks :attr:`WalkTask.action_layout`
+``robot`` and, with ``emulator_control="policy"``, ``emulator``); :attr:`WalkTask.nominal_action` holds the
+start pose.  The torso kwargs (``torso``, ``upper_body_motion``, ``emulator_control``, ...;
+:mod:`biped_envs.tasks.walk_torso`) decide the upper body and which of its servos the task drives itself
+(a gait-synchronized upper-body motion, the emulator's trajectory): those leave the action.
 
 Reward terms (weights and scales in the config; each in ``info["reward/<term>"]``): ``progress`` (the CoM's
 advance along the plan in this step, m: CoM velocity projected on the plan direction times dt),
