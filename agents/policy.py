@@ -41,7 +41,7 @@ class ZeroPolicy(BatchPolicy):
     """Always the zero action (zero torque, or the joint-range midpoint for servos)."""
 
     def __init__(self, env: Any):
-        self.nu = env.unwrapped.task.model.nu
+        self.nu = int(env.unwrapped.task.action_space.shape[0])
 
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
         return np.zeros((obs.shape[0], self.nu)), state
