@@ -22,7 +22,9 @@ direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
    walk); periodicity is checked over the steady gait cycles.
 4. **Replay**: the same walk with ``torso="emulator"`` on those trajectories (``emulator_trajectory``) and with
    ``torso="rigid"``; the emulator's measured wrench against the full torso's, per component RMS error as a
-   fraction of the full torso's range (Figs. 9-10); pelvis trajectory and ZMP of the three options.
+   fraction of the full torso's range (Figs. 9-10); pelvis trajectory and ZMP of the three options.  Also both
+   torsos moved along the full walk's recorded pelvis motion (:func:`moving_base_wrench`), which compares the
+   mechanisms without the closed-loop walks' own difference.
 5. **Negative results**: RR (inputs My, Mz) and RPP (inputs My, Fy, Fz) with the paper's Tables 1-2 scaled to the
    robot like the emulator (masses x M / 54 kg, lengths x a / 0.35 m, inertias x both), on the same target:
    per-component relative RMS error (:func:`reproduction_table`).
@@ -33,6 +35,7 @@ Writes ``report.md``, ``results.json`` (``metrics``: ``k1``, ``k2``, ``r2_k1``, 
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -197,7 +200,8 @@ def _check_walk(name: str, env_id: str, w: dict[str, Any]) -> None:
 
 
 def _emulator_inertia(env_id: str) -> Any:
-    """The emulator's design and its mass properties about O at q = 0 (the frozen body of the carry wrench)."""
+    """The emulator's mass properties about O at q = 0 (:func:`biped_envs.robots.torso.upper_body_inertia` of its
+    waist body's subtree): mass, rest CoM ``(dx, dy, a)`` and inertia, from which its RPPP parameters follow."""
     import gymnasium as gym
     import mujoco
 
@@ -287,7 +291,10 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     target, com, lz = fixed_base_wrench(model, task.start_qpos, full["qpos"], dt, upper)
     couplings_fixed = fit_couplings(target)
     a = float(body.com[2])
-    params = RPPPParams.scaled(body.mass, a, (float(body.com[0]), float(body.com[1])))
+    # the emulator's own parameters: masses and rest CoM as scaled, I = its inertia about the yaw axis at q = 0
+    dx, dy = float(body.com[0]), float(body.com[1])
+    params = dataclasses.replace(RPPPParams.scaled(body.mass, a, (dx, dy)),
+                                 inertia=float(body.inertia[2, 2] - body.mass * (dx * dx + dy * dy)))
     q = rppp_inverse_momentum(com - body.com, lz, dt, params)
     qd = np.gradient(q, dt, axis=0)
     sol = InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4))
