@@ -12,6 +12,11 @@ around the nominal pose, rate-limited), advances the pushes, the physics runs, t
 computed once and handed to ``observe`` and ``evaluate`` (which only read the state; ``Task.outputs``
 runs the three, or a task's fused kernel of them), then the core records ``prev_action`` / ``prev_ctrl``.
 
+Domain randomization (:mod:`biped_envs.randomization`, a task built with a ``randomization`` spec):
+at each row's reset the core's :class:`~biped_envs.randomization.Randomizer` draws the row's model
+variant, action delay and push schedule from the row's generator before the task's reset draws; each
+step the task's controls see the delayed action and the observations get the sensor noise.
+
 Diverging physics (non-finite state or sensors, or MuJoCo's own reset after a bad
 acceleration, seen as a jump of the simulation clock) terminates the row with
 ``info["physics_error"] = True``; its observation is the last finite one and its reward 0.
@@ -25,6 +30,7 @@ from typing import Sequence
 import numpy as np
 
 from . import kernels
+from .randomization import Randomizer
 from .sim import BatchSim
 from .tasks.base import Task
 from .tasks.state import EpisodeState
@@ -44,6 +50,8 @@ class BatchCore:
         self.nu = task.model.nu
         self._timestep = task.model.opt.timestep
         self._all = np.ones(self.num_envs, dtype=bool)
+        spec = getattr(task, "randomization", None)
+        self.randomizer: Randomizer | None = Randomizer(spec, task, self.num_envs) if spec is not None else None
 
     @property
     def steps(self) -> np.ndarray:
@@ -69,9 +77,12 @@ class BatchCore:
     def reset_rows(self, rows: np.ndarray) -> np.ndarray:
         """Reset the given rows (in order); return their observations."""
         rows = np.asarray(rows, dtype=np.int64)
+        rz = self.randomizer
         for row in rows:
+            if rz is not None:
+                rz.draw(int(row), self.state.rng[int(row)], self.sim, self.state.push)
             qpos, qvel = self.task.reset_row(int(row), self.state)
-            state, sensordata = self.sim.initial_state(qpos, qvel)
+            state, sensordata = self.sim.initial_state(qpos, qvel, int(row))
             self.sim.set_rows(np.array([row]), state, sensordata)
             self.state.step[row] = 0
         self.sim.xfrc[rows] = 0.0
@@ -80,15 +91,20 @@ class BatchCore:
             self.state.potential[rows] = potential
         ref = self.task.reference(self.state, self.time(rows), rows)
         obs = self.task.observe(self.sim.sensordata[rows], ref)
+        if rz is not None:
+            rz.add_noise(obs, rows, self.state.rng)
         self.obs[rows] = obs
         return obs
 
     def reset_info(self, rows: np.ndarray) -> dict[str, np.ndarray]:
         """The info of freshly reset rows: ZMP read-outs of their initial state, no physics error, no
-        rate-limited command."""
+        rate-limited command; with randomization the rows' drawn values (``randomization/<name>``)."""
         zmp, valid, margin, _ = self.task.zmp(self.sim.sensordata[rows])
-        return {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
+        info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
                 "physics_error": np.zeros(len(rows), dtype=bool), "speed_saturated": np.zeros(len(rows), dtype=bool)}
+        if self.randomizer is not None:
+            info.update(self.randomizer.info(rows))
+        return info
 
     def check_action(self, action: np.ndarray) -> np.ndarray:
         """Validate a (N, nu) action batch; return it as float64 clipped to [-1, 1]. Raise on
@@ -120,8 +136,8 @@ class BatchCore:
         results are meaningless (the caller resets them); they draw no random numbers."""
         action = self.check_action(action)
         active = self._all if active is None else active
-        task, sim, st = self.task, self.sim, self.state
-        ctrl, saturated = task.controls(action, st)
+        task, sim, st, rz = self.task, self.sim, self.state, self.randomizer
+        ctrl, saturated = task.controls(action if rz is None else rz.delayed(action), st)
         task.apply_pushes(st, self.time(), sim.xfrc, active)
         sim.step(ctrl)
         if kernels.AVAILABLE:
@@ -135,6 +151,11 @@ class BatchCore:
         if any_error:
             sensordata = np.where(error[:, None], 0.0, np.nan_to_num(sensordata))
         obs, reward, terminated, info = task.outputs(sensordata, action, st, t)
+        if rz is not None and rz.noise_cols is not None:
+            noisy = np.flatnonzero(active)
+            sub = obs[noisy]
+            rz.add_noise(sub, noisy, st.rng)
+            obs[noisy] = sub
         if "potential" in info:
             st.potential[:] = info["potential"]
         if any_error:

@@ -17,7 +17,9 @@ Read-outs are MuJoCo sensors only (``sensordata``). After a step they are the va
 the last substep's forward pass — MuJoCo's usual convention for ``mj_step``.
 
 The batch steps its own copy of the model (taken at construction): change a model before
-building the sim, not after.
+building the sim, not after. Per-row model variants (domain randomization, :mod:`biped_envs.randomization`)
+go through :meth:`BatchSim.set_row_model`: row i then steps its own MjModel (same size signature), through
+``mujoco.batch.Batch.set_models`` for N > 1 and directly for N = 1, so both paths stay bit-identical.
 """
 
 from __future__ import annotations
@@ -120,18 +122,36 @@ class BatchSim:
         self._ctrl = self.rows[:, self._ctrl_slice]
         self.sensordata = np.zeros((self.nbatch, model.nsensordata))
         self._row0, self._sensordata0 = self.rows[0], self.sensordata[0]
+        #: per-row models (None: every row steps ``model``); see :meth:`set_row_model`
+        self.row_models: list[mujoco.MjModel] | None = None
+        self._models_dirty = False
+
+    def set_row_model(self, row: int, model: mujoco.MjModel) -> None:
+        """Row ``row`` steps ``model`` from now on (a model with ``self.model``'s sizes, e.g. an edited copy);
+        set it again after editing it in place. The batch picks the models up at its next step."""
+        if self.row_models is None:
+            self.row_models = [self.model] * self.nbatch
+        self.row_models[row] = model
+        self._models_dirty = True
+
+    def model_of(self, row: int) -> mujoco.MjModel:
+        """The model row ``row`` steps."""
+        return self.model if self.row_models is None else self.row_models[row]
 
     # ------------------------------------------------------------------ state
-    def initial_state(self, qpos: np.ndarray, qvel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Full physics state (``STATE_SPEC``) and forward-pass sensordata of a configuration (time 0)."""
+    def initial_state(self, qpos: np.ndarray, qvel: np.ndarray | None = None,
+                      row: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Full physics state (``STATE_SPEC``) and forward-pass sensordata of a configuration (time 0), of
+        row ``row``'s model (default: the sim's model)."""
         d = self._scratch
-        mujoco.mj_resetData(self.model, d)
+        m = self.model if row is None else self.model_of(row)
+        mujoco.mj_resetData(m, d)
         d.qpos[:] = qpos
         if qvel is not None:
             d.qvel[:] = qvel
-        mujoco.mj_forward(self.model, d)
+        mujoco.mj_forward(m, d)
         state = np.empty(self.nstate)
-        mujoco.mj_getState(self.model, d, state, STATE_SPEC)
+        mujoco.mj_getState(m, d, state, STATE_SPEC)
         return state, d.sensordata.copy()
 
     def set_rows(self, rows: np.ndarray, states: np.ndarray, sensordata: np.ndarray) -> None:
@@ -158,6 +178,8 @@ class BatchSim:
     def step(self, ctrl: np.ndarray) -> None:
         """Apply ``ctrl`` (N, nu) and ``self.xfrc`` for ``frame_skip`` physics steps, all rows at once."""
         self._ctrl[:] = ctrl
+        if self._models_dirty:
+            self._sync_models()
         if self._data is not None:
             self._step_one()
         else:
@@ -167,6 +189,8 @@ class BatchSim:
     def advance(self, nstep: int) -> None:
         """``nstep`` physics steps of every row with the controls and wrenches already in ``rows``,
         in one call on the same path as :meth:`step` (a long-horizon physics reference)."""
+        if self._models_dirty:
+            self._sync_models()
         if self._data is not None:
             self._step_one(nstep)
         else:
@@ -176,23 +200,33 @@ class BatchSim:
     def _step_one(self, nstep: int | None = None) -> None:
         """N = 1: load the row into one MjData, ``mj_step`` ``nstep`` (default ``frame_skip``)
         times, save it back."""
-        m, d, row, step = self.model, self._data, self._row0, mujoco.mj_step
+        m, d, row, step = self.model_of(0), self._data, self._row0, mujoco.mj_step
         mujoco.mj_setState(m, d, row, ROW_SPEC)
         for _ in range(self.frame_skip if nstep is None else nstep):
             step(m, d)
         mujoco.mj_getState(m, d, row, ROW_SPEC)
         np.copyto(self._sensordata0, d.sensordata)
 
+    def _sync_models(self) -> None:
+        """Hand the per-row models to the batch (N > 1); N = 1 reads ``row_models[0]`` directly."""
+        if self._batch is not None:
+            self._batch.set_models(self.row_models)
+        self._models_dirty = False
+
     # ---------------------------------------------------------------- pickling
     def __getstate__(self) -> dict[str, Any]:
         return {"model": self.model, "nbatch": self.nbatch, "frame_skip": self.frame_skip,
-                "nthread": self.nthread, "rows": np.array(self.rows), "sensordata": self.sensordata.copy()}
+                "nthread": self.nthread, "rows": np.array(self.rows), "sensordata": self.sensordata.copy(),
+                "row_models": self.row_models}
 
     def __setstate__(self, saved: dict[str, Any]) -> None:
-        """Rebuild the thread pool and MjData of a pickled sim, then restore its rows."""
+        """Rebuild the thread pool and MjData of a pickled sim, then restore its rows (and per-row models)."""
         self.__init__(saved["model"], saved["nbatch"], saved["frame_skip"], saved["nthread"])
         self.rows[:] = saved["rows"]
         self.sensordata[:] = saved["sensordata"]
+        if saved.get("row_models") is not None:
+            self.row_models = list(saved["row_models"])
+            self._models_dirty = True
 
     def close(self) -> None:
         self._batch = None

@@ -143,8 +143,14 @@ class BipedVectorEnv(VectorEnv):
         return obs, reward, terminated, truncated, out_info
 
     def _write_reset_info(self, info: dict[str, Any], rows: np.ndarray) -> None:
-        """Rows just reset report their reset info at top level (SyncVectorEnv semantics)."""
+        """Rows just reset report their reset info at top level (SyncVectorEnv semantics). Keys only a reset
+        reports (``randomization/<name>``) carry every row's current draw."""
         for key, value in self.core.reset_info(rows).items():
+            if key not in info:
+                info[key] = self.core.randomizer.info(np.arange(self.num_envs))[key]
+                if "_zmp" in info:   # a masked (SAME_STEP) info dict
+                    info[f"_{key}"] = np.ones(self.num_envs, dtype=bool)
+                continue
             info[key] = info[key].copy()
             info[key][rows] = value
 
