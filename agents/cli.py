@@ -1,4 +1,4 @@
-"""The ``biped`` command line: list, eval, bench, push-sweep, snapshot, reproduce.
+"""The ``biped`` command line: list, eval, bench, push-sweep, sweep, snapshot, reproduce.
 
     biped list
     biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0
@@ -9,6 +9,8 @@
     biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png
     biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4
     biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk
+    biped sweep sweep.yaml --backend local --workers 2 --out out/sweep
+    biped sweep --resume out/sweep
 """
 
 from __future__ import annotations
@@ -203,6 +205,27 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from biped_envs.config import ConfigError
+
+    from .sweep import sweep
+
+    out = args.resume or args.out
+    if out is None:
+        raise SystemExit("error: --out DIR is required (or --resume DIR)")
+    if args.resume and args.out and Path(args.out) != Path(args.resume):
+        raise SystemExit("error: --resume DIR continues the sweep in DIR; --out must be the same folder or left out")
+    try:
+        results = sweep(args.sweep, out, backend=args.backend, workers=args.workers, address=args.address,
+                        resume=bool(args.resume), progress=not args.quiet)
+    except KeyboardInterrupt:
+        return 130
+    except (ConfigError, ValueError, TypeError, RuntimeError) as exc:
+        raise SystemExit(f"error: {exc}")
+    print(f"wrote {out}/results.json, results.csv, results.md ({len(results['cells'])} cells) and the plots")
+    return 0
+
+
 def _camera_arg(value: str) -> str | int:
     """A camera name, or an integer id (-1 = MuJoCo's free camera)."""
     try:
@@ -268,6 +291,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", default=None, help="write the result JSON here")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_push_sweep)
+
+    p = sub.add_parser("sweep", help="grid / random search over env kwargs x policies x seeds (local processes or Ray)",
+                       formatter_class=defaults)
+    p.add_argument("sweep", nargs="?", default=None, help="sweep YAML (env, policies, seeds, episodes, grid | random)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local: a process pool; ray: a local Ray instance, or the cluster of --address")
+    p.add_argument("--address", default=None, help="join this Ray cluster (auto or HOST:PORT) instead of starting one")
+    p.add_argument("--workers", type=int, default=None, help="worker processes / Ray CPUs (None: all CPUs)")
+    p.add_argument("--out", default=None, help="output folder")
+    p.add_argument("--resume", default=None, metavar="DIR", help="finish the interrupted sweep in DIR")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("snapshot", help="render an environment's state to a PNG", formatter_class=defaults)
     p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
