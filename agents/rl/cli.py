@@ -5,6 +5,7 @@
     biped train --env biped_envs/DoublePendulum-v0 --algo ppo --env-kwargs task=balance base=foot \\
         config=envs/double_pendulum_foot.yaml --run-dir runs/ppo-dip-balance
     biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2
+    biped train --env biped_envs/TEOBalance-v0 --algo ppo --num-envs 16 --backend ray --workers 4
     biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" \\
         --episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png
 """
@@ -54,10 +55,13 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise _error(exc)
     print(f"run directory {run.path}")
     try:
-        learn(run, resume=resume, progress=not args.quiet)
+        learn(run, resume=resume, progress=not args.quiet, backend=args.backend, workers=args.workers,
+              address=args.address)
     except KeyboardInterrupt:
         print(f"interrupted: the last checkpoint is kept; continue with: biped train --resume {run.path}")
         return 130
+    except (ConfigError, RuntimeError, ValueError) as exc:
+        raise _error(exc)
     print(f"finished: {run.path / 'model.zip'} (evaluate with: biped eval --env {run.meta['env']} --policy sb3:{run.path})")
     return 0
 
@@ -115,6 +119,10 @@ def add_rl_commands(sub: Any) -> None:
                    help="learn a residual on top of this controller (e.g. balance, pid)")
     p.add_argument("--residual-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
                    help="policy kwargs of the --residual controller")
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local: envs in this process; ray: --workers Ray actors, each a native vector env")
+    p.add_argument("--workers", type=int, default=None, help="Ray env workers (None: one per CPU, at most num_envs)")
+    p.add_argument("--address", default=None, help="join this Ray cluster (auto or HOST:PORT) instead of starting one")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train, command_line=None)
 

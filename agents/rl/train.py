@@ -16,6 +16,10 @@ Run directory::
 
 Determinism: the same seed and number of envs on CPU give the same learning curve; torch uses
 ``torch_threads`` threads (1 by default) and ``torch.use_deterministic_algorithms``.
+Backends: ``local`` (default) steps the envs in this process (``vec_env`` native / dummy / subproc);
+``ray`` (:mod:`agents.rl.ray_backend`) splits the ``num_envs`` rows over ``ray_workers`` Ray actors, each a
+native vector env, feeding the same learner. The backend is a run-time choice, not part of the
+configuration: rows are seeded alike, so both give the same curve, and a run may resume on either.
 Resuming continues the step count (``reset_num_timesteps=False``); since SB3's schedules are
 functions of ``1 - t / T`` with T the configured total, they continue too.
 """
@@ -262,6 +266,24 @@ def _trim_eval(run: Run, step: int) -> None:
         writer.writerows(rows)
 
 
+BACKENDS = ("local", "ray")
+
+
+def _make_backend_env(meta: dict[str, Any], backend: str, workers: int | None, address: str | None) -> VecEnv:
+    """The run's VecEnv on ``backend`` (module docstring)."""
+    if backend not in BACKENDS:
+        raise ConfigError(f"backend={backend!r} is not allowed; choose one of {', '.join(BACKENDS)}")
+    if backend == "local":
+        return _make_env(meta)
+    from .ray_backend import RayVecEnv
+
+    cfg = meta["config"]
+    if cfg.get("vec_env", "native") != "native":
+        raise ConfigError("--backend ray runs native vector envs in its workers; vec_env must be native")
+    n = int(cfg["num_envs"])
+    return RayVecEnv(meta, n, int(workers) if workers is not None else min(n, os.cpu_count() or 1), address)
+
+
 def _make_env(meta: dict[str, Any]) -> VecEnv:
     cfg = meta["config"]
     residual = meta.get("residual")
@@ -357,13 +379,16 @@ def open_run(run_dir: str | os.PathLike, env_id: str | None = None, algo: str | 
     return Run(path, meta)
 
 
-def learn(run: Run, resume: bool = False, progress: bool = True, callbacks: Sequence[BaseCallback] = ()) -> Any:
+def learn(run: Run, resume: bool = False, progress: bool = True, callbacks: Sequence[BaseCallback] = (),
+          backend: str = "local", workers: int | None = None, address: str | None = None) -> Any:
     """Train ``run`` to its configured total; returns the model. Ctrl-C keeps the last checkpoint
-    (published to the top level, status "interrupted") and re-raises KeyboardInterrupt."""
+    (published to the top level, status "interrupted") and re-raises KeyboardInterrupt. ``backend``
+    ``"ray"`` steps the envs in ``workers`` Ray actors (default: one per CPU, at most ``num_envs``) on a
+    local Ray instance or the cluster at ``address``."""
     meta, cfg = run.meta, run.cfg
     _set_threads(cfg)
     cls = algo_class(meta["algo"])
-    venv = _make_env(meta)
+    venv = _make_backend_env(meta, backend, workers, address)
     resume_step = None
     if resume:
         ckpt = latest_checkpoint(run.path)
@@ -419,8 +444,9 @@ def train(env_id: str, algo: str, **kwargs: Any) -> Run:
     """:func:`prepare` a run directory and :func:`learn` it (keywords of both)."""
     progress = kwargs.pop("progress", True)
     callbacks = kwargs.pop("callbacks", ())
+    backend = {k: kwargs.pop(k) for k in ("backend", "workers", "address") if k in kwargs}
     run = prepare(env_id, algo, **kwargs)
-    learn(run, progress=progress, callbacks=callbacks)
+    learn(run, progress=progress, callbacks=callbacks, **backend)
     return run
 
 
