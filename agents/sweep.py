@@ -24,8 +24,8 @@ the cell: the local and the Ray backend give the same tables. The output folder 
 * ``results.json`` (``{"cells": [{"env", "policy", "seed", "kwargs", "metrics", ...}]}``), ``results.csv``
   and ``results.md``, in cell order, written when every cell is done (from ``cells.jsonl``);
 * ``fall_rate_vs_push.png`` (fall rate over the push impulse, per policy and other kwargs; when the cells push
-  through ``push_schedule`` or ``push_impulse``) and ``zmp_margin.png`` (the per-episode minimum ZMP margin's
-  distribution per policy);
+  through ``push_schedule`` or ``push_impulse``) and ``zmp_margin.png`` (the distribution of the episodes'
+  minimum ZMP margin per policy and push impulse; episodes that lost every foot contact are counted apart);
 * ``sweep.yaml`` (the spec, for ``--resume``) and ``run.json`` (backend, workers, wall time: the only
   non-deterministic file).
 
@@ -465,14 +465,36 @@ def plot_sweep(out: Path, cells: Sequence[dict[str, Any]], swept: Sequence[str])
         fig.savefig(path, dpi=120)
         plt.close(fig)
         written.append(path)
-    policies = list(dict.fromkeys(c["policy"] for c in cells))
-    data = [[m for c in cells if c["policy"] == p for m in c["zmp_margin_min_mm_episodes"]] for p in policies]
-    fig, ax = plt.subplots(figsize=(max(4.5, 1.6 * len(policies) + 2), 4.2))
-    ax.violinplot(data, showmedians=True)
-    ax.set_xticks(range(1, len(policies) + 1), policies)
+    from biped_envs.physics import NO_SUPPORT_MARGIN
+
+    # per policy and push impulse (when pushed): the episodes' minimum margins; an episode that lost every
+    # foot contact (margin NO_SUPPORT_MARGIN) is counted, not drawn
+    no_support = 1000.0 * NO_SUPPORT_MARGIN
+    groups: dict[str, list[float]] = {}
+    lost: dict[str, int] = {}
+    for c in cells:
+        x = push_impulse_of(c["kwargs"]) if push_key is not None else None
+        label = c["policy"] + ("" if x is None else f"\n{x:g} N s")
+        for m in c["zmp_margin_min_mm_episodes"]:
+            if m <= no_support + 1e-9:
+                lost[label] = lost.get(label, 0) + 1
+            else:
+                groups.setdefault(label, []).append(m)
+            groups.setdefault(label, groups.get(label, []))
+    labels = list(groups)
+    fig, ax = plt.subplots(figsize=(min(16.0, max(5.0, 0.75 * len(labels) + 2)), 4.6))
+    drawn = [i for i, k in enumerate(labels) if groups[k]]
+    if drawn:
+        ax.violinplot([groups[labels[i]] for i in drawn], positions=[i + 1 for i in drawn], showmedians=True)
+    top = ax.get_ylim()[1]
+    for i, k in enumerate(labels):
+        if lost.get(k):
+            ax.text(i + 1, top, f"{lost[k]} no\nsupport", ha="center", va="top", fontsize=7, color="C3")
+    ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=7, rotation=90 if len(labels) > 8 else 0)
     ax.axhline(0.0, color="k", lw=0.8, ls="--")
-    ax.set_ylabel("per-episode minimum ZMP margin (mm)\n(< 0: the ZMP left the support polygon)")
-    ax.set_title(f"{cells[0]['env']}: ZMP margin over {len(cells)} cells")
+    ax.set_ylabel("episode minimum ZMP margin (mm)")
+    ax.set_title(f"{cells[0]['env'].split('/')[-1]}: ZMP margin distribution ({sum(map(len, groups.values()))} "
+                 f"episodes; red: episodes that lost all foot contact)", fontsize=9)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     path = out / "zmp_margin.png"
