@@ -202,8 +202,17 @@ def run_cell(cell: dict[str, Any]) -> dict[str, Any]:
 
 
 def _worker_init() -> None:
-    """One thread per worker process (the pool supplies the parallelism)."""
+    """One thread per worker process (the pool supplies the parallelism); on Linux the worker is sent SIGTERM
+    when the sweep process dies (``prctl(PR_SET_PDEATHSIG)``), so a killed sweep leaves no orphans."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGTERM))   # PR_SET_PDEATHSIG = 1
+        except OSError:  # pragma: no cover
+            pass
     try:
         import torch
         torch.set_num_threads(1)

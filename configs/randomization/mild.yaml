@@ -3,7 +3,7 @@
 #
 # Model ranges: MuJoCo Playground's locomotion randomizers (google-deepmind/mujoco_playground,
 # mujoco_playground/_src/locomotion/berkeley_humanoid/randomize.py and go1/randomize.py, `domain_randomize`):
-# floor friction U(0.4, 1.0), link masses *U(0.9, 1.1), torso mass +U(-1, 1) kg, torso CoM +U(-0.05, 0.05) m,
+# floor friction U(0.4, 1.0), link masses *U(0.9, 1.1), torso mass +U(-1, 1) kg, torso CoM +U(-0.05, 0.05) m (Go1),
 # armature *U(1.0, 1.05), joint friction loss *U(0.9, 1.1) (applied here to the joints' viscous damping).
 friction: [0.4, 1.0]
 mass_scale: [0.9, 1.1]
