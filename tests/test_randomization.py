@@ -214,3 +214,19 @@ def test_single_env_equals_vector_row_with_randomization(env_id):
             assert reward == vrew[i]
             done[i] = terminated or truncated
     venv.close()
+
+
+@pytest.mark.slow
+def test_pickled_randomized_env_continues_bit_identically():
+    import pickle
+
+    for make in (lambda: gym.make(DIP, randomization="strong"),
+                 lambda: gym.make_vec(DIP, num_envs=3, randomization="strong")):
+        env = make()
+        env.reset(seed=1)
+        action = np.full(env.action_space.shape, 0.1)
+        for _ in range(5):
+            env.step(action)
+        copy_ = pickle.loads(pickle.dumps(env))
+        for _ in range(20):
+            np.testing.assert_array_equal(env.step(action)[0], copy_.step(action)[0])
