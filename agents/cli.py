@@ -216,7 +216,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.resume and args.out and Path(args.out) != Path(args.resume):
         raise SystemExit("error: --resume DIR continues the sweep in DIR; --out must be the same folder or left out")
     try:
-        results = sweep(args.sweep, out, backend=args.backend, workers=args.workers, address=args.address,
+        results = sweep(getattr(args, "sweep", None), out, backend=args.backend, workers=args.workers, address=args.address,
                         resume=bool(args.resume), progress=not args.quiet)
     except KeyboardInterrupt:
         return 130
@@ -294,7 +294,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("sweep", help="grid / random search over env kwargs x policies x seeds (local processes or Ray)",
                        formatter_class=defaults)
-    p.add_argument("sweep", nargs="?", default=None, help="sweep YAML (env, policies, seeds, episodes, grid | random)")
+    p.add_argument("sweep", nargs="?", default=argparse.SUPPRESS,
+                   help="sweep YAML (env, policies, seeds, episodes, grid | random); optional with --resume")
     p.add_argument("--backend", choices=("local", "ray"), default="local",
                    help="local: a process pool; ray: a local Ray instance, or the cluster of --address")
     p.add_argument("--address", default=None, help="join this Ray cluster (auto or HOST:PORT) instead of starting one")
