@@ -96,3 +96,54 @@ def test_train_backend_ray_follows_the_local_curve(tmp_path):
     remote = PPO.load(str(tmp_path / "ray" / "model.zip"), device="cpu").policy.state_dict()
     assert all(torch.equal(local[k], remote[k]) for k in local)
     assert json.loads((tmp_path / "ray" / "status.json").read_text())["status"] == "finished"
+
+
+def test_sweep_joins_an_existing_cluster(tmp_path):
+    """``--address HOST:PORT`` joins a cluster started by ``ray start --head`` (a separate process tree, as
+    on a real cluster's head node) and gives the local backend's tables."""
+    import os
+    import shutil
+    import signal
+    import socket
+    import subprocess
+    import sys
+    import tempfile
+    import time
+
+    import yaml
+
+    ray_cli = shutil.which("ray", path=os.path.dirname(sys.executable)) or shutil.which("ray")
+    assert ray_cli, "the ray extra installs the `ray` command"
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    spec = {"env": DIP, "policies": ["lqr"], "seeds": 2, "episodes": 1,
+            "env_kwargs": {"episode_seconds": 0.3},
+            "grid": {"push_schedule": [[[0.05, 10.0, 0.0]], [[0.05, 60.0, 0.0]]]}}
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump(spec))
+    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0")
+    head = tempfile.mkdtemp(prefix="ray", dir="/tmp")   # short: Ray's AF_UNIX socket paths are <= 107 bytes
+    # --block keeps the head in the foreground of its own process group: stopping that group stops this cluster
+    # only (`ray stop` would stop every Ray instance on the machine)
+    proc = subprocess.Popen([ray_cli, "start", "--head", "--block", "--node-ip-address", "127.0.0.1", "--port",
+                             str(port), "--num-cpus", "2", "--include-dashboard", "false", "--temp-dir", head],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while True:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                break
+        assert proc.poll() is None and time.monotonic() < deadline, "ray start --head did not come up"
+        time.sleep(0.5)
+    try:
+        for backend, extra in (("local", ["--workers", "1"]), ("ray", ["--address", f"127.0.0.1:{port}"])):
+            subprocess.run([sys.executable, "-m", "agents.cli", "sweep", str(tmp_path / "sweep.yaml"),
+                            "--backend", backend, *extra, "--out", str(tmp_path / backend)],
+                           env=env, check=True, capture_output=True, timeout=300)
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=120)
+        shutil.rmtree(head, ignore_errors=True)
+    for name in ("results.csv", "results.json", "results.md"):
+        assert (tmp_path / "ray" / name).read_text() == (tmp_path / "local" / name).read_text()
+    assert json.loads((tmp_path / "ray" / "run.json").read_text())["address"] == f"127.0.0.1:{port}"
