@@ -214,13 +214,25 @@ def test_hoap3_other_plans(kwargs, distance):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="open: zmp-preview tips TEO outward over the stance foot in the second "
-                   "single support (also stepping in place, with 1-8x servo gains, rigid trunk, ZMP inset, "
-                   "second stage); the open-loop IK pattern needs balance feedback on TEO")
 def test_teo_walks_10_steps_of_15_cm():
+    """TEO (55.9 kg) walks its default plan: 10 steps of 0.15 m and the closing step, no fall, the CoM 1.5 m
+    ahead (the soles slip forward and the heading drifts a few degrees: up to 10 % long), the measured ZMP
+    inside the current support polygon in every single-support sample."""
     r = walk(TEO)
-    assert r["task"].settings.step_length == pytest.approx(0.15) and r["task"].settings.steps >= 10
-    assert_walked(r, distance=10 * 0.15)
+    s = r["task"].settings
+    assert s.step_length == pytest.approx(0.15) and s.steps >= 10
+    assert not r["fell"]
+    assert r["steps"] == r["plan_steps"] == s.steps + 1
+    assert 0.95 * 1.5 <= r["distance"] <= 1.10 * 1.5, r["distance"]
+    assert r["single_margins"].size > 0 and r["single_margins"].min() > 0.0, r["single_margins"].min()
+
+
+@pytest.mark.slow
+def test_teo_falls_without_the_servo_feedforward():
+    """The same walk with the servos driven by the bare IK angles (no deflection compensation, no velocity
+    lead) falls within the first steps: the feed-forward is what carries TEO."""
+    r = walk(TEO, {"deflection_compensation": 0.0, "velocity_feedforward": 0.0})
+    assert r["fell"] and r["steps"] <= 3
 
 
 @pytest.mark.slow

@@ -13,6 +13,10 @@ turn_deg: 0.0
 # ZMP rest point relative to the sole centre along the foot (m): under the ankle (0.07 m from the heel of the
 # 0.245 m sole), so the shanks need not lean forward past the ankle-pitch limit (-23.1 deg) to hold the CoM there.
 zmp_point_x: -0.0525
+# ... and 0.04 m towards the mid-line of the 0.14 m wide sole (0.03 m inside its inner edge): the measured ZMP of the
+# 56 kg robot overshoots the cart-table sway outward, and a narrower sway keeps the hip rolls inside their small
+# ranges (-14.2...12.5 deg); 0.02 m falls at the 4th step, 0.03-0.05 m walk.
+zmp_inset: 0.04
 # CoM height of the cart-table model: TEO's nominal stance has its CoM 0.853 m above the soles.
 com_height: 0.844
 preview_time: 1.6          # s (Kajita 2003: 1.6 s at z_c 0.814 m)
