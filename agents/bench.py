@@ -17,6 +17,18 @@ Modes (``steps_per_s`` always counts env steps: one control step of one env = 1)
 * ``physics1`` — a plain ``mj_step`` loop on one ``MjData`` on the calling thread, from the
   single env's reset state (N = 1 only): the bound for a single env.
 
+Gait modes (walking envs only, ``biped_envs/HOAP3Walk-v0`` and ``TEOWalk-v0``; not in the default
+set, ask for them with ``modes``): the walking task's own pattern-generator settings (control period,
+z_c, preview time, footstep plan), no physics.
+
+* ``preview_tick`` — one :meth:`biped_envs.gait.preview.PreviewController.step` of a ``(2, N)``
+  batch (x and y axes of N envs): the preview-window fill and the cart-table update (Kajita et al.
+  2003, eq. 12). Reported as ``us_per_tick`` (one call) and ``us_per_axis`` (one call / 2N).
+* ``pattern_tick`` — one :meth:`biped_envs.gait.pattern_generator.WalkingPatternGenerator.tick` of N
+  rows with the leg IK of both legs included (CoM from the preview controller, feet, phases, the
+  analytic 6-DOF leg IK of the task's robot on the pattern's pelvis and soles): ``us_per_tick``
+  (all N rows) and ``us_per_row``.
+
 With ``single`` measured, Gymnasium's ``InvertedDoublePendulum-v5`` single env is stepped the
 same way as a reference (mode ``"reference:InvertedDoublePendulum-v5"``; skipped with a note if
 Gymnasium's MuJoCo envs cannot be made).
@@ -55,12 +67,15 @@ from biped_envs.sim import STATE_SPEC, BatchSim
 from .provenance import package_versions
 
 MODES: tuple[str, ...] = ("single", "physics1", "sync", "async", "native", "physics", "physics_step")
+#: pattern-generator timings of the walking envs (not part of the default ``MODES``)
+GAIT_MODES: tuple[str, ...] = ("preview_tick", "pattern_tick")
+ALL_MODES: tuple[str, ...] = MODES + GAIT_MODES
 REFERENCE_ID = "InvertedDoublePendulum-v5"
 REFERENCE_MODE = f"reference:{REFERENCE_ID}"
 DEFAULT_CONFIG = "benchmarks/default.yaml"
 SETTING_KEYS = ("steps", "warmup", "repeats", "physics_chunk", "seed")
 # measurement order within one N: fast ones first, Gymnasium's process-per-env last
-_ORDER = ("native", "physics", "physics_step", "sync", "async")
+_ORDER = ("native", "physics", "physics_step", "sync", "async") + GAIT_MODES
 
 
 class _Interrupted(Exception):
@@ -123,12 +138,12 @@ def _check_modes(modes: Sequence[str]) -> list[str]:
     if isinstance(modes, str):
         modes = (modes,)
     modes = list(modes)
-    bad = [m for m in modes if m not in MODES]
+    bad = [m for m in modes if m not in ALL_MODES]
     if bad:
-        raise ValueError(f"unknown mode(s) {', '.join(map(repr, bad))}; allowed: {', '.join(MODES)}")
+        raise ValueError(f"unknown mode(s) {', '.join(map(repr, bad))}; allowed: {', '.join(ALL_MODES)}")
     if not modes:
-        raise ValueError(f"modes is empty; choose from {', '.join(MODES)}")
-    return [m for m in MODES if m in modes]
+        raise ValueError(f"modes is empty; choose from {', '.join(ALL_MODES)}")
+    return [m for m in ALL_MODES if m in modes]
 
 
 def _jsonable(value: Any) -> Any:
@@ -373,6 +388,74 @@ def _bench_physics1(env_id: str, env_kwargs: dict, steps: int, warmup: int, repe
         _close(env)
 
 
+def _walk_task(env_id: str, env_kwargs: dict) -> Any:
+    """The walking task of ``env_id`` (its plan, pattern parameters and leg geometry), or ``None``."""
+    from biped_envs.tasks.walk import WalkTask
+
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        task = env.unwrapped.task
+    finally:
+        _close(env)
+    return task if isinstance(task, WalkTask) else None
+
+
+def _bench_gait(task: Any, mode: str, n: int, steps: int, warmup: int, repeats: int) -> dict[str, Any]:
+    """Modes ``preview_tick`` and ``pattern_tick`` (module docstring) on the walking task ``task``."""
+    from biped_envs.gait import PreviewController, WalkingPatternGenerator
+    from biped_envs.gait.footsteps import LEFT, RIGHT
+    from biped_envs.tasks.walk import legs_ik
+
+    try:
+        gains = task.gait.gains()
+        if mode == "preview_tick":
+            ctrl = PreviewController(gains, (2, n))
+            window = np.zeros((2, n, gains.n_preview + 1))
+            window[...] = np.linspace(0.0, 0.1, gains.n_preview + 1)
+
+            def loop(count: int) -> float:
+                step = ctrl.step
+                ctrl.reset()
+                t0 = time.perf_counter()
+                for _ in range(count):
+                    step(window)
+                return time.perf_counter() - t0
+            extra: dict[str, Any] = {"axes": 2 * n, "n_preview": gains.n_preview}
+        else:
+            sides = np.array([RIGHT, LEFT])
+
+            def ik(com: np.ndarray, yaw: np.ndarray, feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+                soles = feet.copy()
+                soles[..., :2] = task.sole_centres(feet[..., :2], feet_yaw, sides)
+                return legs_ik(task.geoms, task.pelvis_reference(com, yaw), yaw, soles, feet_yaw)
+
+            gen = WalkingPatternGenerator(task.plan, task.gait, n, ik=ik)
+
+            def loop(count: int) -> float:
+                tick = gen.tick
+                t0 = time.perf_counter()
+                for _ in range(count):
+                    if gen.k[0] >= gen.n_ticks:    # walk the plan again (reset is not timed)
+                        elapsed = time.perf_counter() - t0
+                        gen.reset()
+                        t0 = time.perf_counter() - elapsed
+                    tick()
+                return time.perf_counter() - t0
+            extra = {"joints": 12, "plan_ticks": gen.n_ticks, "n_preview": gains.n_preview}
+        loop(warmup)
+        seconds = _timed_runs(lambda: loop(steps), repeats)
+        out = _summary(mode, n, n * steps, seconds, **extra)
+        best = min(seconds) / steps * 1e6
+        out["us_per_tick"] = best
+        if mode == "preview_tick":
+            out["us_per_axis"] = best / (2 * n)
+        else:
+            out["us_per_row"] = best / n
+        return out
+    except KeyboardInterrupt:
+        raise _Interrupted from None
+
+
 # ------------------------------------------------------------------------- run
 def _ratios(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     best = {(r["mode"], r["num_envs"]): r["steps_per_s"] for r in results}
@@ -412,7 +495,9 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
     the repeats) and ``median_steps_per_s``; ``ratios`` has, per N, ``native_over_sync``,
     ``native_over_async``, ``native_over_physics``, ``native_over_physics_step`` and at N = 1
     ``single_over_reference``, ``single_over_physics1`` and ``single_over_native`` (each where
-    both of its modes were measured).
+    both of its modes were measured). The gait modes (:data:`GAIT_MODES`, walking envs only; skipped with a
+    note otherwise) add ``us_per_tick`` and ``us_per_axis`` (``preview_tick``) or ``us_per_row``
+    (``pattern_tick``) to their results.
 
     Raises ValueError for an unregistered id (listing the ``biped_envs/`` ids), a non-positive
     or non-integer N, unknown modes or bad settings.
@@ -433,6 +518,7 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
     chunk, seed = settings["physics_chunk"], settings["seed"]
 
     plan: list[tuple[str, int]] = []
+    walk_task: list[Any] = []           # the walking task, made once for the gait modes
     if "single" in modes:
         plan += [(REFERENCE_MODE, 1), ("single", 1)]
     if "physics1" in modes:
@@ -455,7 +541,18 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
         for mode, n in plan:
             if bar is not None:
                 bar.set_postfix_str(f"{mode} N={n}")
-            entry = _measure(env_id, env_kwargs, mode, n, steps, warmup, repeats, chunk, seed, result["notes"])
+            if mode in GAIT_MODES:
+                if not walk_task:
+                    walk_task.append(_walk_task(env_id, env_kwargs))
+                if walk_task[0] is None:
+                    if not any("gait modes" in note for note in result["notes"]):
+                        result["notes"].append(f"gait modes skipped: {env_id} is not a walking env")
+                    entry = None
+                else:
+                    entry = _bench_gait(walk_task[0], mode, n, steps, warmup, repeats)
+            else:
+                entry = _measure(env_id, env_kwargs, mode, n, steps, warmup, repeats, chunk, seed,
+                                 result["notes"])
             if entry is not None:
                 result["results"].append(entry)
             if bar is not None:
@@ -524,6 +621,14 @@ def format_table(result: dict[str, Any]) -> str:
         us = r.get("us_per_env_step")
         lines.append(f"{r['mode']:<36} {r['num_envs']:>5} {_rate(r['steps_per_s']):>12} "
                      f"{_rate(r['median_steps_per_s']):>12} {us if us is None else f'{us:.2f}':>9}")
+    gait = [r for r in result.get("results", []) if r["mode"] in GAIT_MODES]
+    if gait:
+        lines += ["", "gait timings (best run):"]
+        for r in gait:
+            per = (f"{r['us_per_axis']:.2f} us/axis ({r['axes']} axes)" if "us_per_axis" in r
+                   else f"{r['us_per_row']:.1f} us/row")
+            lines.append(f"  {r['mode']:<13} N={r['num_envs']:<5} {r['us_per_tick']:9.1f} us/tick, {per}, "
+                         f"preview {r['n_preview']} samples")
     ratios = result.get("ratios", [])
     if ratios:
         lines += ["", "ratios (best steps/s):"]

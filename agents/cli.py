@@ -244,7 +244,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--steps", type=int, default=None,
                    help="step() calls per timed run (None: from configs/benchmarks/default.yaml)")
     p.add_argument("--modes", default=None, help="comma-separated subset of single,physics1,sync,async,"
-                   "native,physics,physics_step (None: all)")
+                   "native,physics,physics_step and, for the walking envs, the pattern-generator timings "
+                   "preview_tick,pattern_tick (None: all but the gait timings)")
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
     p.add_argument("--json", default=None, help="write the result JSON here (None: no file)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -179,3 +179,23 @@ def test_interrupt_returns_partial(monkeypatch):
     assert [(r["mode"], r["num_envs"]) for r in result["results"]] == [("native", 1)]
     assert "INTERRUPTED" in format_table(result)
     json.dumps(result)
+
+
+def test_gait_modes_report_pattern_generator_timings():
+    """preview_tick / pattern_tick on a walking env: positive timings with the per-axis / per-row keys,
+    consistent with the best run; a non-walking env skips them with a note."""
+    result = run_bench("biped_envs/HOAP3Walk-v0", [1, 2], steps=3, warmup=1, repeats=1, env_kwargs={"steps": 2},
+                       modes=bench.GAIT_MODES, progress=False)
+    got = _by_key(result)
+    assert set(got) == {(m, n) for m in bench.GAIT_MODES for n in (1, 2)}
+    for (mode, n), r in got.items():
+        assert r["us_per_tick"] > 0 and r["n_preview"] == 75          # 0.75 s of preview at 10 ms
+        assert r["us_per_tick"] == pytest.approx(1e6 * min(r["seconds"]) / 3)
+        if mode == "preview_tick":
+            assert r["axes"] == 2 * n and r["us_per_axis"] == pytest.approx(r["us_per_tick"] / (2 * n))
+        else:
+            assert r["us_per_row"] == pytest.approx(r["us_per_tick"] / n) and r["joints"] == 12
+    assert "us/axis" in format_table(result) and "us/row" in format_table(result)
+    json.dumps(result)
+    other = run_bench(ENV, [1], steps=2, warmup=0, repeats=1, modes=("preview_tick",), progress=False)
+    assert other["results"] == [] and any("not a walking env" in note for note in other["notes"])
