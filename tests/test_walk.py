@@ -128,11 +128,15 @@ def test_policy_kwargs_are_checked(hoap3_env):
         make_policy("zmp-preview", hoap3_env, second_stage_gain=-1.0)
 
 
-def test_second_stage_state_is_per_row():
-    """Rows of a vector env give the same actions as single envs with the same seeds (second stage on)."""
+@pytest.mark.parametrize("env_id, policy_kwargs", [
+    (HOAP3, {"second_stage": True}),
+    pytest.param(TEO, {}, marks=pytest.mark.slow),   # TEO's feed-forward and DCM state (tick, rate histories)
+])
+def test_policy_state_is_per_row(env_id, policy_kwargs):
+    """Rows of a vector env give the same actions as single envs with the same seeds (per-row policy state)."""
     kw = {"episode_seconds": 0.3}
-    venv = gym.make_vec(HOAP3, num_envs=2, **kw)
-    pol = make_policy("zmp-preview", venv, second_stage=True)
+    venv = gym.make_vec(env_id, num_envs=2, **kw)
+    pol = make_policy("zmp-preview", venv, **policy_kwargs)
     obs, _ = venv.reset(seed=[4, 5])
     acts = []
     for i in range(20):
@@ -141,8 +145,8 @@ def test_second_stage_state_is_per_row():
         acts.append(a)
     venv.close()
     for row, seed in enumerate((4, 5)):
-        env = gym.make(HOAP3, **kw)
-        p1 = make_policy("zmp-preview", env, second_stage=True)
+        env = gym.make(env_id, **kw)
+        p1 = make_policy("zmp-preview", env, **policy_kwargs)
         o, _ = env.reset(seed=seed)
         for i in range(20):
             a, _ = p1.predict(o, None, np.array([i == 0]))
@@ -152,12 +156,12 @@ def test_second_stage_state_is_per_row():
 
 
 # ------------------------------------------------------------------------------------------- walks
-def walk(env_id: str, policy_kwargs: dict | None = None, **env_kwargs) -> dict:
+def walk(env_id: str, policy_kwargs: dict | None = None, seed: int = 0, **env_kwargs) -> dict:
     """One zmp-preview episode: fall, steps, distance, and the margin in every single-support sample."""
     env = gym.make(env_id, **env_kwargs)
     task = env.unwrapped.task
     pol = make_policy("zmp-preview", env, **(policy_kwargs or {}))
-    obs, _ = env.reset(seed=0)
+    obs, _ = env.reset(seed=seed)
     single, terminated = [], False
     start = True
     while True:
@@ -214,24 +218,29 @@ def test_hoap3_other_plans(kwargs, distance):
 
 
 @pytest.mark.slow
-def test_teo_walks_10_steps_of_15_cm():
+@pytest.mark.parametrize("seed", [0, 1])
+def test_teo_walks_10_steps_of_15_cm(seed):
     """TEO (55.9 kg) walks its default plan: 10 steps of 0.15 m and the closing step, no fall, the CoM 1.5 m
-    ahead (the soles slip forward and the heading drifts a few degrees: up to 10 % long), the measured ZMP
-    inside the current support polygon in every single-support sample."""
-    r = walk(TEO)
+    ahead (the soles slip a little at each push-off: within 5 %), the measured ZMP inside the current support
+    polygon in single support: all but a lift-off sample or two where the lifting sole still carries a few
+    newtons (below the contact threshold) and the ZMP sits on the stance sole's edge (> -1 mm), and 95 % of
+    the samples at least 2 cm inside."""
+    r = walk(TEO, seed=seed)
     s = r["task"].settings
     assert s.step_length == pytest.approx(0.15) and s.steps >= 10
     assert not r["fell"]
     assert r["steps"] == r["plan_steps"] == s.steps + 1
-    assert 0.95 * 1.5 <= r["distance"] <= 1.10 * 1.5, r["distance"]
-    assert r["single_margins"].size > 0 and r["single_margins"].min() > 0.0, r["single_margins"].min()
+    assert r["distance"] == pytest.approx(10 * 0.15, rel=0.05)
+    m = r["single_margins"]
+    assert m.size > 0 and (m > 0.0).mean() >= 0.998 and m.min() > -1e-3, (m.min(), (m > 0).mean())
+    assert np.percentile(m, 5) > 0.02
 
 
 @pytest.mark.slow
 def test_teo_falls_without_the_servo_feedforward():
-    """The same walk with the servos driven by the bare IK angles (no deflection compensation, no velocity
-    lead) falls within the first steps: the feed-forward is what carries TEO."""
-    r = walk(TEO, {"deflection_compensation": 0.0, "velocity_feedforward": 0.0})
+    """The same walk with the servos driven by the bare IK angles (no deflection compensation, velocity lead
+    or DCM feedback) falls within the first steps: the feed-forward and the feedback are what carry TEO."""
+    r = walk(TEO, {"deflection_compensation": 0.0, "velocity_feedforward": 0.0, "dcm_gain": 0.0})
     assert r["fell"] and r["steps"] <= 3
 
 

@@ -22,6 +22,25 @@ all references in the heading frame of the measured pelvis):
    lateral sway comes out of phase and tips the robot; at 0.3 it lowers the ZMP error of the 12-step walk and
    carries the sideways steps that the first stage alone falls on, but 9-10 cm steps fall with it).
 
+5. Servo feed-forward for heavy robots (TEO, 55.9 kg; off for HOAP-3, 8.8 kg, which walks without it):
+
+   * deflection compensation (``deflection_compensation``, a factor on it): a position servo
+     ``tau = kp (q_t - q) - kv q_dot`` only produces torque by lagging its target, so under TEO's weight the
+     stance hip and ankle rolls give way by several degrees, the pelvis rolls and the sway overshoots. The
+     targets become ``q_t = q + tau_ff / kp`` with ``tau_ff`` the pattern's joint torques from whole-body
+     inverse dynamics (:meth:`ZMPPreviewPolicy.leg_torques`: the legs' rates from the pattern, the base
+     accelerating with the cart-table CoM, the ground reaction at the ZMP reference shared between the soles).
+     (the servo law solved for the target that gives ``tau_ff`` at ``q``: a joint-deflection compensation). It
+     includes the swing leg's weight on the stance hip roll and the yaw moment of the swing on the stance hip
+     yaw.
+   * velocity lead (``velocity_feedforward``): ``+ (kv / kp) d q_t / dt``, the servo's first-order lag undone.
+   * DCM feedback (``dcm_gain``, ``dcm_max_shift``; :meth:`ZMPPreviewPolicy.dcm_offsets`): the measured capture
+     point's error relative to the stance sole shifts the ZMP through the ankle targets (Englsberger et al.
+     2011), which damps the lateral sway that an open-loop pattern on compliant servos lets grow.
+
+   The pattern index of a row (for the pattern's CoM velocity) and the rate histories are per-row state,
+   reset where ``episode_start`` is set.
+
 Gains: ``configs/controllers/zmp_preview.yaml``; policy kwargs override them (unknown keys rejected).
 """
 
@@ -57,7 +76,9 @@ def zmp_preview_gains(env_id: str, overrides: dict[str, Any] | None = None) -> d
             "deflection_compensation": check_real("deflection_compensation",
                                                   gains.get("deflection_compensation", 0.0), low=0.0),
             "velocity_feedforward": check_real("velocity_feedforward", gains.get("velocity_feedforward", 0.0),
-                                               low=0.0)}
+                                               low=0.0),
+            "dcm_gain": check_real("dcm_gain", gains.get("dcm_gain", 0.0), low=0.0),
+            "dcm_max_shift": check_real("dcm_max_shift", gains.get("dcm_max_shift", 0.0), low=0.0)}
 
 
 class ZMPPreviewPolicy(BatchPolicy):
@@ -117,7 +138,14 @@ class ZMPPreviewPolicy(BatchPolicy):
         self._leg_dof = np.array([m.jnt_dofadr[j] for j in leg_jids])
         self._leg_kp = -model.actuator_biasprm[self.leg_act, 1]
         self._leg_lag = -model.actuator_biasprm[self.leg_act, 2] / self._leg_kp     # kv / kp (s)
-        self._prev_q: np.ndarray | None = None
+        self._prev_target: np.ndarray | None = None
+        self._tick: np.ndarray | None = None
+        kinds = [j.split("_", 1)[1] for j in task.joints]
+        self._ankle_pitch = np.array([i for i, k in enumerate(kinds) if k == "ankle_pitch"])
+        self._ankle_roll = np.array([i for i, k in enumerate(kinds) if k == "ankle_roll"])
+        self._omega = float(np.sqrt(task.gravity / task.settings.com_height))
+        self.s_com, self.s_com_vel = task.obs_layout["com"], task.obs_layout["com_vel"]
+        self._hist: np.ndarray | None = None
         self._foot_body = [m.body(f.body).id for f in task.spec.feet]
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
@@ -128,8 +156,8 @@ class ZMPPreviewPolicy(BatchPolicy):
     def support_shares(self, obs: np.ndarray, feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
         """(n, 2) share of the ground reaction on the right and left sole: all on the stance sole in single
         support; in double support by the position of the ZMP reference on the segment between the two
-        soles' ZMP rest points (Kajita et al. 2014, Introduction to Humanoid Robotics, sec. 4.6: the ZMP
-        of each foot and the ratio of the vertical forces)."""
+        soles' ZMP rest points (the ZMP of two feet is the force-weighted mean of the feet's ZMPs, so a ZMP at
+        fraction ``a`` of the way from the right to the left rest point puts ``a`` of the load on the left)."""
         from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT
         task = self.task
         s = task.settings
@@ -140,52 +168,79 @@ class ZMPPreviewPolicy(BatchPolicy):
         rest = feet[..., :2] + np.stack([c * s.zmp_point_x - sn * dy, sn * s.zmp_point_x + c * dy], axis=-1)
         d = rest[:, 1] - rest[:, 0]
         p = obs[:, self.s_zmp_ref]
-        a_left = np.clip(np.einsum("ij,ij->i", p - rest[:, 0], d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12),
-                         0.0, 1.0)
+        rel = p - rest[:, 0]
+        # elementwise dot products: the same bits for every batch size
+        a_left = np.clip((rel[:, 0] * d[:, 0] + rel[:, 1] * d[:, 1])
+                         / np.maximum(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1], 1e-12), 0.0, 1.0)
         a_left = np.where(phase == SINGLE_LEFT, 1.0, np.where(phase == SINGLE_RIGHT, 0.0, a_left))
         return np.stack([1.0 - a_left, a_left], axis=1)
 
-    def leg_torques(self, obs: np.ndarray, pelvis: np.ndarray, yaw: np.ndarray, q: np.ndarray,
-                    feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
-        """Leg joint torques (n, 12) that hold the pattern's pose under gravity and the cart-table CoM
-        acceleration: inverse dynamics of the whole body (``mujoco.mj_inverse``, no contacts, base
-        acceleration ``c_ddot = g / z_c (c_ref - p_ref)``, the cart-table model inverted), minus the ground
-        reaction that balances the floating base, applied at the ZMP reference on the soles in proportion to
-        :meth:`support_shares`: ``tau = tau_inv - sum_i a_i J_i^T W`` with ``J_base^T W = tau_inv,base``."""
+    def leg_torques(self, obs: np.ndarray, pelvis: np.ndarray, yaw: np.ndarray, q: np.ndarray, qd: np.ndarray,
+                    qdd: np.ndarray, feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+        """Leg joint torques (n, 12) that move the pattern's pose: whole-body inverse dynamics
+        (``mujoco.mj_inverse``, contacts and limits off) with the legs at ``q`` moving at ``qd``, ``qdd`` (the
+        pattern's joint rates) and the floating base accelerating with the cart-table CoM,
+        ``c_ddot = g / z_c (c_ref - p_ref)`` (Kajita et al. 2003, eq. 4 inverted), minus the ground reaction
+        that balances the floating base, applied at the ZMP reference and shared between the soles by
+        :meth:`support_shares`::
+
+            tau = tau_inv,legs - sum_i a_i J_i,legs^T W,    J_base^T W = tau_inv,base
+
+        (``J_i``: the 6 x nv Jacobian of the ZMP point moving with sole ``i``; its base columns are the same for
+        every body, so one 6 x 6 solve gives the wrench ``W``). The swing leg's own inertia and weight and its
+        reaction on the stance leg (e.g. the stance hip-roll load and the hip-yaw moment of the swing) are in it."""
         import mujoco
         m, d, task = self._fmodel, self._fdata, self.task
         n = obs.shape[0]
         share = self.support_shares(obs, feet, feet_yaw)
         zmp_ref = obs[:, self.s_zmp_ref]
-        com_ref = obs[:, self.s_com_ref]
-        acc = self._g_over_z * (com_ref[:, :2] - zmp_ref)
+        acc = self._g_over_z * (obs[:, self.s_com_ref][:, :2] - zmp_ref)
         out = np.empty((n, 12))
         root = task._root
+        point = np.zeros(3)
         for i in range(n):
             d.qpos[:] = task._q_stand
             d.qpos[root:root + 3] = pelvis[i]
             d.qpos[root + 3:root + 7] = (np.cos(0.5 * yaw[i]), 0.0, 0.0, np.sin(0.5 * yaw[i]))
             d.qpos[task._leg_qadr] = q[i]
             d.qvel[:] = 0.0
+            d.qvel[self._leg_dof] = qd[i]
             d.qacc[:] = 0.0
             d.qacc[0:2] = acc[i]
+            d.qacc[self._leg_dof] = qdd[i]
             mujoco.mj_inverse(m, d)
             tau = d.qfrc_inverse
-            point = np.array([zmp_ref[i, 0], zmp_ref[i, 1], feet[i, :, 2].min()])
-            jt = []
-            for b in self._foot_body:
-                mujoco.mj_jac(m, d, self._jacp, self._jacr, point, b)
-                jt.append(np.vstack([self._jacp, self._jacr]))
-            wrench = np.linalg.solve(jt[0][:, :6].T, tau[:6])
+            point[:2] = zmp_ref[i]
+            point[2] = feet[i, :, 2].min()
             t_leg = tau[self._leg_dof].copy()
-            for f in range(2):
-                t_leg -= share[i, f] * (jt[f][:, self._leg_dof].T @ wrench)
+            wrench = None
+            for f, body in enumerate(self._foot_body):
+                mujoco.mj_jac(m, d, self._jacp, self._jacr, point, body)
+                jac = np.vstack([self._jacp, self._jacr])
+                if wrench is None:
+                    wrench = np.linalg.solve(jac[:, :6].T, tau[:6])
+                t_leg -= share[i, f] * (jac[:, self._leg_dof].T @ wrench)
             out[i] = t_leg
         return out
 
+    def _rates(self, q: np.ndarray, episode_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Backward differences ``(q_dot, q_ddot)`` (n, 12) of this row's pattern joints (per-row history of the
+        last two ticks, reset to rest where ``episode_start``)."""
+        if self._hist is None or self._hist.shape[1:] != q.shape:
+            self._hist = np.repeat(q[None], 2, axis=0)
+        rows = np.flatnonzero(episode_start)
+        self._hist[:, rows] = q[rows]
+        dt = self.task.dt
+        qd = (q - self._hist[0]) / dt
+        qdd = (q - 2.0 * self._hist[0] + self._hist[1]) / (dt * dt)
+        self._hist[1] = self._hist[0]
+        self._hist[0] = q
+        return qd, qdd
+
     # ------------------------------------------------------------------ act
-    def joint_targets(self, obs: np.ndarray, correction: np.ndarray | None = None) -> np.ndarray:
-        """Leg joint targets (n, 12) from the observation's references (heading frame)."""
+    def pattern_pose(self, obs: np.ndarray, correction: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+        """``(pelvis (n, 3), pelvis_yaw (n,), feet (n, 2, 3), feet_yaw (n, 2), q (n, 12))``: the pattern's pose
+        from the observation's references (heading frame) and its leg IK angles."""
         task = self.task
         n = obs.shape[0]
         com_ref = obs[:, self.s_com_ref].copy()
@@ -202,10 +257,11 @@ class ZMPPreviewPolicy(BatchPolicy):
                 c = task.whole_body_com(pelvis[i], float(yaw[i]), q[i])
                 pelvis[i, :2] += com_ref[i, :2] - c[:2]
             q = self._ik(pelvis, yaw, feet, feet_yaw)
-        k = self.gains["deflection_compensation"]
-        if k > 0.0:
-            q = q + k * self.leg_torques(obs, pelvis, yaw, q, feet, feet_yaw) / self._leg_kp
-        return q
+        return pelvis, yaw, feet, feet_yaw, q
+
+    def joint_targets(self, obs: np.ndarray, correction: np.ndarray | None = None) -> np.ndarray:
+        """Leg joint angles (n, 12) of the pattern's pose (the leg IK, without the servo feed-forward)."""
+        return self.pattern_pose(obs, correction)[-1]
 
     def _ik(self, pelvis: np.ndarray, yaw: np.ndarray, feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
         """Leg IK; a row whose feet are out of reach (a knee at full stretch) gets its pelvis lowered in 1 mm
@@ -229,21 +285,80 @@ class ZMPPreviewPolicy(BatchPolicy):
                 raise ValueError(f"zmp-preview: feet out of reach even with the pelvis {self.max_drop} m lower")
         return out
 
-    def _velocity_lead(self, q: np.ndarray, episode_start: np.ndarray) -> np.ndarray:
-        """Servo-lag lead ``(kv / kp) q_dot_ref`` (n, 12): the servo ``tau = kp (q_t - q) - kv q_dot`` tracks a
-        moving target ``q_t = q_ref + (kv / kp) q_dot_ref`` without the ``kv / kp`` lag; ``q_dot_ref`` is the
-        backward difference of this row's pattern joints (per-row state, reset where ``episode_start``)."""
-        if self._prev_q is None or self._prev_q.shape != q.shape:
-            self._prev_q = q.copy()
+    def _velocity_lead(self, target: np.ndarray, episode_start: np.ndarray) -> np.ndarray:
+        """Servo-lag lead ``(kv / kp) d(target)/dt`` (n, 12): the servo ``tau = kp (q_t - q) - kv q_dot`` follows a
+        moving target ``q_t = q_ref + (kv / kp) q_dot_ref`` without the ``kv / kp`` lag (a first-order lag of
+        40-80 ms on TEO's leg servos); the rate is the backward difference of this row's servo targets
+        (per-row state, reset where ``episode_start``)."""
+        if self._prev_target is None or self._prev_target.shape != target.shape:
+            self._prev_target = target.copy()
         rows = np.flatnonzero(episode_start)
-        self._prev_q[rows] = q[rows]
-        lead = (q - self._prev_q) * (self._leg_lag / self.task.dt)
-        self._prev_q[...] = q
+        self._prev_target[rows] = target[rows]
+        lead = (target - self._prev_target) * (self._leg_lag / self.task.dt)
+        self._prev_target[...] = target
         return lead
+
+    def _ticks(self, n: int, episode_start: np.ndarray) -> np.ndarray:
+        """Per-row pattern sample index: control steps since the row's episode start (per-row state)."""
+        if self._tick is None or self._tick.shape[0] != n:
+            self._tick = np.zeros(n, dtype=np.int64)
+            episode_start = np.ones(n, dtype=bool)
+        self._tick[np.flatnonzero(episode_start)] = 0
+        k = np.minimum(self._tick, self.task.n_ticks - 1)
+        self._tick += 1
+        return k
+
+    def dcm_offsets(self, obs: np.ndarray, k: np.ndarray, share: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+        """Ankle target offsets (n, 12) of the DCM (capture-point) feedback on the measured CoM.
+
+        Divergent component of motion ``xi = c + c_dot / omega``, ``omega = sqrt(g / z_c)`` (Englsberger et al.
+        2011, IROS, "Bipedal walking control based on capture point dynamics"; Pratt et al. 2006): the LIPM
+        gives ``xi_dot = omega (xi - p)``, so shifting the ZMP by ``dp = dcm_gain (xi - xi_ref)`` (``dcm_gain``
+        > 1) makes the DCM error decay at ``omega (dcm_gain - 1)``. ``xi - xi_ref`` is measured relative to the
+        stance sole (the observation's ``com`` block against the pattern's CoM minus the planned sole centre,
+        and the measured CoM velocity against the pattern's), ``|dp|`` is clipped to ``dcm_max_shift``. The
+        ZMP shift is made by the ankles: foot ``i`` carries ``a_i m g dp`` of extra moment, i.e. its ankle pitch target moves by
+        ``+a_i m g dp_x' / kp`` and its roll by ``-a_i m g dp_y' / kp`` (``'``: the sole's axes)."""
+        from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT
+        task = self.task
+        n = obs.shape[0]
+        p = task.pattern
+        phase = np.argmax(obs[:, self.s_phase], axis=1)
+        feet_ref = obs[:, self.s_feet][:, :6].reshape(n, 2, 3)
+        stance = np.where((phase == SINGLE_LEFT)[:, None], feet_ref[:, 1],
+                          np.where((phase == SINGLE_RIGHT)[:, None], feet_ref[:, 0], feet_ref.mean(axis=1)))
+        err = obs[:, self.s_com][:, :2] - (obs[:, self.s_com_ref][:, :2] - stance[:, :2])
+        # the pattern's CoM velocity (world) in the heading frame of the observation
+        phi = feet_yaw[:, 0] - p["feet_yaw"][k, 0]
+        c, sn = np.cos(phi), np.sin(phi)
+        vw = p["com_vel"][k, :2]
+        v_ref = np.stack([c * vw[:, 0] - sn * vw[:, 1], sn * vw[:, 0] + c * vw[:, 1]], axis=1)
+        xi_err = err + (obs[:, self.s_com_vel][:, :2] - v_ref) / self._omega
+        dp = self.gains["dcm_gain"] * xi_err
+        norm = np.linalg.norm(dp, axis=1, keepdims=True)
+        cap = self.gains["dcm_max_shift"]
+        dp *= np.minimum(1.0, cap / np.maximum(norm, 1e-12))
+        out = np.zeros((n, 12))
+        mg = task.weight
+        for f in range(2):
+            cf, sf = np.cos(feet_yaw[:, f]), np.sin(feet_yaw[:, f])
+            dx = cf * dp[:, 0] + sf * dp[:, 1]
+            dy = -sf * dp[:, 0] + cf * dp[:, 1]
+            ip, ir = self._ankle_pitch[f], self._ankle_roll[f]
+            out[:, ip] = share[:, f] * mg * dx / self._leg_kp[ip]
+            out[:, ir] = -share[:, f] * mg * dy / self._leg_kp[ir]
+        return out
 
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
         correction = self._second_stage(obs, episode_start) if self.gains["second_stage"] else None
-        q = self.joint_targets(obs, correction)
+        pelvis, yaw, feet, feet_yaw, q = self.pattern_pose(obs, correction)
+        k = self.gains["deflection_compensation"]
+        if k > 0.0:
+            qd, qdd = self._rates(q, episode_start)
+            q = q + k * self.leg_torques(obs, pelvis, yaw, q, qd, qdd, feet, feet_yaw) / self._leg_kp
+        if self.gains["dcm_gain"] > 0.0:
+            k_row = self._ticks(obs.shape[0], episode_start)
+            q = q + self.dcm_offsets(obs, k_row, self.support_shares(obs, feet, feet_yaw), feet_yaw)
         if self.gains["velocity_feedforward"] > 0.0:
             q = q + self.gains["velocity_feedforward"] * self._velocity_lead(q, episode_start)
         action = np.broadcast_to(self.hold, (obs.shape[0], self.hold.size)).copy()

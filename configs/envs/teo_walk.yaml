@@ -26,9 +26,11 @@ initial_hold: 1.6          # s before the first transfer (at least the preview t
 final_hold: 1.0
 episode_extra: 0.0         # s beyond the plan's end (env kwarg episode_seconds replaces the total)
 min_knee_deg: 5.0          # the pattern's leg IK must keep both knees bent at least this much
-# 0.15 m steps with flat soles at a constant CoM height need the rear ankle pitch past its -23.1 deg soft limit
-# just before lift-off (by 1.4 deg in the strides, 2.4 deg in the closing step at com_height 0.844 m, 2 cm swing
-# apex); the servo targets are clipped at the range there (the ctrl range is the joint range).
+# 0.15 m steps with flat soles at a constant CoM height need the ankle pitch past its -23.1 deg soft limit when
+# the rear foot lifts: -26.5 deg at com_height 0.844 m (2 cm swing apex; worst in the closing step). A lower CoM bends
+# the knees more and needs more dorsiflexion (-29.8 deg at 0.835 m, -34.7 at 0.82, -40.2 at 0.80), 0.85 m is out
+# of the legs' reach. The servo targets are clipped at the range (the ctrl range is the joint range), so the joint
+# stays inside it and the lifting sole tips toe-down by up to 3.4 deg.
 joint_limit_tolerance_deg: 4.0
 # Servo gains: the TEO builder's.
 servo_kp_scale: 1.0
