@@ -13,9 +13,11 @@ turn_deg: 0.0
 # ZMP rest point relative to the sole centre along the foot (m): under the ankle (0.07 m from the heel of the
 # 0.245 m sole), so the shanks need not lean forward past the ankle-pitch limit (-23.1 deg) to hold the CoM there.
 zmp_point_x: -0.0525
-# ... and 0.04 m towards the mid-line of the 0.14 m wide sole (0.03 m inside its inner edge): the measured ZMP of the
-# 56 kg robot overshoots the cart-table sway outward, and a narrower sway keeps the hip rolls inside their small
-# ranges (-14.2...12.5 deg); 0.02 m falls at the 4th step, 0.03-0.05 m walk.
+# ... and 0.04 m towards the mid-line of the 0.14 m wide sole (0.03 m inside its inner edge; sole size from
+# roboticslab-uc3m gait-experiments stableGait): the measured ZMP of the 56 kg robot overshoots the cart-table sway
+# outward, and a narrower sway keeps the hip rolls well inside their small ranges (-14.2...12.5 deg). With zmp-preview
+# (seed 0): inset 0 walks but 0.34 % of the single-support samples reach the outer sole edge, 0.02 m one sample,
+# 0.04 m none (min margin 20 mm).
 zmp_inset: 0.04
 # CoM height of the cart-table model: TEO's nominal stance has its CoM 0.853 m above the soles.
 com_height: 0.844
