@@ -49,6 +49,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from biped_envs.config import load_yaml
@@ -105,7 +106,7 @@ class ZMPPreviewPolicy(BatchPolicy):
         self.n_preview = task.n_preview
         self._gains = task.gait.gains()
         self._stage2: PreviewController | None = None
-        self._init_deflection(model, jids)
+        self._init_feedforward(model)
         self._fifo: np.ndarray | None = None
         self.max_drop = 0.02
 
@@ -128,30 +129,31 @@ class ZMPPreviewPolicy(BatchPolicy):
         return self.gains["second_stage_gain"] * com.T                           # (n, 2)
 
     # ------------------------------------------------------------------ servo deflection compensation
-    def _init_deflection(self, model: Any, jids: np.ndarray) -> None:
-        import mujoco
+    def _init_feedforward(self, model: Any) -> None:
+        """Model data of the servo feed-forward and the DCM feedback (section 5 of the module docstring)."""
         task = self.task
+        # inverse dynamics of the pattern: no contacts, no joint limits (constraints off)
         self._fmodel = m = copy.deepcopy(model)
         m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
         self._fdata = mujoco.MjData(m)
-        leg_jids = [m.joint(j).id for j in task.joints]
-        self._leg_dof = np.array([m.jnt_dofadr[j] for j in leg_jids])
-        self._leg_kp = -model.actuator_biasprm[self.leg_act, 1]
-        self._leg_lag = -model.actuator_biasprm[self.leg_act, 2] / self._leg_kp     # kv / kp (s)
-        self._prev_target: np.ndarray | None = None
-        self._tick: np.ndarray | None = None
-        kinds = [j.split("_", 1)[1] for j in task.joints]
-        self._ankle_pitch = np.array([i for i, k in enumerate(kinds) if k == "ankle_pitch"])
-        self._ankle_roll = np.array([i for i, k in enumerate(kinds) if k == "ankle_roll"])
-        self._omega = float(np.sqrt(task.gravity / task.settings.com_height))
-        self.s_com, self.s_com_vel = task.obs_layout["com"], task.obs_layout["com_vel"]
-        self._hist: np.ndarray | None = None
+        self._leg_dof = np.array([m.jnt_dofadr[m.joint(j).id] for j in task.joints])
         self._foot_body = [m.body(f.body).id for f in task.spec.feet]
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
-        lay = task.obs_layout
-        self.s_phase = lay["phase"]
+        # servo law tau = kp (q_t - q) - kv q_dot: gains from the actuators' bias (biped_envs.robots.actuation)
+        self._leg_kp = -model.actuator_biasprm[self.leg_act, 1]
+        self._leg_lag = -model.actuator_biasprm[self.leg_act, 2] / self._leg_kp     # kv / kp (s)
+        kinds = [j.split("_", 1)[1] for j in task.joints]
+        self._ankle_pitch = np.array([i for i, k in enumerate(kinds) if k == "ankle_pitch"])
+        self._ankle_roll = np.array([i for i, k in enumerate(kinds) if k == "ankle_roll"])
         self._g_over_z = task.gravity / task.settings.com_height
+        self._omega = float(np.sqrt(self._g_over_z))
+        lay = task.obs_layout
+        self.s_phase, self.s_com, self.s_com_vel = lay["phase"], lay["com"], lay["com_vel"]
+        # per-row state: target and joint histories, pattern sample index
+        self._prev_target: np.ndarray | None = None
+        self._hist: np.ndarray | None = None
+        self._tick: np.ndarray | None = None
 
     def support_shares(self, obs: np.ndarray, feet: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
         """(n, 2) share of the ground reaction on the right and left sole: all on the stance sole in single
@@ -180,7 +182,7 @@ class ZMPPreviewPolicy(BatchPolicy):
         """Leg joint torques (n, 12) that move the pattern's pose: whole-body inverse dynamics
         (``mujoco.mj_inverse``, contacts and limits off) with the legs at ``q`` moving at ``qd``, ``qdd`` (the
         pattern's joint rates) and the floating base accelerating with the cart-table CoM,
-        ``c_ddot = g / z_c (c_ref - p_ref)`` (Kajita et al. 2003, eq. 4 inverted), minus the ground reaction
+        ``c_ddot = g / z_c (c_ref - p_ref)`` (the cart-table ZMP ``p = c - z_c c_ddot / g`` of Kajita et al. 2003 inverted), minus the ground reaction
         that balances the floating base, applied at the ZMP reference and shared between the soles by
         :meth:`support_shares`::
 
@@ -189,7 +191,6 @@ class ZMPPreviewPolicy(BatchPolicy):
         (``J_i``: the 6 x nv Jacobian of the ZMP point moving with sole ``i``; its base columns are the same for
         every body, so one 6 x 6 solve gives the wrench ``W``). The swing leg's own inertia and weight and its
         reaction on the stance leg (e.g. the stance hip-roll load and the hip-yaw moment of the swing) are in it."""
-        import mujoco
         m, d, task = self._fmodel, self._fdata, self.task
         n = obs.shape[0]
         share = self.support_shares(obs, feet, feet_yaw)
