@@ -4,7 +4,8 @@ Fast tier: bad-input errors at construction, the observation layout against the 
 the HOAP-3 FSR ZMP against the contact-wrench ZMP, the reference tables against the gait package.
 Slow tier: closed-loop walks with zmp-preview (the thesis's 12 HOAP-3 steps, other plans a user would try,
 TEO 10 steps of 0.15 m): no fall, every step done, the measured ZMP inside the current support polygon in
-every single-support sample.
+every single-support sample (TEO: all but a lift-off sample, on the sole edge); TEO falls without the servo
+feed-forward.
 """
 
 from __future__ import annotations
