@@ -307,3 +307,21 @@ def test_push_sweep_dip_directions_and_bound():
     assert rows["-x"]["ankle_only_bound"] == pytest.approx(mass * omega * heel, rel=1e-9)
     assert rows["-x"]["max_recoverable_impulse"] > 0.0
     env.close()
+
+
+def test_model_matching_gains_per_joint():
+    """kp, kd of the model-matching law: one number for every joint, or one per joint (the residual base of
+    ppo-dip-balance stiffens the light trunk's hip). Equal per-joint gains act exactly as the scalar, other
+    gains act differently, and a list of the wrong length is rejected by name."""
+    from agents.policy import make_policy
+
+    env = gym.make_vec(DIP_ID, num_envs=3, task="balance", base="foot", config=FOOT_CFG)
+    obs, _ = env.reset(seed=[0, 1, 2])
+    scalar = make_policy("model-matching", env, kp=25.0, kd=10.0).predict(obs)[0]
+    per_joint = make_policy("model-matching", env, kp=[25.0, 25.0], kd=[10.0, 10.0]).predict(obs)[0]
+    np.testing.assert_array_equal(scalar, per_joint)
+    stiff = make_policy("model-matching", env, kp=[25.0, 400.0], kd=[10.0, 40.0]).predict(obs)[0]
+    assert not np.array_equal(stiff, scalar)
+    with pytest.raises(ValueError, match=r"kp=\[25.0\] must hold one gain per joint \(2\)"):
+        make_policy("model-matching", env, kp=[25.0])
+    env.close()

@@ -30,12 +30,13 @@ VARIANTS = ("corrected", "thesis")
 
 @dataclass(frozen=True)
 class ModelMatchingGains:
-    """Law variant, the thesis's ``a``, the corrected law's kp (1/s^2), kd (1/s), the free foot's ZMP margin (m)."""
+    """Law variant, the thesis's ``a``, the corrected law's kp (1/s^2), kd (1/s) (one number for every joint, or
+    one per joint), the free foot's ZMP margin (m)."""
 
     variant: str
     a: float
-    kp: float
-    kd: float
+    kp: Any
+    kd: Any
     zmp_margin: float
 
 
@@ -46,8 +47,8 @@ class ModelMatchingPolicy(BatchPolicy):
                                        section=self.view.platform))
         self.variant = check_choice("variant", gains["variant"], VARIANTS)
         self.a = check_real("a", gains["a"], low=0.0)
-        self.kp = check_real("kp", gains["kp"], low=0.0)
-        self.kd = check_real("kd", gains["kd"], low=0.0)
+        self.kp = _joint_gain("kp", gains["kp"], self.view.njoints)
+        self.kd = _joint_gain("kd", gains["kd"], self.view.njoints)
         self.zmp_bounds = self.view.zmp_torque_bounds(check_real("zmp_margin", gains["zmp_margin"], low=0.0))
 
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
@@ -67,3 +68,13 @@ class ModelMatchingPolicy(BatchPolicy):
         if self.zmp_bounds is not None:  # free foot: never ask for a torque the sole cannot react
             torque = np.clip(torque, *self.zmp_bounds)
         return view.normalize(torque), state
+
+
+def _joint_gain(name: str, value: Any, njoints: int) -> float | np.ndarray:
+    """A gain >= 0 for every joint (a number) or one per joint (a sequence of ``njoints`` numbers)."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        gains = [check_real(f"{name}[{i}]", v, low=0.0) for i, v in enumerate(value)]
+        if len(gains) != njoints:
+            raise ValueError(f"{name}={list(value)!r} must hold one gain per joint ({njoints})")
+        return np.asarray(gains, dtype=float)
+    return check_real(name, value, low=0.0)

@@ -11,7 +11,7 @@ free_foot_tilt_deg: 2.0    # base="foot": initial tilt of the absolute link angl
                            # ankle's projection, inside the sole: heel 0.070 m behind, toe 0.175 m ahead)
 fall_deg: 45.0             # balance task: |absolute link angle| beyond this is a fall
 foot_tip_deg: 10.0
-shaping_gamma: 0.99        # gamma of the zmp_shaping term (the agent's discount)
+shaping_gamma: 0.995       # gamma of the zmp_shaping term (the agent's discount)
 min_normal_force_fraction: 0.05
 reference:
   # thesis §5.3: smooth references, ankle between -27 and -10 deg, hip between -17 and -10 deg, 8 s.
@@ -34,16 +34,19 @@ reference:
   random_count: 4
 reward_weights:
   tracking: 1.0
-  zmp_margin: 0.5           # ZMP-margin kernel 1 - exp(-max(m, 0) / 0.03 m)
+  zmp_margin: 5.0           # ZMP-margin kernel 1 - exp(-max(m, 0) / s), s = reward_scales.zmp_margin: the largest term
   zmp_outside: -20.0
   capture_margin: 0.5       # capture-point margin kernel
   zmp_shaping: 2.0          # potential-based shaping gamma Phi(next) - Phi(now), Phi = ZMP-margin kernel
   control: -0.05
-  alive: 0.0
+  alive: 1.0                # survival bonus: a fall forfeits it for the rest of the episode
 reward_scales:
-  tracking_deg: 3.0
-  zmp_margin: 0.03
-  capture_margin: 0.05      # m
+  tracking_deg: 5.0         # balance: the upright posture, loose enough that a lean of 1-2 deg costs little
+  # The margin to the sole rectangle is at most its half width, 0.070 m (the lateral edges; the sagittal ZMP has
+  # y = 0), which is also the heel margin upright. Kernel scales 0.08 m: the kernel still rises up to that cap
+  # (0.58 there; at 0.03 m it is 0.90 at 0.070 m and flat beyond about 0.05 m).
+  zmp_margin: 0.08          # m
+  capture_margin: 0.08      # m
 push:
   body: link1
   impulse: [5.0, 25.0]      # N s, around the ankle-only bounds m omega d (about 16 back, 39 forward)

@@ -9,7 +9,7 @@ free_foot_tilt_deg: 2.0    # base="foot": initial tilt of the absolute link angl
                            # ankle's projection, inside the sole: heel 0.070 m behind, toe 0.175 m ahead)
 fall_deg: 45.0             # balance task: |absolute link angle| beyond this is a fall
 foot_tip_deg: 10.0
-shaping_gamma: 0.99        # gamma of the zmp_shaping term (the agent's discount)
+shaping_gamma: 0.995       # gamma of the zmp_shaping term (the agent's discount)
 min_normal_force_fraction: 0.05
 reference:
   # thesis §5.3: smooth references, ankle between -27 and -10 deg, hip between -17 and -10 deg, 8 s.
@@ -37,11 +37,11 @@ reward_weights:
   capture_margin: 0.0       # ablation: off
   zmp_shaping: 0.0          # ablation: off
   control: -0.05
-  alive: 0.0
+  alive: 1.0                # survival bonus (not a ZMP term: kept in the ablation)
 reward_scales:
-  tracking_deg: 3.0
-  zmp_margin: 0.03
-  capture_margin: 0.05      # m
+  tracking_deg: 5.0         # as the main file
+  zmp_margin: 0.08          # m (as the main file; unused with the weights 0)
+  capture_margin: 0.08      # m
 push:
   body: link1
   impulse: [5.0, 25.0]      # N s, around the ankle-only bounds m omega d (about 16 back, 39 forward)

@@ -40,19 +40,22 @@ biped_envs/AnklePrototype-v0:
   checkpoint: {freq: 25000, keep: 2}
   residual_scale: 0.3
 
-# Shipped agent ppo-dip-balance: a residual on the ZMP-clipped model-matching law (`--residual model-matching`),
-# balance on the free foot with the ZMP-stability rewards (env kwargs task=balance base=foot
-# config=envs/double_pendulum_foot.yaml). The sole reacts at most ~50 N m (heel) / ~125 N m (toe) of the 800 N m
-# ankle range, so exploration noise on the full action tips the foot in a few steps: small initial noise
-# (std e^-3 of the residual, i.e. 12 N m at the ankle).
+# Shipped agent ppo-dip-balance: a residual on the ZMP-clipped model matching with a stiff hip
+# (`--residual model-matching --residual-kwargs "kp=[25,400]" "kd=[10,40]"`), balance on the free foot with the
+# ZMP-stability rewards (env kwargs task=balance base=foot config=envs/double_pendulum_foot.yaml). The computed-torque
+# law with one kp makes the light trunk ~40x softer per unit of residual than the ankle (1 N m holds 8 deg of hip at
+# kp 25); kp 400 at the hip conditions the residual. Exploration std e^-4.5 of the residual (0.0033 of the torque
+# range, 2.6 N m at the ankle): ankle-torque noise of 0.01 (8 N m) rocks the foot on its contact and the base falls
+# within 1-2 s. gamma 0.995: a 2 s horizon at 100 Hz, so that a fall after a push (every 2-4 s) outweighs posture terms.
 biped_envs/DoublePendulum-v0:
-  total_timesteps: 1200000
+  total_timesteps: 700000
   num_envs: 16
-  n_steps: 256
+  n_steps: 128
   batch_size: 1024
-  gamma: 0.99
-  normalize: {gamma: 0.99}
-  eval: {freq: 100000, episodes: 4, seed: 10000}
-  checkpoint: {freq: 100000, keep: 2}
+  gamma: 0.995
+  gae_lambda: 0.95
+  normalize: {gamma: 0.995}
+  eval: {freq: 50000, episodes: 16, seed: 10000}
+  checkpoint: {freq: 50000, keep: 2}
   residual_scale: 0.3
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -4.5}
