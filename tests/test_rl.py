@@ -382,16 +382,43 @@ def test_cli_train_env_kwargs_are_recorded(tmp_path, capsys):
 
 
 def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
-    """ppo-dip-balance (a PPO residual on the ZMP-clipped model matching, trained on the free foot) loads by name;
-    its recorded env kwargs are the free foot's; on the clamped base it keeps the pushed DIP upright."""
+    """ppo-dip-balance (a PPO residual on the ZMP-clipped model matching with a stiff hip, trained on the free foot)
+    loads by name; its recorded env kwargs are the free foot's; on the clamped base it keeps the pushed DIP upright."""
     from agents.evaluate import evaluate
     from agents.rl.artifact import ZOO, ZOO_DIR, read_run_config
 
     assert ZOO["ppo-dip-balance"][1] == "biped_envs/DoublePendulum-v0"
     cfg = read_run_config(ZOO_DIR / ZOO["ppo-dip-balance"][0])
-    assert cfg["residual"]["policy"] == "model-matching"
+    assert cfg["residual"] == {"policy": "model-matching", "policy_kwargs": {"kp": [25, 400], "kd": [10, 40]}}
     assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
     kw = {"task": "balance", "config": "envs/double_pendulum_foot.yaml", "episode_seconds": 4.0}
     m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
                  num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
     assert m["fall_rate"] == 0.0
+
+
+@pytest.mark.slow
+def test_shipped_dip_balance_agent_meets_its_claims():
+    """The README's claims for ppo-dip-balance, on the README's seeds (episodes 0..49, push sweep K = 3 from seed 0):
+    on the free foot it falls less often than LQR and than the ZMP-clipped model matching, and recovers a larger
+    push than both in +x and -x; on the clamped foot it falls no more than LQR; its minimum ZMP margin on the free
+    foot is larger than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
+    from agents.compare import compare, parse_policy_specs
+
+    foot = {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    specs = parse_policy_specs("lqr,model-matching,ppo-dip-balance,ppo-dip-balance-ablation")
+    result, _ = compare("biped_envs/DoublePendulum-v0", specs, 50, seed=0, num_envs=25, env_kwargs=foot, push=True,
+                        push_kwargs={"trials": 3}, progress=False)
+    rows = {r["policy"]: r for r in result["rows"]}
+    agent, ablation = rows["ppo-dip-balance"], rows["ppo-dip-balance-ablation"]
+    for base in ("lqr", "model-matching"):
+        assert agent["metrics"]["fall_rate"] < rows[base]["metrics"]["fall_rate"]
+        for d in ("+x", "-x"):
+            assert (agent["push_sweep"][d]["max_recoverable_impulse"]
+                    > rows[base]["push_sweep"][d]["max_recoverable_impulse"])
+    assert agent["metrics"]["zmp_margin_min_mm"] > ablation["metrics"]["zmp_margin_min_mm"]
+    clamped = {"task": "balance", "config": "envs/double_pendulum_foot.yaml"}
+    result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("lqr,ppo-dip-balance"), 50, seed=0,
+                        num_envs=25, env_kwargs=clamped, progress=False)
+    falls = {r["policy"]: r["metrics"]["fall_rate"] for r in result["rows"]}
+    assert falls["ppo-dip-balance"] <= falls["lqr"]

@@ -3,9 +3,15 @@ algo: ppo
 seed: 0
 residual:
   policy: model-matching
-  policy_kwargs: {}
+  policy_kwargs:
+    kp:
+    - 25
+    - 400
+    kd:
+    - 10
+    - 40
 config:
-  total_timesteps: 1200000
+  total_timesteps: 700000
   num_envs: 16
   vec_env: native
   policy: MlpPolicy
@@ -20,22 +26,22 @@ config:
     reward: true
     clip_obs: 10.0
     clip_reward: 10.0
-    gamma: 0.99
+    gamma: 0.995
   eval:
-    freq: 100000
-    episodes: 4
+    freq: 50000
+    episodes: 16
     seed: 10000
   checkpoint:
-    freq: 100000
+    freq: 50000
     keep: 2
   learning_rate:
     schedule: linear
     start: 0.0003
     end: 0.0
-  n_steps: 256
+  n_steps: 128
   batch_size: 1024
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
@@ -45,4 +51,4 @@ config:
     net_arch:
     - 64
     - 64
-    log_std_init: -3.0
+    log_std_init: -4.5
