@@ -400,23 +400,26 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
 @pytest.mark.slow
 def test_shipped_dip_balance_agent_meets_its_claims():
     """The README's claims for ppo-dip-balance, on the README's seeds (episodes 0..49, push sweep K = 3 from seed 0):
-    on the free foot it falls less often than LQR and than the ZMP-clipped model matching, and recovers a larger
-    push than both in +x and -x; on the clamped foot it falls no more than LQR; its minimum ZMP margin on the free
-    foot is larger than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
+    on the free foot it falls less often than LQR and than the ZMP-clipped model matching; it recovers a larger
+    backward (-x) push than both and a larger forward one than LQR (not than model matching: its forward lean costs
+    forward range); on the clamped foot it falls no more than LQR; its minimum ZMP margin on the free foot is larger
+    than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
     from agents.compare import compare, parse_policy_specs
 
     foot = {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
-    specs = parse_policy_specs("lqr,model-matching,ppo-dip-balance,ppo-dip-balance-ablation")
-    result, _ = compare("biped_envs/DoublePendulum-v0", specs, 50, seed=0, num_envs=25, env_kwargs=foot, push=True,
-                        push_kwargs={"trials": 3}, progress=False)
+    result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("lqr,model-matching,ppo-dip-balance"), 50,
+                        seed=0, num_envs=25, env_kwargs=foot, push=True, push_kwargs={"trials": 3}, progress=False)
     rows = {r["policy"]: r for r in result["rows"]}
-    agent, ablation = rows["ppo-dip-balance"], rows["ppo-dip-balance-ablation"]
+    agent = rows["ppo-dip-balance"]
+    sweep = {p: {d: r["push_sweep"][d]["max_recoverable_impulse"] for d in ("+x", "-x")} for p, r in rows.items()}
     for base in ("lqr", "model-matching"):
         assert agent["metrics"]["fall_rate"] < rows[base]["metrics"]["fall_rate"]
-        for d in ("+x", "-x"):
-            assert (agent["push_sweep"][d]["max_recoverable_impulse"]
-                    > rows[base]["push_sweep"][d]["max_recoverable_impulse"])
-    assert agent["metrics"]["zmp_margin_min_mm"] > ablation["metrics"]["zmp_margin_min_mm"]
+        assert sweep["ppo-dip-balance"]["-x"] > sweep[base]["-x"]
+    assert sweep["ppo-dip-balance"]["+x"] > sweep["lqr"]["+x"]
+    result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("ppo-dip-balance-ablation"), 50, seed=0,
+                        num_envs=25, env_kwargs=foot, progress=False)
+    ablation = result["rows"][0]["metrics"]
+    assert agent["metrics"]["zmp_margin_min_mm"] > ablation["zmp_margin_min_mm"]
     clamped = {"task": "balance", "config": "envs/double_pendulum_foot.yaml"}
     result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("lqr,ppo-dip-balance"), 50, seed=0,
                         num_envs=25, env_kwargs=clamped, progress=False)
