@@ -395,3 +395,36 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
     m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
                  num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
     assert m["fall_rate"] == 0.0
+
+
+# --- shipped agent ppo-teo-balance ------------------------------------------------------------------
+TEO = "biped_envs/TEOBalance-v0"
+
+
+def test_shipped_teo_balance_agent_is_the_committed_config_and_predicts_deterministically():
+    """ppo-teo-balance (a PPO residual on the capture-point ``balance`` controller) loads by name, was trained with
+    the committed ``configs/rl/ppo.yaml`` entry (the recorded resolved config equals it, up to the step total the
+    run was stopped at) and a recorded seed, is < 2 MB, and acts deterministically: the same observation gives the
+    same action, and a batch gives each row's action alone (to float32 rounding: the batched matrix product)."""
+    from agents.rl.artifact import ZOO, ZOO_DIR, model_files, read_run_config
+
+    assert ZOO["ppo-teo-balance"][1] == TEO
+    run_dir = ZOO_DIR / ZOO["ppo-teo-balance"][0]
+    path, norm = model_files(run_dir)
+    assert norm is not None and path.stat().st_size < 2_000_000
+    run = read_run_config(run_dir)
+    assert run["env"] == TEO and run["algo"] == "ppo" and isinstance(run["seed"], int)
+    assert run["residual"]["policy"] == "balance"
+    committed = rlconfig.resolve("ppo", TEO)
+    assert {k: v for k, v in run["config"].items() if k != "total_timesteps"} == \
+        {k: v for k, v in committed.items() if k != "total_timesteps"}
+    env = gym.make_vec(TEO, num_envs=2, **run["config"]["env_kwargs"])
+    obs, _ = env.reset(seed=0)
+    policy = make_policy("ppo-teo-balance", env)
+    a1, _ = policy.predict(obs)
+    a2, _ = make_policy("ppo-teo-balance", env).predict(obs.copy())
+    assert a1.shape == (2, env.single_action_space.shape[0]) and np.array_equal(a1, a2)
+    np.testing.assert_allclose(policy.predict(obs[1])[0], a1[1], rtol=0, atol=1e-6)
+    # the residual is not zero: the agent is not the balance controller itself
+    assert not np.array_equal(a1, make_policy("balance", env).predict(obs)[0])
+    env.close()

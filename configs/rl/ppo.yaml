@@ -56,3 +56,21 @@ biped_envs/DoublePendulum-v0:
   checkpoint: {freq: 100000, keep: 2}
   residual_scale: 0.3
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
+
+# Shipped agent ppo-teo-balance: a residual on the capture-point ankle controller (`--residual balance`), standing
+# balance under random pelvis pushes of 10-70 N s from any direction (every 2-4 s, 0.1 s each; the env's default
+# ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond twice the ankle-only bound
+# m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) so that the pushes that matter dominate training.
+# residual_scale 0.5: up to 0.5 * action_scale = 0.25 rad on every servo target, room for hip and knee motion.
+biped_envs/TEOBalance-v0:
+  env_kwargs: {pushes: true, push_impulse: [10.0, 70.0]}
+  total_timesteps: 1200000
+  num_envs: 16
+  n_steps: 256
+  batch_size: 1024
+  gamma: 0.99
+  normalize: {gamma: 0.99}
+  eval: {freq: 100000, episodes: 4, seed: 10000}
+  checkpoint: {freq: 50000, keep: 3}
+  residual_scale: 0.5
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -1.5}
