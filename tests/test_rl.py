@@ -428,3 +428,27 @@ def test_shipped_teo_balance_agent_is_the_committed_config_and_predicts_determin
     # the residual is not zero: the agent is not the balance controller itself
     assert not np.array_equal(a1, make_policy("balance", env).predict(obs)[0])
     env.close()
+
+
+@pytest.mark.slow
+def test_shipped_teo_balance_agent_against_the_balance_controller():
+    """On the push-sweep protocol (one 0.1 s pelvis push at 1 s, 4 s trials, seeds 0-2), ppo-teo-balance recovers a
+    backward (-x) and a sideways (+y) impulse that the capture-point controller does not recover in all three
+    trials (just above balance's swept maxima, 17.8 and 44.4 N s); and under 10-30 N s random pushes it falls in
+    fewer of the same 50 seeded episodes."""
+    from agents.evaluate import evaluate
+    from agents.push_sweep import run_trials
+
+    impulses = np.repeat(np.array([[-19.5, 0.0], [0.0, 45.5]]), 3, axis=0)
+    seeds = [0, 1, 2] * 2
+    venv = gym.make_vec(TEO, num_envs=6, push_schedule=[], episode_seconds=4.0)
+    agent = run_trials(venv, make_policy("ppo-teo-balance", venv), impulses, seeds, 1.0).reshape(2, 3)
+    base = run_trials(venv, make_policy("balance", venv), impulses, seeds, 1.0).reshape(2, 3)
+    venv.close()
+    assert agent.all(axis=1).all(), agent
+    assert not base.all(axis=1).any(), base
+    kw = {"pushes": True, "push_impulse": [10.0, 30.0]}
+    rates = {name: evaluate(TEO, lambda env, name=name: make_policy(name, env), episodes=50, seed=0, num_envs=25,
+                            env_kwargs=kw, progress=False)["result"]["metrics"]["fall_rate"]
+             for name in ("balance", "ppo-teo-balance")}
+    assert rates["ppo-teo-balance"] < rates["balance"] < 0.25 + 1e-9, rates

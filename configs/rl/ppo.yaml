@@ -62,6 +62,8 @@ biped_envs/DoublePendulum-v0:
 # ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond twice the ankle-only bound
 # m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) so that the pushes that matter dominate training.
 # residual_scale 0.5: up to 0.5 * action_scale = 0.25 rad on every servo target, room for hip and knee motion.
+# The run was stopped at 1M steps (60-minute budget); the shipped model is its 300k-step checkpoint
+# (agents/zoo/ppo-teo-balance/README.md: the curve plateaued after ~150k steps).
 biped_envs/TEOBalance-v0:
   env_kwargs: {pushes: true, push_impulse: [10.0, 70.0]}
   total_timesteps: 1200000
