@@ -425,3 +425,58 @@ def test_shipped_dip_balance_agent_meets_its_claims():
                         num_envs=25, env_kwargs=clamped, progress=False)
     falls = {r["policy"]: r["metrics"]["fall_rate"] for r in result["rows"]}
     assert falls["ppo-dip-balance"] <= falls["lqr"]
+# --- shipped agent ppo-teo-balance ------------------------------------------------------------------
+TEO = "biped_envs/TEOBalance-v0"
+
+
+def test_shipped_teo_balance_agent_is_the_committed_config_and_predicts_deterministically():
+    """ppo-teo-balance (a PPO residual on the capture-point ``balance`` controller) loads by name, was trained with
+    the committed ``configs/rl/ppo.yaml`` entry (the recorded resolved config equals it, up to the step total the
+    run was stopped at) and a recorded seed, is < 2 MB, and acts deterministically: the same observation gives the
+    same action, and a batch gives each row's action alone (to float32 rounding: the batched matrix product)."""
+    from agents.rl.artifact import ZOO, ZOO_DIR, model_files, read_run_config
+
+    assert ZOO["ppo-teo-balance"][1] == TEO
+    run_dir = ZOO_DIR / ZOO["ppo-teo-balance"][0]
+    path, norm = model_files(run_dir)
+    assert norm is not None and path.stat().st_size < 2_000_000
+    run = read_run_config(run_dir)
+    assert run["env"] == TEO and run["algo"] == "ppo" and isinstance(run["seed"], int)
+    assert run["residual"]["policy"] == "balance"
+    committed = rlconfig.resolve("ppo", TEO)
+    assert {k: v for k, v in run["config"].items() if k != "total_timesteps"} == \
+        {k: v for k, v in committed.items() if k != "total_timesteps"}
+    env = gym.make_vec(TEO, num_envs=2, **run["config"]["env_kwargs"])
+    obs, _ = env.reset(seed=0)
+    policy = make_policy("ppo-teo-balance", env)
+    a1, _ = policy.predict(obs)
+    a2, _ = make_policy("ppo-teo-balance", env).predict(obs.copy())
+    assert a1.shape == (2, env.single_action_space.shape[0]) and np.array_equal(a1, a2)
+    np.testing.assert_allclose(policy.predict(obs[1])[0], a1[1], rtol=0, atol=1e-6)
+    # the residual is not zero: the agent is not the balance controller itself
+    assert not np.array_equal(a1, make_policy("balance", env).predict(obs)[0])
+    env.close()
+
+
+@pytest.mark.slow
+def test_shipped_teo_balance_agent_against_the_balance_controller():
+    """On the push-sweep protocol (one 0.1 s pelvis push at 1 s, 4 s trials, seeds 0-2), ppo-teo-balance recovers a
+    backward (-x) and a sideways (+y) impulse that the capture-point controller does not recover in all three
+    trials (just above balance's swept maxima, 17.8 and 44.4 N s); and under 10-30 N s random pushes it falls in
+    fewer of the same 50 seeded episodes."""
+    from agents.evaluate import evaluate
+    from agents.push_sweep import run_trials
+
+    impulses = np.repeat(np.array([[-19.5, 0.0], [0.0, 45.5]]), 3, axis=0)
+    seeds = [0, 1, 2] * 2
+    venv = gym.make_vec(TEO, num_envs=6, push_schedule=[], episode_seconds=4.0)
+    agent = run_trials(venv, make_policy("ppo-teo-balance", venv), impulses, seeds, 1.0).reshape(2, 3)
+    base = run_trials(venv, make_policy("balance", venv), impulses, seeds, 1.0).reshape(2, 3)
+    venv.close()
+    assert agent.all(axis=1).all(), agent
+    assert not base.all(axis=1).any(), base
+    kw = {"pushes": True, "push_impulse": [10.0, 30.0]}
+    rates = {name: evaluate(TEO, lambda env, name=name: make_policy(name, env), episodes=50, seed=0, num_envs=25,
+                            env_kwargs=kw, progress=False)["result"]["metrics"]["fall_rate"]
+             for name in ("balance", "ppo-teo-balance")}
+    assert rates["ppo-teo-balance"] < rates["balance"] < 0.25 + 1e-9, rates
