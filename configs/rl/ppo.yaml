@@ -56,3 +56,25 @@ biped_envs/DoublePendulum-v0:
   checkpoint: {freq: 100000, keep: 2}
   residual_scale: 0.3
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
+
+# Shipped agent residual-hoap3-walk: a residual on the walking pattern generator's servo targets
+# (`--residual zmp-preview`), 6-step walks under random pelvis pushes (configs/envs/hoap3_walk_push.yaml, env kwarg
+# pushes=true), the walk task's default reward (alive, progress, ZMP and capture-point margins). The action is
+# normalized to the joint ranges (HOAP-3 legs: 25-77 deg half ranges), so the residual is scaled to 0.1 of them and
+# the initial exploration noise is small (std e^-2.5 of the residual, 0.6 deg at the hip pitch): with std e^-1 the
+# noise alone tipped the walk within 2 s (pilot: 16k steps, every eval episode fell). With e^-3 and lr 3e-4 the
+# approximate KL per update was 0.1-0.5, hence the lower rate and target_kl.
+biped_envs/HOAP3Walk-v0:
+  env_kwargs: {config: envs/hoap3_walk_push.yaml, pushes: true}
+  total_timesteps: 500000
+  num_envs: 8
+  n_steps: 256
+  batch_size: 512
+  gamma: 0.99
+  learning_rate: {schedule: linear, start: 1.0e-4, end: 0.0}
+  target_kl: 0.02
+  normalize: {gamma: 0.99}
+  eval: {freq: 50000, episodes: 16, seed: 10000}
+  checkpoint: {freq: 25000, keep: 20}
+  residual_scale: 0.1
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
