@@ -395,3 +395,43 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
     m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
                  num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
     assert m["fall_rate"] == 0.0
+
+
+WALK = "biped_envs/HOAP3Walk-v0"
+WALK_PUSH = {"config": "envs/hoap3_walk_push.yaml", "pushes": True}
+
+
+def test_shipped_residual_walker_loads_and_predicts_deterministically():
+    """residual-hoap3-walk (a PPO residual on zmp-preview) loads by name, is < 2 MB, records its base and the push
+    benchmark's env kwargs; it acts deterministically, within residual_scale of zmp-preview's action."""
+    from agents.rl.artifact import ZOO, ZOO_DIR, model_files, read_run_config
+
+    assert ZOO["residual-hoap3-walk"][1] == WALK
+    run_dir = ZOO_DIR / ZOO["residual-hoap3-walk"][0]
+    path, norm = model_files(run_dir)
+    assert norm is not None and path.stat().st_size < 2_000_000
+    run = read_run_config(run_dir)
+    assert run["residual"]["policy"] == "zmp-preview" and run["config"]["env_kwargs"] == WALK_PUSH
+    scale = run["config"]["residual_scale"]
+    env = gym.make_vec(WALK, num_envs=2, steps=1, **WALK_PUSH)   # a 1-step plan: same observation layout, cheaper
+    obs, _ = env.reset(seed=0)
+    agent = make_policy("residual-hoap3-walk", env)
+    action = agent.predict(obs)[0]
+    base = make_policy("zmp-preview", env).predict(obs)[0]
+    env.close()
+    assert action.shape == (2, 28) and np.array_equal(action, agent.predict(obs)[0])
+    assert np.all(np.abs(action.astype(np.float64) - base) <= scale + 1e-6) and not np.array_equal(action, base)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=False, reason="residual-hoap3-walk does not fall less than zmp-preview on the push "
+                   "benchmark yet (31 vs 28 of 50 episodes; agents/zoo/residual-hoap3-walk/README.md)")
+def test_shipped_residual_walker_falls_less_than_zmp_preview_under_pushes():
+    """On the push benchmark's first 20 seeds (episode i from reset(seed=1000 + i)), the residual walker should fall
+    in fewer episodes than zmp-preview alone."""
+    from agents.evaluate import evaluate
+
+    falls = {name: evaluate(WALK, lambda env, name=name: make_policy(name, env), 20, seed=1000, num_envs=10,
+                            env_kwargs=WALK_PUSH, progress=False)["result"]["metrics"]["fall_rate"]
+             for name in ("zmp-preview", "residual-hoap3-walk")}
+    assert falls["residual-hoap3-walk"] < falls["zmp-preview"]

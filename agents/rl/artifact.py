@@ -26,6 +26,7 @@ ZOO_DIR = Path(__file__).resolve().parents[1] / "zoo"
 ZOO: dict[str, tuple[str, str]] = {
     "ppo-ankle": ("ppo-ankle", "biped_envs/AnklePrototype-v0"),
     "ppo-dip-balance": ("ppo-dip-balance", "biped_envs/DoublePendulum-v0"),
+    "residual-hoap3-walk": ("residual-hoap3-walk", "biped_envs/HOAP3Walk-v0"),
 }
 PREFIX = "sb3:"
 

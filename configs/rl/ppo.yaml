@@ -61,12 +61,14 @@ biped_envs/DoublePendulum-v0:
 # (`--residual zmp-preview`), 6-step walks under random pelvis pushes (configs/envs/hoap3_walk_push.yaml, env kwarg
 # pushes=true), the walk task's default reward (alive, progress, ZMP and capture-point margins). The action is
 # normalized to the joint ranges (HOAP-3 legs: 25-77 deg half ranges), so the residual is scaled to 0.1 of them and
-# the initial exploration noise is small (std e^-2.5 of the residual, 0.6 deg at the hip pitch): with std e^-1 the
-# noise alone tipped the walk within 2 s (pilot: 16k steps, every eval episode fell). With e^-3 and lr 3e-4 the
-# approximate KL per update was 0.1-0.5, hence the lower rate and target_kl.
+# the exploration noise is small: std e^-3.5 of the residual (0.2 deg at the hip pitch). The walk is that
+# sensitive: white action noise of std 0.04 / 0.08 (residual units) alone shortens the pushed episodes from 706 to
+# 574 / 379 steps (0.02: no change). Pilots: std e^-1 fell in every eval episode after 16k steps; e^-2.5 trained
+# with 370-step episodes and fell in 8 of 16 eval episodes at 50k steps. With lr 3e-4 the approximate KL per update
+# was 0.1-0.5, hence the lower rate and target_kl.
 biped_envs/HOAP3Walk-v0:
   env_kwargs: {config: envs/hoap3_walk_push.yaml, pushes: true}
-  total_timesteps: 500000
+  total_timesteps: 400000
   num_envs: 8
   n_steps: 256
   batch_size: 512
@@ -77,4 +79,4 @@ biped_envs/HOAP3Walk-v0:
   eval: {freq: 50000, episodes: 16, seed: 10000}
   checkpoint: {freq: 25000, keep: 20}
   residual_scale: 0.1
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}

@@ -1,0 +1,48 @@
+env: biped_envs/HOAP3Walk-v0
+algo: ppo
+seed: 0
+residual:
+  policy: zmp-preview
+  policy_kwargs: {}
+config:
+  total_timesteps: 400000
+  num_envs: 8
+  vec_env: native
+  policy: MlpPolicy
+  torch_threads: 1
+  env_kwargs:
+    config: envs/hoap3_walk_push.yaml
+    pushes: true
+  residual_scale: 0.1
+  normalize:
+    obs: true
+    reward: true
+    clip_obs: 10.0
+    clip_reward: 10.0
+    gamma: 0.99
+  eval:
+    freq: 50000
+    episodes: 16
+    seed: 10000
+  checkpoint:
+    freq: 25000
+    keep: 20
+  learning_rate:
+    schedule: linear
+    start: 0.0001
+    end: 0.0
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    net_arch:
+    - 64
+    - 64
+    log_std_init: -3.5
+  target_kl: 0.02
