@@ -247,28 +247,52 @@ def test_cli_train_errors(tmp_path, capsys):
 
 # --- residual RL ---------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
-def test_zero_residual_is_the_baseline_bit_for_bit(mode):
-    """PID (its integrator is recurrent state) alone vs PID + zero residual, over resets of 3 rows."""
-    base_env = gym.make_vec(ANKLE, num_envs=3, autoreset_mode=mode, **SHORT)
-    res_env = ResidualVectorEnv(gym.make_vec(ANKLE, num_envs=3, autoreset_mode=mode, **SHORT), "pid", 0.7)
-    pid = make_policy("pid", base_env)
+def _run_zero_residual_against_base(env_id: str, base: str, mode: AutoresetMode, env_kwargs: dict,
+                                    base_kwargs: dict | None = None, steps: int = 80) -> ResidualVectorEnv:
+    """Step ``base`` alone and ``base`` + zero residual side by side on 3 rows (same seeds) through resets;
+    assert bit-identical observations, rewards and done flags; return the residual env (its base holds the state)."""
+    base_env = gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **env_kwargs)
+    res_env = ResidualVectorEnv(gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **env_kwargs), base, 0.7,
+                                base_kwargs)
+    policy = make_policy(base, base_env, **(base_kwargs or {}))
     obs_a, _ = base_env.reset(seed=4)
     obs_b, _ = res_env.reset(seed=4)
     state, starts, pending = None, np.ones(3, bool), np.zeros(3, bool)
-    zero = np.zeros((3, 2), np.float32)
-    for _ in range(80):
-        action, state = pid.predict(obs_a, state, starts)
+    zero = np.zeros((3, res_env.single_action_space.shape[0]), np.float32)
+    ended = 0
+    for _ in range(steps):
+        action, state = policy.predict(obs_a, state, starts)
         obs_a, ra, ta, tra, _ = base_env.step(action)
         obs_b, rb, tb, trb, _ = res_env.step(zero)
         assert np.array_equal(obs_a, obs_b) and np.array_equal(ra, rb)
         assert np.array_equal(ta, tb) and np.array_equal(tra, trb)
         done = ta | tra
+        ended += int(done.sum())
         if mode == AutoresetMode.SAME_STEP:   # ended rows were reset within this call
             starts = done
         else:                                 # rows that ended last call are reset by this one
             starts, pending = pending, done
+    assert ended > 0                          # the comparison went through resets
+    return res_env
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_zero_residual_is_the_baseline_bit_for_bit(mode):
+    """PID (its integrator is recurrent state) alone vs PID + zero residual, over resets of 3 rows."""
+    res_env = _run_zero_residual_against_base(ANKLE, "pid", mode, SHORT)
     assert np.abs(res_env.base.kp).sum() > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_zero_residual_on_zmp_preview_with_its_second_stage_is_the_baseline(mode):
+    """zmp-preview with its second stage (a per-row preview controller and ZMP-error FIFO, reset with the row)
+    alone vs + zero residual on HOAP3Walk-v0 under pushes, over resets (0.3 s episodes)."""
+    kw = {"config": "envs/hoap3_walk_push.yaml", "steps": 1, "push_schedule": [[0.1, 0.8, 0.3]],
+          "episode_seconds": 0.3}
+    res_env = _run_zero_residual_against_base("biped_envs/HOAP3Walk-v0", "zmp-preview", mode, kw,
+                                              {"second_stage": True}, steps=70)
+    assert res_env.base._fifo is not None and np.abs(res_env.base._fifo).sum() > 0
 
 
 def test_residual_run_records_its_base(tmp_path):
