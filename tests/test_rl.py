@@ -247,28 +247,52 @@ def test_cli_train_errors(tmp_path, capsys):
 
 # --- residual RL ---------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
-def test_zero_residual_is_the_baseline_bit_for_bit(mode):
-    """PID (its integrator is recurrent state) alone vs PID + zero residual, over resets of 3 rows."""
-    base_env = gym.make_vec(ANKLE, num_envs=3, autoreset_mode=mode, **SHORT)
-    res_env = ResidualVectorEnv(gym.make_vec(ANKLE, num_envs=3, autoreset_mode=mode, **SHORT), "pid", 0.7)
-    pid = make_policy("pid", base_env)
+def _run_zero_residual_against_base(env_id: str, base: str, mode: AutoresetMode, env_kwargs: dict,
+                                    base_kwargs: dict | None = None, steps: int = 80) -> ResidualVectorEnv:
+    """Step ``base`` alone and ``base`` + zero residual side by side on 3 rows (same seeds) through resets;
+    assert bit-identical observations, rewards and done flags; return the residual env (its base holds the state)."""
+    base_env = gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **env_kwargs)
+    res_env = ResidualVectorEnv(gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **env_kwargs), base, 0.7,
+                                base_kwargs)
+    policy = make_policy(base, base_env, **(base_kwargs or {}))
     obs_a, _ = base_env.reset(seed=4)
     obs_b, _ = res_env.reset(seed=4)
     state, starts, pending = None, np.ones(3, bool), np.zeros(3, bool)
-    zero = np.zeros((3, 2), np.float32)
-    for _ in range(80):
-        action, state = pid.predict(obs_a, state, starts)
+    zero = np.zeros((3, res_env.single_action_space.shape[0]), np.float32)
+    ended = 0
+    for _ in range(steps):
+        action, state = policy.predict(obs_a, state, starts)
         obs_a, ra, ta, tra, _ = base_env.step(action)
         obs_b, rb, tb, trb, _ = res_env.step(zero)
         assert np.array_equal(obs_a, obs_b) and np.array_equal(ra, rb)
         assert np.array_equal(ta, tb) and np.array_equal(tra, trb)
         done = ta | tra
+        ended += int(done.sum())
         if mode == AutoresetMode.SAME_STEP:   # ended rows were reset within this call
             starts = done
         else:                                 # rows that ended last call are reset by this one
             starts, pending = pending, done
+    assert ended > 0                          # the comparison went through resets
+    return res_env
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_zero_residual_is_the_baseline_bit_for_bit(mode):
+    """PID (its integrator is recurrent state) alone vs PID + zero residual, over resets of 3 rows."""
+    res_env = _run_zero_residual_against_base(ANKLE, "pid", mode, SHORT)
     assert np.abs(res_env.base.kp).sum() > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP])
+def test_zero_residual_on_zmp_preview_with_its_second_stage_is_the_baseline(mode):
+    """zmp-preview with its second stage (a per-row preview controller and ZMP-error FIFO, reset with the row)
+    alone vs + zero residual on HOAP3Walk-v0 under pushes, over resets (0.3 s episodes)."""
+    kw = {"config": "envs/hoap3_walk_push.yaml", "steps": 1, "push_schedule": [[0.1, 0.8, 0.3]],
+          "episode_seconds": 0.3}
+    res_env = _run_zero_residual_against_base("biped_envs/HOAP3Walk-v0", "zmp-preview", mode, kw,
+                                              {"second_stage": True}, steps=70)
+    assert res_env.base._fifo is not None and np.abs(res_env.base._fifo).sum() > 0
 
 
 def test_residual_run_records_its_base(tmp_path):
@@ -425,6 +449,8 @@ def test_shipped_dip_balance_agent_meets_its_claims():
                         num_envs=25, env_kwargs=clamped, progress=False)
     falls = {r["policy"]: r["metrics"]["fall_rate"] for r in result["rows"]}
     assert falls["ppo-dip-balance"] <= falls["lqr"]
+
+
 # --- shipped agent ppo-teo-balance ------------------------------------------------------------------
 TEO = "biped_envs/TEOBalance-v0"
 
@@ -480,3 +506,41 @@ def test_shipped_teo_balance_agent_against_the_balance_controller():
                             env_kwargs=kw, progress=False)["result"]["metrics"]["fall_rate"]
              for name in ("balance", "ppo-teo-balance")}
     assert rates["ppo-teo-balance"] < rates["balance"] < 0.25 + 1e-9, rates
+WALK = "biped_envs/HOAP3Walk-v0"
+WALK_PUSH = {"config": "envs/hoap3_walk_push.yaml", "pushes": True}
+
+
+def test_shipped_residual_walker_loads_and_predicts_deterministically():
+    """residual-hoap3-walk (a PPO residual on zmp-preview) loads by name, is < 2 MB, records its base and the push
+    benchmark's env kwargs; it acts deterministically, within residual_scale of zmp-preview's action."""
+    from agents.rl.artifact import ZOO, ZOO_DIR, model_files, read_run_config
+
+    assert ZOO["residual-hoap3-walk"][1] == WALK
+    run_dir = ZOO_DIR / ZOO["residual-hoap3-walk"][0]
+    path, norm = model_files(run_dir)
+    assert norm is not None and path.stat().st_size < 2_000_000
+    run = read_run_config(run_dir)
+    assert run["residual"]["policy"] == "zmp-preview" and run["config"]["env_kwargs"] == WALK_PUSH
+    scale = run["config"]["residual_scale"]
+    env = gym.make_vec(WALK, num_envs=2, steps=1, **WALK_PUSH)   # a 1-step plan: same observation layout, cheaper
+    obs, _ = env.reset(seed=0)
+    agent = make_policy("residual-hoap3-walk", env)
+    action = agent.predict(obs)[0]
+    base = make_policy("zmp-preview", env).predict(obs)[0]
+    env.close()
+    assert action.shape == (2, 28) and np.array_equal(action, agent.predict(obs)[0])
+    assert np.all(np.abs(action.astype(np.float64) - base) <= scale + 1e-6) and not np.array_equal(action, base)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=False, reason="residual-hoap3-walk does not fall less than zmp-preview on the push "
+                   "benchmark yet (31 vs 28 of 50 episodes; agents/zoo/residual-hoap3-walk/README.md)")
+def test_shipped_residual_walker_falls_less_than_zmp_preview_under_pushes():
+    """On the push benchmark's first 20 seeds (episode i from reset(seed=1000 + i)), the residual walker should fall
+    in fewer episodes than zmp-preview alone."""
+    from agents.evaluate import evaluate
+
+    falls = {name: evaluate(WALK, lambda env, name=name: make_policy(name, env), 20, seed=1000, num_envs=10,
+                            env_kwargs=WALK_PUSH, progress=False)["result"]["metrics"]["fall_rate"]
+             for name in ("zmp-preview", "residual-hoap3-walk")}
+    assert falls["residual-hoap3-walk"] < falls["zmp-preview"]

@@ -28,6 +28,7 @@ ZOO: dict[str, tuple[str, str]] = {
     "ppo-dip-balance": ("ppo-dip-balance", "biped_envs/DoublePendulum-v0"),
     "ppo-dip-balance-ablation": ("ppo-dip-balance-ablation", "biped_envs/DoublePendulum-v0"),
     "ppo-teo-balance": ("ppo-teo-balance", "biped_envs/TEOBalance-v0"),
+    "residual-hoap3-walk": ("residual-hoap3-walk", "biped_envs/HOAP3Walk-v0"),
 }
 PREFIX = "sb3:"
 
