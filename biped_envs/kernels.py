@@ -571,3 +571,62 @@ def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarra
             c = c + (delta * 60.0 * tau * om * (1.0 - 2.0 * tau) * inv * inv if inside else 0.0)
         h[i], hd[i], hdd[i] = a, b, c
     return h, hd, hdd
+
+
+@_jit
+def leg_ik(p0: np.ndarray, r0: np.ndarray, p7: np.ndarray, r7: np.ndarray, hip: np.ndarray, sole: np.ndarray,
+           jog: float, thigh: float, shank: float, reach_tol: float) -> tuple[np.ndarray, int, float]:
+    """:func:`biped_envs.robots.leg_ik.leg_ik_batch` row by row (the closed form of that module's docstring:
+    S. Kajita et al., *Introduction to Humanoid Robotics*, Springer 2014, sec. 2.5, with the exact shank jog).
+
+    ``p0, r0``: pelvis positions (n, 3) and rotations (n, 3, 3); ``p7, r7``: sole poses (n, 3), (n, 3, 3);
+    ``hip``: the hip centre (3,); ``sole``: ankle centre to sole (3,). Every product and sum is the NumPy
+    path's, in its order (the 3x3 products in full, zeros included). Returns (q (n, 6), the first row whose
+    target is out of reach or -1, that row's hip-to-ankle distance)."""
+    n = p0.shape[0]
+    q = np.empty((n, 6))
+    lo = (thigh - shank) ** 2 - reach_tol
+    hi = (thigh + shank) ** 2 + reach_tol
+    rf = np.empty((3, 3))
+    a = np.empty((3, 3))
+    x = np.empty((3, 3))
+    for i in range(n):
+        # foot pose in the pelvis frame: rf = r0^T r7, pf = r0^T (p7 - p0)
+        for u in range(3):
+            for v in range(3):
+                rf[u, v] = r0[i, 0, u] * r7[i, 0, v] + r0[i, 1, u] * r7[i, 1, v] + r0[i, 2, u] * r7[i, 2, v]
+        d0, d1, d2 = p7[i, 0] - p0[i, 0], p7[i, 1] - p0[i, 1], p7[i, 2] - p0[i, 2]
+        h0 = hip[0] - (r0[i, 0, 0] * d0 + r0[i, 1, 0] * d1 + r0[i, 2, 0] * d2)
+        h1 = hip[1] - (r0[i, 0, 1] * d0 + r0[i, 1, 1] * d1 + r0[i, 2, 1] * d2)
+        h2 = hip[2] - (r0[i, 0, 2] * d0 + r0[i, 1, 2] * d1 + r0[i, 2, 2] * d2)
+        # the hip centre seen from the ankle centre, in the foot frame: r = rf^T (h - pf) + s
+        rx = rf[0, 0] * h0 + rf[1, 0] * h1 + rf[2, 0] * h2 + sole[0]
+        ry = rf[0, 1] * h0 + rf[1, 1] * h1 + rf[2, 1] * h2 + sole[1]
+        rz = rf[0, 2] * h0 + rf[1, 2] * h1 + rf[2, 2] * h2 + sole[2]
+        rho2 = ry * ry + rz * rz
+        vz2 = rho2 - jog * jog
+        v2 = rx * rx + vz2
+        if vz2 <= 0.0 or v2 > hi or v2 < lo:
+            return q, i, math.sqrt(rx * rx + rho2)
+        vz = math.sqrt(vz2)
+        q6 = math.atan2(ry, rz) + math.atan2(jog, vz)
+        c4 = _minimum(_maximum((v2 - thigh * thigh - shank * shank) / (2.0 * thigh * shank), -1.0), 1.0)
+        q4 = math.acos(c4)
+        q5 = math.atan2(-thigh * math.sin(q4), thigh * math.cos(q4) + shank) - math.atan2(rx, vz)
+        # m = rf Rx(-q6) Ry(-(q4 + q5))
+        c, s = math.cos(-q6), math.sin(-q6)
+        for u in range(3):
+            a[u, 0] = rf[u, 0] * 1.0 + rf[u, 1] * 0.0 + rf[u, 2] * 0.0
+            a[u, 1] = rf[u, 0] * 0.0 + rf[u, 1] * c + rf[u, 2] * s
+            a[u, 2] = rf[u, 0] * 0.0 + rf[u, 1] * -s + rf[u, 2] * c
+        b = -(q4 + q5)
+        c, s = math.cos(b), math.sin(b)
+        for u in range(3):
+            x[u, 0] = a[u, 0] * c + a[u, 1] * 0.0 + a[u, 2] * -s
+            x[u, 1] = a[u, 0] * 0.0 + a[u, 1] * 1.0 + a[u, 2] * 0.0
+            x[u, 2] = a[u, 0] * s + a[u, 1] * 0.0 + a[u, 2] * c
+        q1 = math.atan2(-x[0, 1], x[1, 1])
+        q2 = math.atan2(x[2, 1], -x[0, 1] * math.sin(q1) + x[1, 1] * math.cos(q1))
+        q3 = math.atan2(-x[2, 0], x[2, 2])
+        q[i, 0], q[i, 1], q[i, 2], q[i, 3], q[i, 4], q[i, 5] = q1, q2, q3, q4, q5, q6
+    return q, -1, 0.0

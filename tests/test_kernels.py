@@ -110,3 +110,63 @@ def test_clip_action_kernel_equals_numpy_clip(dtype, monkeypatch):
     with pytest.raises(ValueError, match=r"NaN or inf \(env 2, component 1"):
         core.check_action(action)
     env.close()
+
+
+def _random_rotations(rng: np.random.Generator, n: int) -> np.ndarray:
+    q, r = np.linalg.qr(rng.normal(size=(n, 3, 3)))
+    q = q * np.sign(np.diagonal(r, axis1=1, axis2=2))[:, None, :]
+    return q * np.sign(np.linalg.det(q))[:, None, None]
+
+
+def _yaw(yaw: np.ndarray) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    r = np.zeros(yaw.shape + (3, 3))
+    r[:, 0, 0], r[:, 0, 1], r[:, 1, 0], r[:, 1, 1], r[:, 2, 2] = c, -s, s, c, 1.0
+    return r
+
+
+@pytest.mark.parametrize("robot", ["teo", "hoap3"])
+def test_leg_ik_kernel_equals_numpy_leg_ik(robot):
+    """The compiled leg IK against the NumPy expressions it replaces.
+
+    Walking poses (upright pelvis and flat soles, each turned by a yaw; ankle 80-97 % of the reach below the
+    hip): within a few ulp (``atan2``/``acos`` of LLVM vs NumPy). Random full poses from the forward kinematics
+    of angles on the IK's branch: within 1e-13 rad, the round-off of the closed form amplified by the knee's
+    ``acos`` near full stretch (the scalar :func:`leg_ik` and the NumPy batch differ by as much), while both
+    return the drawn angles. A row's bits do not depend on the batch size, and an unreachable row gives the same
+    error on both paths."""
+    from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_fk_batch, leg_ik_batch, teo_leg_geometry
+
+    make = teo_leg_geometry if robot == "teo" else hoap3_leg_geometry
+    rng = np.random.default_rng(3)
+    n = 400
+    for side in ("right", "left"):
+        geom = make(side)
+        # walking poses
+        reach = geom.thigh + geom.shank
+        ankle = np.array(geom.hip_centre) + rng.uniform([-0.2, -0.1, -0.97], [0.2, 0.1, -0.8], (n, 3)) * reach
+        r0, r7 = _yaw(rng.uniform(-3.0, 3.0, n)), _yaw(rng.uniform(-3.0, 3.0, n))
+        p0 = rng.normal(scale=0.3, size=(n, 3))
+        p7 = p0 + np.einsum("nij,nj->ni", r0, ankle) + r7 @ np.asarray(geom.ankle_to_sole)
+        compiled = leg_ik_batch(geom, (p0, r0), (p7, r7), use_kernel=True)
+        plain = leg_ik_batch(geom, (p0, r0), (p7, r7), use_kernel=False)
+        assert _close(compiled, plain), np.abs(compiled - plain).max()
+        # random full poses
+        q = rng.uniform([-0.5, -0.4, -1.0, 0.05, -0.6, -0.3], [0.5, 0.4, 0.6, 1.8, 0.6, 0.3], size=(n, 6))
+        q = q[geom.shank * np.cos(q[:, 4]) + geom.thigh * np.cos(q[:, 3] + q[:, 4]) > 0.01]
+        pos, rot = leg_fk_batch(geom, q)
+        r0 = _random_rotations(rng, q.shape[0])
+        p0 = rng.normal(scale=0.3, size=(q.shape[0], 3))
+        feet = (p0 + np.einsum("nij,nj->ni", r0, pos), r0 @ rot)
+        compiled = leg_ik_batch(geom, (p0, r0), feet, use_kernel=True)
+        plain = leg_ik_batch(geom, (p0, r0), feet, use_kernel=False)
+        assert np.abs(compiled - plain).max() < 1e-13
+        assert np.abs(compiled - q).max() < 1e-9 and np.abs(plain - q).max() < 1e-9
+        for k in (0, 7, q.shape[0] - 1):
+            one = leg_ik_batch(geom, (p0[k], r0[k]), (feet[0][k], feet[1][k]), use_kernel=True)
+            assert one.tobytes() == compiled[k:k + 1].tobytes()
+        far = (feet[0].copy(), feet[1])
+        far[0][5] = p0[5] + r0[5] @ (np.array(geom.hip_centre) + [0.0, 0.0, -2.0 * geom.max_reach])
+        for flag in (True, False):
+            with pytest.raises(ValueError, match="at row 5.*exceeds the leg's reach"):
+                leg_ik_batch(geom, (p0, r0), far, use_kernel=flag)

@@ -52,6 +52,8 @@ from typing import Mapping
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from biped_envs import kernels
+
 __all__ = [
     "LegGeometry",
     "teo_leg_geometry",
@@ -329,8 +331,14 @@ def leg_ik(geom: LegGeometry, pelvis_pose: Pose, foot_pose: Pose) -> FloatArray:
     return np.array([q1, q2, q3, q4, q5, q6])
 
 
-def leg_ik_batch(geom: LegGeometry, pelvis_pose: Pose, foot_pose: Pose) -> FloatArray:
+def leg_ik_batch(geom: LegGeometry, pelvis_pose: Pose, foot_pose: Pose,
+                 use_kernel: bool | None = None) -> FloatArray:
     """:func:`leg_ik` over a leading batch axis: positions ``(N, 3)``, rotations ``(N, 3, 3)`` -> ``q (N, 6)``.
+
+    ``use_kernel`` (default :data:`biped_envs.kernels.AVAILABLE`): one compiled pass over the rows
+    (:func:`biped_envs.kernels.leg_ik`, the same formulas in the same order; its ``atan2``/``acos``/``sin``/
+    ``cos`` may differ from NumPy's by an ulp) instead of the NumPy expressions below, which stay as the
+    reference and the fallback. Every batch size takes the same path, so a row's angles do not depend on N.
 
     Raises:
         ValueError: naming the first unreachable row, its hip-to-ankle distance and the reach limits.
@@ -342,6 +350,15 @@ def leg_ik_batch(geom: LegGeometry, pelvis_pose: Pose, foot_pose: Pose) -> Float
     p0, p7 = np.atleast_2d(p0), np.atleast_2d(p7)
     r0 = r0.reshape(-1, 3, 3)
     r7 = r7.reshape(-1, 3, 3)
+    if kernels.AVAILABLE if use_kernel is None else use_kernel:
+        n = max(p0.shape[0], r0.shape[0], p7.shape[0], r7.shape[0])
+        p0, r0, p7, r7 = (x if x.shape[0] == n else np.broadcast_to(x, (n,) + x.shape[1:]).copy()
+                          for x in (p0, r0, p7, r7))
+        q, bad, dist = kernels.leg_ik(p0, r0, p7, r7, np.asarray(geom.hip_centre), np.asarray(geom.ankle_to_sole),
+                                      geom.shank_jog, geom.thigh, geom.shank, _REACH_TOL)
+        if bad >= 0:
+            raise _unreachable(geom, dist, f" at row {bad}")
+        return q
     r0t = np.swapaxes(r0, -1, -2)
     rf = r0t @ r7
     pf = np.einsum("nij,nj->ni", r0t, p7 - p0)
