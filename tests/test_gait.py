@@ -241,6 +241,11 @@ def test_batched_two_stage_rows_equal_single_rows() -> None:
     outs = np.array([gen.tick().com for _ in range(gen.n_ticks)])
     for r in range(3):
         assert np.array_equal(outs[:, r], ref["com"])
+    # one row restarted: it walks the plan again from rest, the others hold their final stance
+    gen.reset(np.array([1]))
+    outs = np.array([gen.tick().com for _ in range(gen.n_ticks)])
+    assert np.array_equal(outs[:, 1], ref["com"])
+    assert np.array_equal(outs[:, 0], outs[:, 2]) and not np.array_equal(outs[:, 0], outs[:, 1])
 
 
 def test_generator_outputs_and_errors() -> None:

@@ -145,6 +145,15 @@ class WalkingPatternGenerator:
         d = self._feet_yaw[:, 1] - self._feet_yaw[:, 0]
         self._pelvis_yaw = self._feet_yaw[:, 0] + 0.5 * np.arctan2(np.sin(d), np.cos(d))
         self._last = self._ref_t.shape[1] - 1
+        # the per-tick samples in one table, so that a tick gathers its rows once:
+        # feet_pos (6), feet_vel (6), feet_yaw (2), pelvis_yaw (1), zmp_ref (2)
+        self._table = np.concatenate([self._feet_pos.reshape(-1, 6), self._feet_vel.reshape(-1, 6),
+                                      self._feet_yaw, self._pelvis_yaw[:, None],
+                                      self._ref_t[:, :self.n_ticks].T], axis=1)
+        # the reference followed by N + 1 copies of its last sample: the window of rows starting at sample
+        # m <= last is windows[:, m] = ref[min(m + j, last)], j = 0 .. N (a view, no copy)
+        ext = np.concatenate([self._ref_rel, np.repeat(self._ref_rel[:, -1:], n + 1, axis=1)], axis=1)
+        self._windows = np.lib.stride_tricks.sliding_window_view(ext, n + 1, axis=1)
         self._ahead = 0
         if second_stage:
             if multibody_zmp is None:
@@ -161,20 +170,17 @@ class WalkingPatternGenerator:
             self.controller = PreviewController(self.gains, (2, self.n_envs))
         self.phases = SupportPhaseMachine(plan, params.T, self.n_envs)
         self.k = np.zeros(self.n_envs, dtype=np.int64)
-        self._ar = np.arange(n + 1)
-        self._idx = np.empty((self.n_envs, n + 1), dtype=np.int64)
-        self._win = np.empty((2, self.n_envs, n + 1))
         self.reset()
 
     def reset(self, rows: NDArray[np.int64] | slice | None = None) -> None:
         """Restart ``rows`` (default all) at ``t = 0``, CoM at rest above the initial ZMP."""
         sel = slice(None) if rows is None else rows
         self.k[sel] = 0
-        p0 = self._ref_rel[:, 0][:, None]
+        p0 = np.broadcast_to(self._ref_rel[:, 0][:, None], (2, self.n_envs))
         if isinstance(self.controller, TwoStagePreviewController):
-            self.controller.reset(np.broadcast_to(p0, (2, self.n_envs)), (slice(None), sel))
+            self.controller.reset(p0, (slice(None), sel), p0[:, sel])
         else:
-            self.controller.reset((slice(None), sel), np.broadcast_to(p0, (2, self.n_envs))[:, sel])
+            self.controller.reset((slice(None), sel), p0[:, sel])
         self.phases.reset(sel)
 
     def _com_arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -187,38 +193,49 @@ class WalkingPatternGenerator:
         return x[..., 0] + o, x[..., 1], x[..., 2], c.zmp + o
 
     def tick(self) -> GaitTargets:
-        """Targets at every row's current time, then advance every row by one period."""
+        """Targets at every row's current time, then advance every row by one period.
+
+        The arrays are the same numbers as :meth:`trajectory`'s samples, gathered with few NumPy calls (at
+        small batches a tick is NumPy's per-call overhead): the CoM block in one (3, B, 3) array, the foot,
+        pelvis and ZMP-reference samples from one per-tick table (so ``feet_pos`` and the like are views of
+        one fresh array)."""
         p = self.params
         t = self.k * p.T
-        pos, vel, acc, zmp = self._com_arrays()
         b = self.n_envs
-        com = np.empty((b, 3))
-        com[:, :2] = pos.T
-        com[:, 2] = p.z_c
-        com_vel = np.zeros((b, 3))
-        com_vel[:, :2] = vel.T
-        com_acc = np.zeros((b, 3))
-        com_acc[:, :2] = acc.T
-        kk = np.minimum(self.k, self.n_ticks - 1)
-        feet_pos = self._feet_pos[kk]
-        feet_vel = self._feet_vel[kk]
-        feet_yaw = self._feet_yaw[kk]
-        pelvis_yaw = self._pelvis_yaw[kk]
-        out = GaitTargets(t=t, com=com, com_vel=com_vel, com_acc=com_acc,
-                          zmp_ref=self._ref_t[:, kk].T.copy(),
-                          zmp=zmp.T.copy(), feet_pos=feet_pos, feet_vel=feet_vel,
-                          feet_yaw=feet_yaw, pelvis_yaw=pelvis_yaw, phase=self.phases.phase.copy(),
-                          step=self.phases.step.copy(), time_in_phase=self.phases.time_in_phase)
+        c = self.controller
+        kin = np.zeros((3, b, 3))                          # com, com_vel, com_acc
+        if isinstance(c, TwoStagePreviewController):
+            pos, vel, acc, zmp = self._com_arrays()
+            kin[0, :, :2] = pos.T
+            kin[1, :, :2] = vel.T
+            kin[2, :, :2] = acc.T
+        else:
+            kin[:, :, :2] = c.state.transpose(2, 1, 0)
+            kin[0, :, :2] += self._origin.T
+            zmp = c.zmp + self._origin
+        kin[0, :, 2] = p.z_c
+        row = self._table[np.minimum(self.k, self.n_ticks - 1)]
+        feet_pos = row[:, 0:6].reshape(b, 2, 3)
+        feet_yaw = row[:, 12:14]
+        pelvis_yaw = row[:, 14]
+        phases = self.phases
+        out = GaitTargets(t=t, com=kin[0], com_vel=kin[1], com_acc=kin[2], zmp_ref=row[:, 15:17],
+                          zmp=zmp.T.copy(), feet_pos=feet_pos, feet_vel=row[:, 6:12].reshape(b, 2, 3),
+                          feet_yaw=feet_yaw, pelvis_yaw=pelvis_yaw, phase=phases.phase.copy(),
+                          step=phases.step.copy(), time_in_phase=phases.time_in_phase)
         if self.ik is not None:
-            out.joint_targets = self.ik(com, pelvis_yaw, feet_pos, feet_yaw)
+            out.joint_targets = self.ik(kin[0], pelvis_yaw, feet_pos, feet_yaw)
         self._advance()
         return out
 
     def _advance(self) -> None:
-        np.add((self.k + self._ahead)[:, None], self._ar, out=self._idx)
-        np.minimum(self._idx, self._last, out=self._idx)
-        np.take(self._ref_rel, self._idx, axis=1, out=self._win)
-        self.controller.step(self._win)
+        start = np.minimum(self.k + self._ahead, self._last)
+        c = self.controller
+        if isinstance(c, TwoStagePreviewController):
+            c.step(self._windows[:, start])
+        else:
+            c.window[...] = self._windows[:, start]
+            c.step(None)
         self.k += 1
         self.phases.advance()
 
