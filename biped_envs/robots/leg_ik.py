@@ -351,9 +351,10 @@ def leg_ik_batch(geom: LegGeometry, pelvis_pose: Pose, foot_pose: Pose,
     r0 = r0.reshape(-1, 3, 3)
     r7 = r7.reshape(-1, 3, 3)
     if kernels.AVAILABLE if use_kernel is None else use_kernel:
-        n = max(p0.shape[0], r0.shape[0], p7.shape[0], r7.shape[0])
-        p0, r0, p7, r7 = (x if x.shape[0] == n else np.broadcast_to(x, (n,) + x.shape[1:]).copy()
-                          for x in (p0, r0, p7, r7))
+        n = p0.shape[0]
+        if not n == r0.shape[0] == p7.shape[0] == r7.shape[0]:
+            n = max(n, r0.shape[0], p7.shape[0], r7.shape[0])
+            p0, r0, p7, r7 = (np.broadcast_to(x, (n,) + x.shape[1:]).copy() for x in (p0, r0, p7, r7))
         q, bad, dist = kernels.leg_ik(p0, r0, p7, r7, np.asarray(geom.hip_centre), np.asarray(geom.ankle_to_sole),
                                       geom.shank_jog, geom.thigh, geom.shank, _REACH_TOL)
         if bad >= 0:
