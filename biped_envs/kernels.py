@@ -4,10 +4,11 @@ NumPy calls, for the tasks whose per-step work is a few arithmetic operations pe
 The kernels compute exactly what the tasks' NumPy implementations compute (which stay in place as the
 reference and the fallback), with the same operations in the same order on IEEE doubles, so every
 result matches bit for bit except where a transcendental function is involved: LLVM's ``exp``,
-``expm1`` and ``atan2`` (numba) and NumPy's SIMD versions differ by at most one unit in the last
-place on a few percent of arguments (measured, x86-64 AVX-512, numba 0.68 / NumPy 2.4). Single env
-and vector env rows always go through the same implementation, so they stay bit-identical to each
-other either way.
+``expm1``, ``atan2`` and ``acos`` (numba) and NumPy's SIMD versions differ by at most one unit in the
+last place on a few percent of arguments (measured, x86-64 AVX-512, numba 0.68 / NumPy 2.4); in the leg
+IK (:func:`leg_ik`) such a difference passes through a few more operations (up to 4 ulp on walking poses,
+more where the knee's ``acos`` is ill-conditioned near full stretch). Single env and vector env rows
+always go through the same implementation, so they stay bit-identical to each other either way.
 
 Compiled with numba when it is installed (the ``fast`` extra) and not disabled by the environment
 variable ``BIPED_ENVS_NUMBA=0``; :data:`AVAILABLE` says which.
