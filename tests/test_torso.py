@@ -568,7 +568,8 @@ def test_walk_torso_option_layouts_and_steps(option):
 
 def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     """upper_body_motion='gait' swings the arms in anti-phase with the legs; an emulator trajectory becomes the
-    servo command u = q + (kv/kp) qd + (m/kp) qdd (checked against the servo's own force law)."""
+    servo command u = q + (kv/kp) qd + (m qdd + g)/kp (checked against the servo's own force law, g the vertical
+    slider's weight)."""
     env = gym.make(HOAP3_WALK, upper_body_motion="gait", arm_swing_deg=20.0, trunk_pitch_deg=0.0)
     task = env.unwrapped.task
     table = task.drive.ctrl_table
@@ -604,9 +605,11 @@ def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     for i, joint in enumerate(T.EMULATOR_JOINTS):
         act = model.actuator(T.trajectory_actuator(joint))
         kp, kv = act.gainprm[0], -act.biasprm[2]
-        if i > 0:
+        if i > 0:  # the slider's mass; the vertical slider also carries its weight m4 g (pelvis upright)
             m = model.body_mass[model.body(f"{joint}_slider").id]
-            assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + m / kp * ref[2, i], rel=1e-9)
+            weight = m * -model.opt.gravity[2] if joint == "torso_vertical" else 0.0
+            assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + (m * ref[2, i] + weight) / kp,
+                                         rel=1e-6, abs=1e-9)
         else:  # the yaw: the whole platform's inertia about the axis (the emulator design's I at q = 0)
             assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + design_mass[0] / kp * ref[2, i],
                                          rel=1e-6)

@@ -19,8 +19,8 @@ Kwargs of ``biped_envs/HOAP3Walk-v0`` and ``biped_envs/TEOWalk-v0`` (validated h
   ``q`` ``(n, 4)`` (rad, m: yaw, fore-aft, vertical, lateral) and optionally ``qd``, ``qdd`` and ``period``
   (s: the motion repeats with it); without it the emulator holds q = 0 (a rigid body with the upper body's
   mass and CoM).  The servo command is the computed-torque inverse of the critically damped servo
-  ``m qdd = kp (u - q) - kv qd``: ``u = q + (kv / kp) qd + (m / kp) qdd``, so a free joint tracks the
-  trajectory without the servo lag.
+  ``m qdd + g = kp (u - q) - kv qd`` (``g``: the joint's gravity load): ``u = q + (kv / kp) qd + (m qdd + g) / kp``,
+  so a free joint tracks the trajectory without the servo lag or the vertical slider's sag.
 """
 
 from __future__ import annotations
@@ -176,11 +176,14 @@ def sample_trajectory(traj: Mapping[str, np.ndarray], times: np.ndarray) -> tupl
 
 def emulator_servo_command(model: mujoco.MjModel, qpos: np.ndarray, q: np.ndarray, qd: np.ndarray,
                            qdd: np.ndarray) -> np.ndarray:
-    """``(n, 4)`` trajectory-servo ctrl ``u = q + (kv / kp) qd + (m / kp) qdd`` (module docstring) with ``kp``,
-    ``kv`` of each ``<joint>_trajectory`` actuator and ``m`` the joint-space inertia diagonal of its joint at
-    ``qpos`` (the slider's mass; for the yaw, the whole platform's inertia about the axis)."""
+    """``(n, 4)`` trajectory-servo ctrl ``u = q + (kv / kp) qd + (m qdd + g) / kp`` (module docstring) with ``kp``,
+    ``kv`` of each ``<joint>_trajectory`` actuator, ``m`` the joint-space inertia diagonal of its joint at
+    ``qpos`` (the slider's mass; for the yaw, the whole platform's inertia about the axis) and ``g`` its
+    gravity load there (``qfrc_bias`` at rest: ``m4 g`` on the vertical slider, zero on the others with the
+    pelvis upright), so the vertical slider does not sag by ``g / w^2`` below its trajectory."""
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
+    data.qvel[:] = 0.0
     mujoco.mj_forward(model, data)
     full = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, full)
@@ -190,7 +193,8 @@ def emulator_servo_command(model: mujoco.MjModel, qpos: np.ndarray, q: np.ndarra
         kp, kv = float(act.gainprm[0]), -float(act.biasprm[2])
         dof = int(model.jnt_dofadr[model.joint(joint).id])
         lo, hi = act.ctrlrange
-        u[:, i] = np.clip(q[:, i] + kv / kp * qd[:, i] + full[dof, dof] / kp * qdd[:, i], lo, hi)
+        gravity = float(data.qfrc_bias[dof])  # at rest: the joint's gravity load (the vertical slider's m4 g)
+        u[:, i] = np.clip(q[:, i] + kv / kp * qd[:, i] + (full[dof, dof] * qdd[:, i] + gravity) / kp, lo, hi)
     return u
 
 
