@@ -180,11 +180,13 @@ def test_emulator_sizing_and_actuators(full):
     paper = spec.compile()
     izz = sum(paper.body_inertia[paper.body(n).id][2] for n in names if n.startswith("torso_"))
     assert izz == pytest.approx(3.0 * mass * a * a / (54 * 0.35**2), rel=1e-12)
-    # trajectory control (default): servos in group 3, ctrl in joint units; legs stay the 12 policy actuators
+    # trajectory control (default): servos in group 3 whose target (activation) integrates ctrl, within the joint
+    # range; legs stay the 12 policy actuators
     traj = [model.actuator(T.trajectory_actuator(j)) for j in T.EMULATOR_JOINTS]
     assert all(int(act.group[0]) == T.TRAJECTORY_ACTUATOR_GROUP for act in traj)
     assert [model.actuator(i).name for i in range(model.nu) if model.actuator_group[i] == 0] == list(HOAP3_JOINTS[:12])
-    np.testing.assert_allclose(model.actuator_ctrlrange[traj[1].id], model.jnt_range[model.joint("torso_fore_aft").id])
+    np.testing.assert_allclose(model.actuator_actrange[traj[1].id], model.jnt_range[model.joint("torso_fore_aft").id])
+    assert all(int(act.dyntype[0]) == mujoco.mjtDyn.mjDYN_INTEGRATOR for act in traj)
     policy = build_hoap3_model("emulator", emulator_control="policy")
     assert [policy.actuator(i).name for i in range(12, 16)] == list(T.EMULATOR_JOINTS)
     np.testing.assert_allclose(policy.actuator_ctrlrange[12:], [[-1, 1]] * 4)
@@ -271,9 +273,10 @@ def test_analytic_wrench_in_forward_simulation():
     acts = [model.actuator(T.trajectory_actuator(j)).id for j in T.EMULATOR_JOINTS]
     ranges = np.array([design.ranges[j] for j in T.EMULATOR_JOINTS])
     worst = 0.0
+    omega = np.array([5.0, 7.0, 9.0, 6.0])
     for k in range(400):
         tk = k * model.opt.timestep
-        data.ctrl[acts] = 0.5 * ranges * np.sin(np.array([5.0, 7.0, 9.0, 6.0]) * tk)
+        data.ctrl[acts] = 0.5 * ranges * omega * np.cos(omega * tk)  # the target's rate: target 0.5 r sin(w t)
         mujoco.mj_step(model, data)
         mujoco.mj_forward(model, data)
         w = rppp_wrench(data.qpos[qadr][None], data.qvel[dadr][None], data.qacc[dadr][None], design.params)[0]
@@ -568,8 +571,8 @@ def test_walk_torso_option_layouts_and_steps(option):
 
 def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     """upper_body_motion='gait' swings the arms in anti-phase with the legs; an emulator trajectory becomes the
-    servo command u = q + (kv/kp) qd + (m qdd + g)/kp (checked against the servo's own force law, g the vertical
-    slider's weight)."""
+    servo target u = q + (kv/kp) qd + (m qdd + g)/kp at each tick, ramped by the ctrl (its rate) in between
+    (checked against the servo's own force law, g the vertical slider's weight)."""
     env = gym.make(HOAP3_WALK, upper_body_motion="gait", arm_swing_deg=20.0, trunk_pitch_deg=0.0)
     task = env.unwrapped.task
     table = task.drive.ctrl_table
@@ -596,11 +599,11 @@ def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     model = task.model
     cols = [[model.actuator(i).name for i in range(model.nu)].index(T.trajectory_actuator(j))
             for j in T.EMULATOR_JOINTS]
-    k = 37  # the command of the step starting at tick k, for the middle of that step
-    tm = (k + 0.5) * task.dt % period
+    k = 37  # the servo target at tick k: its rate (ctrl) integrated over the control steps from reset (target 0)
+    tm = k * task.dt % period
     ref = np.array([np.interp(tm, np.append(t, period), np.append(x[:, j], x[0, j]))
                     for x in (q, qd, qdd) for j in range(4)]).reshape(3, 4)
-    u = task.drive.ctrl_table[k, cols]
+    u = task.dt * task.drive.ctrl_table[:k, cols].sum(axis=0)
     design_mass = [T.emulator_design(T.upper_body_inertia(*_nominal_full())).params.inertia]
     for i, joint in enumerate(T.EMULATOR_JOINTS):
         act = model.actuator(T.trajectory_actuator(joint))

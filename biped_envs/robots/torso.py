@@ -396,12 +396,15 @@ def _add_emulator_actuators(spec: mujoco.MjSpec, design: EmulatorDesign, control
         half = design.ranges[joint]
         act = spec.add_actuator(name=trajectory_actuator(joint), target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.group = TRAJECTORY_ACTUATOR_GROUP
+        # the servo target is the actuator's activation, integrating ctrl (a target rate): a control step's
+        # constant ctrl ramps the target, so a moving trajectory is not a staircase at the control rate
+        act.dyntype = mujoco.mjtDyn.mjDYN_INTEGRATOR
         act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
         act.gainprm[0] = kp
         act.biasprm[0], act.biasprm[1], act.biasprm[2] = 0.0, -kp, -kv
-        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.ctrlrange = [-half, half]
+        act.actlimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.actrange = [-half, half]
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-design.force_limits[joint], design.force_limits[joint]]
 
@@ -427,9 +430,12 @@ def emulator_torso(
 
     Args:
         control: ``"trajectory"``: each joint gets a position servo ``<joint>_trajectory`` in actuator group
-            :data:`TRAJECTORY_ACTUATOR_GROUP` whose ``ctrl`` is the joint target in m / rad (a prescribed
-            trajectory fed at run time, not a policy action; the critically damped servo lags by about
-            ``kv / kp = 2 / w``); ``"policy"``: actuators named like the joints, configured like the robot's
+            :data:`TRAJECTORY_ACTUATOR_GROUP`, ``force = kp (act - q) - kv qd``, whose target ``act`` (m / rad,
+            within the joint range, 0 at reset) integrates ``ctrl`` (m/s, rad/s: MuJoCo's integrator
+            dynamics, so a control step's constant ctrl ramps the target linearly; a piecewise-constant target
+            would leave a sawtooth error ``+-qd dt / 2`` at the control rate, ``kp qd dt / 2`` of force: about
+            10 N m on TEO's yaw).  A prescribed trajectory fed at run time, not a policy action; the critically
+            damped servo lags by about ``kv / kp = 2 / w`` unless the target leads (walk_torso); ``"policy"``: actuators named like the joints, configured like the robot's
             (``actuation``: normalized position servos or motors), i.e. actions.  For an exact reproduction of a
             wrench drive the ``"policy"`` motors (``actuation="torque"``) with inverse-dynamics torques.
         actuation: ``"position"`` or ``"torque"`` (used with ``control="policy"``).

@@ -20,7 +20,9 @@ Kwargs of ``biped_envs/HOAP3Walk-v0`` and ``biped_envs/TEOWalk-v0`` (validated h
   (s: the motion repeats with it); without it the emulator holds q = 0 (a rigid body with the upper body's
   mass and CoM).  The servo command is the computed-torque inverse of the critically damped servo
   ``m qdd + g = kp (u - q) - kv qd`` (``g``: the joint's gravity load): ``u = q + (kv / kp) qd + (m qdd + g) / kp``,
-  so a free joint tracks the trajectory without the servo lag or the vertical slider's sag.
+  so a free joint tracks the trajectory without the servo lag or the vertical slider's sag; ``u`` is given at
+  the control ticks and ramps linearly between them (the servo's target integrates its ctrl,
+  :func:`biped_envs.robots.torso.emulator_torso`).
 """
 
 from __future__ import annotations
@@ -192,7 +194,7 @@ def emulator_servo_command(model: mujoco.MjModel, qpos: np.ndarray, q: np.ndarra
         act = model.actuator(torso_variants.trajectory_actuator(joint))
         kp, kv = float(act.gainprm[0]), -float(act.biasprm[2])
         dof = int(model.jnt_dofadr[model.joint(joint).id])
-        lo, hi = act.ctrlrange
+        lo, hi = act.actrange
         gravity = float(data.qfrc_bias[dof])  # at rest: the joint's gravity load (the vertical slider's m4 g)
         u[:, i] = np.clip(q[:, i] + kv / kp * qd[:, i] + (full[dof, dof] * qdd[:, i] + gravity) / kp, lo, hi)
     return u
@@ -219,8 +221,9 @@ def torso_drive(model: mujoco.MjModel, options: TorsoOptions, nominal_ctrl: np.n
     """Which actuators the action drives and the task's ctrl table for the others (module docstring).
 
     Prescribed joints: the upper body's servos with ``upper_body_motion="gait"`` (targets: the start stance plus
-    :func:`swing_targets` of :func:`gait_swing`, at each tick) and the emulator's trajectory servos (the
-    :func:`emulator_servo_command` of the trajectory at the middle of each control step; q = 0 without one).
+    :func:`swing_targets` of :func:`gait_swing`, at each tick) and the emulator's trajectory servos (their
+    ctrl is the target's rate: the target, their activation, ramps over each control step from the
+    :func:`emulator_servo_command` of the trajectory at its start to that at its end; q = 0 without one).
     """
     nu = model.nu
     names = [model.actuator(i).name for i in range(nu)]
@@ -242,10 +245,11 @@ def torso_drive(model: mujoco.MjModel, options: TorsoOptions, nominal_ctrl: np.n
         cols = [names.index(torso_variants.trajectory_actuator(j)) for j in torso_variants.EMULATOR_JOINTS]
         if options.trajectory is None:
             table[:, cols] = 0.0
-        else:
-            times = (np.arange(n_ticks) + 0.5) * dt
+        else:  # the target ramps from the command at each tick to the next one's (target 0 at reset)
+            times = np.arange(1, n_ticks + 1) * dt
             q, qd, qdd = sample_trajectory(options.trajectory, times)
-            table[:, cols] = emulator_servo_command(model, start_qpos, q, qd, qdd)
+            u = emulator_servo_command(model, start_qpos, q, qd, qdd)
+            table[:, cols] = np.diff(np.vstack([np.zeros((1, len(cols))), u]), axis=0) / dt
         prescribed[cols] = True
     action = np.flatnonzero(~prescribed)
     return TorsoDrive(action, table if prescribed.any() else None)
