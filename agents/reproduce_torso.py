@@ -24,7 +24,10 @@ direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
    ``torso="rigid"``; the emulator's measured wrench against the full torso's, per component RMS error as a
    fraction of the full torso's range (Figs. 9-10); pelvis trajectory and ZMP of the three options.  Also both
    torsos moved along the full walk's recorded pelvis motion (:func:`moving_base_wrench`), which compares the
-   mechanisms without the closed-loop walks' own difference.
+   mechanisms without the closed-loop walks' own difference; the closed-loop comparison without the samples
+   within :data:`IMPACT_WINDOW` of any touch-down (the impacts' spikes, shifted by the walks' touch-down
+   timing); and the full torso's walk again with its gait-motion amplitudes changed by :data:`PERTURBATION`,
+   the closed loop's own sensitivity to a negligible change of the upper body's motion.
 5. **Negative results**: RR (inputs My, Mz) and RPP (inputs My, Fy, Fz) with the paper's Tables 1-2 scaled to the
    robot like the emulator (masses x M / 54 kg, lengths x a / 0.35 m, inertias x both), on the same target:
    per-component relative RMS error (:func:`reproduction_table`).
@@ -48,6 +51,10 @@ PAPER_NAMES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 INPUTS: tuple[str, ...] = ("Fx", "Fy", "Fz", "My")
 COUPLED: tuple[str, ...] = ("Mx", "Mz")
 TARGET_REL_RMS = 0.10
+#: half-width (s) of the windows around touch-downs left out by the impact-excluded comparison
+IMPACT_WINDOW = 0.05
+#: relative change of the full torso's gait-motion amplitudes in the closed-loop sensitivity walk
+PERTURBATION = 5e-4
 
 
 def fixed_base_wrench(model: Any, start_qpos: np.ndarray, qpos: np.ndarray, dt: float,
@@ -125,6 +132,48 @@ def moving_base_wrench(model: Any, qpos: np.ndarray, dt: float) -> np.ndarray:
     return out
 
 
+def instant_base_wrench(model: Any, qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray) -> np.ndarray:
+    """(N, 6) waist wrench (pelvis frame, package axes) by inverse dynamics (``mj_inverse``) at the given
+    states and accelerations, e.g. a walk's instantaneous ones (impacts included, unlike the smoothing
+    finite differences of :func:`moving_base_wrench`)."""
+    import mujoco
+
+    from biped_envs.robots.torso import waist_wrench
+
+    data = mujoco.MjData(model)
+    out = np.empty((qpos.shape[0], 6))
+    for k in range(qpos.shape[0]):
+        data.qpos[:], data.qvel[:], data.qacc[:] = qpos[k], qvel[k], qacc[k]
+        mujoco.mj_inverse(model, data)
+        mujoco.mj_rnePostConstraint(model, data)
+        out[k] = waist_wrench(model, data)
+    return out
+
+
+def _transfer_state(source: Any, target: Any, state: tuple[np.ndarray, np.ndarray, np.ndarray],
+                    extra: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]) -> tuple[np.ndarray, ...]:
+    """(qpos, qvel, qacc) of ``target`` from ``state`` of ``source`` as :func:`_transfer_qpos`, velocities and
+    accelerations too (``extra``: name -> (q, qd, qdd), each (N,))."""
+    import mujoco
+
+    qpos, qvel, qacc = state
+    n = qpos.shape[0]
+    out = (np.tile(target.qpos0, (n, 1)), np.zeros((n, target.nv)), np.zeros((n, target.nv)))
+    for j in range(target.njnt):
+        name = target.joint(j).name
+        width, dofs = {0: (7, 6), 1: (4, 3)}.get(int(target.jnt_type[j]), (1, 1))
+        a, d = int(target.jnt_qposadr[j]), int(target.jnt_dofadr[j])
+        if name in extra:
+            for arr, x, col in zip(out, extra[name], (a, d, d)):
+                arr[:, col] = x
+        elif mujoco.mj_name2id(source, mujoco.mjtObj.mjOBJ_JOINT, name) >= 0:
+            b, e = int(source.jnt_qposadr[source.joint(name).id]), int(source.jnt_dofadr[source.joint(name).id])
+            out[0][:, a:a + width] = qpos[:, b:b + width]
+            out[1][:, d:d + dofs] = qvel[:, e:e + dofs]
+            out[2][:, d:d + dofs] = qacc[:, e:e + dofs]
+    return out
+
+
 def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, np.ndarray]) -> np.ndarray:
     """(N, target.nq) qpos of ``target``: the joints both models share from ``qpos`` (of ``source``), the
     joints of ``extra`` (name -> (N,)) from it, the rest at ``target.qpos0``."""
@@ -145,7 +194,8 @@ def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, 
 
 def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     """One ``zmp-preview`` episode; per control step the waist wrench (pelvis frame, package axes), qpos, pelvis
-    position, ZMP and its reference, and the emulator's joint positions if it has them."""
+    position, ZMP and its reference, the feet's normal forces, the emulator's joint positions if it has them;
+    ``touch_downs``: the times a foot's normal force rises from zero (touch-downs and contact bounces)."""
     import gymnasium as gym
     import mujoco
 
@@ -161,7 +211,7 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     policy = make_policy("zmp-preview", env)
     pelvis = model.body("pelvis").id
     emu = [model.joint(j).id for j in EMULATOR_JOINTS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0]
-    keys = ("t", "wrench", "qpos", "pelvis", "zmp", "zmp_ref", "q_emulator")
+    keys = ("t", "wrench", "qpos", "qvel", "qacc", "pelvis", "zmp", "zmp_ref", "q_emulator", "foot_force")
     rec: dict[str, list] = {k: [] for k in keys}
     obs, _ = env.reset(seed=0)
     start, info, terminated = True, {}, False
@@ -173,16 +223,21 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         mujoco.mj_forward(model, data)
         mujoco.mj_rnePostConstraint(model, data)
         rec["qpos"].append(data.qpos.copy())
+        rec["qvel"].append(data.qvel.copy())
+        rec["qacc"].append(data.qacc.copy())
         rec["wrench"].append(waist_wrench(model, data))
         rec["t"].append(data.time)
         rec["pelvis"].append(data.xpos[pelvis].copy())
         rec["zmp"].append(np.asarray(info["zmp"], float).copy())
         rec["zmp_ref"].append(np.asarray(info["zmp_reference"], float).copy())
         rec["q_emulator"].append(data.qpos[model.jnt_qposadr[emu]].copy() if emu else np.zeros(0))
+        rec["foot_force"].append(np.asarray(info["normal_force"], float).copy())
         if terminated or truncated:
             break
     out: dict[str, Any] = {k: np.asarray(v) for k, v in rec.items()}
     err = out["zmp"] - out["zmp_ref"]
+    loaded = out["foot_force"] > 0.0  # N, per foot
+    out["touch_downs"] = out["t"][np.flatnonzero((loaded[1:] & ~loaded[:-1]).any(axis=1)) + 1]
     out.update({"fell": bool(terminated), "steps_completed": int(info["steps_completed"]),
                 "plan_steps": int(task.plan.n_steps), "dt": task.dt,
                 "gait_period": 2.0 * (task.settings.single_support + task.settings.double_support),
@@ -222,6 +277,22 @@ def _rel_rms(model: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Per column RMS(model - target) / (max - min of target)."""
     span = target.max(axis=0) - target.min(axis=0)
     return np.sqrt(np.mean((model - target) ** 2, axis=0)) / np.where(span > 0, span, 1.0)
+
+
+def _impact_excluded(t: np.ndarray, *touch_downs: np.ndarray, window: float = IMPACT_WINDOW) -> np.ndarray:
+    """Mask of the samples ``t`` farther than ``window`` from every touch-down time of every walk."""
+    keep = np.ones(t.size, dtype=bool)
+    for td in touch_downs:
+        for x in td:
+            keep &= np.abs(t - x) > window
+    return keep
+
+
+def _touch_down_shift_ms(reference: np.ndarray, other: np.ndarray) -> float:
+    """Mean |time| (ms) from each touch-down of ``reference`` to the nearest one of ``other``."""
+    if reference.size == 0 or other.size == 0:
+        return float("nan")
+    return float(1000 * np.mean(np.min(np.abs(reference[:, None] - other[None, :]), axis=1)))
 
 
 def _coupling_residuals(w_paper: np.ndarray) -> dict[str, float]:
@@ -310,10 +381,23 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     _check_walk("torso='emulator'", env_id, emu)
     rigid = walk(env_id, {"torso": "rigid"})
     _check_walk("torso='rigid'", env_id, rigid)
-    n = min(len(t), len(emu["t"]), len(rigid["t"]))
+    # the closed loop's own sensitivity: the full torso again, its gait-motion amplitudes changed by 0.05 %
+    say("[paper-torso] sensitivity: torso='full' with the gait-motion amplitudes x (1 + 5e-4)")
+    amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
+    perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **amplitudes})
+    _check_walk("torso='full' (perturbed)", env_id, perturbed)
+    n = min(len(t), len(emu["t"]), len(rigid["t"]), len(perturbed["t"]))
     paper_emu = package_to_paper(emu["wrench"][:n])
+    paper_rigid = package_to_paper(rigid["wrench"][:n])
     rel = _rel_rms(paper_emu, paper_full[:n])
-    rel_rigid = _rel_rms(package_to_paper(rigid["wrench"][:n]), paper_full[:n])
+    rel_rigid = _rel_rms(paper_rigid, paper_full[:n])
+    rel_perturbed = _rel_rms(package_to_paper(perturbed["wrench"][:n]), paper_full[:n])
+    span = paper_full[:n].max(axis=0) - paper_full[:n].min(axis=0)
+    keep = _impact_excluded(t[:n], full["touch_downs"], emu["touch_downs"])
+    keep_rigid = _impact_excluded(t[:n], full["touch_downs"], rigid["touch_downs"])
+    rel_excl = np.sqrt(np.mean((paper_emu - paper_full[:n])[keep] ** 2, axis=0)) / span
+    rel_excl_rigid = np.sqrt(np.mean((paper_rigid - paper_full[:n])[keep_rigid] ** 2, axis=0)) / span
+    tracking = np.sqrt(np.mean((emu["q_emulator"][:n] - sol.q[:n]) ** 2, axis=0))
     rel_fixed = _rel_rms(package_to_paper(w_fixed), package_to_paper(target))
     residual = _coupling_residuals(paper_full)
     # the same comparison on one pelvis motion: the full walk's, both torsos moved along it (inverse dynamics)
@@ -323,6 +407,13 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         zip(EMULATOR_JOINTS, sol.q.T))), dt)
     same_rigid = moving_base_wrench(rigid_model, _transfer_qpos(model, rigid_model, full["qpos"], {}), dt)
     rel_same = _rel_rms(package_to_paper(same_emu), package_to_paper(same_full))
+    # the same with the walk's instantaneous pelvis accelerations (impacts), not their finite differences
+    state = (full["qpos"], full["qvel"], full["qacc"])
+    inst_emu = instant_base_wrench(emu_model, *_transfer_state(model, emu_model, state, {
+        j: (sol.q[:, i], sol.qd[:, i], sol.qdd[:, i]) for i, j in enumerate(EMULATOR_JOINTS)}))
+    inst_rigid = instant_base_wrench(rigid_model, *_transfer_state(model, rigid_model, state, {}))
+    rel_inst = _rel_rms(package_to_paper(inst_emu), paper_full)
+    rel_inst_rigid = _rel_rms(package_to_paper(inst_rigid), paper_full)
     rel_same_rigid = _rel_rms(package_to_paper(same_rigid), package_to_paper(same_full))
 
     def diff_mm(x: dict, key: str) -> float:
@@ -330,8 +421,9 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         return float(1000 * np.sqrt(np.mean(np.sum(d ** 2, axis=1))))
 
     lower = {name: {"zmp_rms_mm": x["zmp_rms_mm"], "zmp_diff_rms_mm": diff_mm(x, "zmp"),
-                    "pelvis_diff_rms_mm": diff_mm(x, "pelvis"), "steps_completed": x["steps_completed"]}
-             for name, x in (("full", full), ("rigid", rigid), ("emulator", emu))}
+                    "pelvis_diff_rms_mm": diff_mm(x, "pelvis"), "steps_completed": x["steps_completed"],
+                    "touch_down_shift_ms": _touch_down_shift_ms(full["touch_downs"], x["touch_downs"])}
+             for name, x in (("full", full), ("full, perturbed", perturbed), ("rigid", rigid), ("emulator", emu))}
 
     # negative results: RR and RPP (scaled Tables 1-2) and the RPPP on the same fixed-base target
     mech = scaled_mechanisms(body.mass, a)
@@ -356,9 +448,20 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "pelvis_diff_rms_mm_emulator": lower["emulator"]["pelvis_diff_rms_mm"],
         "pelvis_diff_rms_mm_rigid": lower["rigid"]["pelvis_diff_rms_mm"],
         **{f"rel_rms_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_rigid)},
+        **{f"rel_rms_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_excl)},
+        **{f"rel_rms_rigid_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_excl_rigid)},
+        **{f"rel_rms_full_perturbed_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_perturbed)},
+        "impact_window_s": IMPACT_WINDOW, "impact_excluded_kept_fraction": float(keep.mean()),
+        "pelvis_diff_rms_mm_full_perturbed": lower["full, perturbed"]["pelvis_diff_rms_mm"],
+        "touch_down_shift_ms_emulator": lower["emulator"]["touch_down_shift_ms"],
+        "touch_down_shift_ms_rigid": lower["rigid"]["touch_down_shift_ms"],
+        "touch_down_shift_ms_full_perturbed": lower["full, perturbed"]["touch_down_shift_ms"],
+        "emulator_tracking_rms": dict(zip(EMULATOR_JOINTS, tracking.tolist())),
         **{f"rel_rms_fixed_base_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_fixed)},
         **{f"rel_rms_same_base_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_same)},
         **{f"rel_rms_same_base_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_same_rigid)},
+        **{f"rel_rms_same_base_instant_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_inst)},
+        **{f"rel_rms_same_base_instant_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_inst_rigid)},
         **{f"coupling_residual_{c}": v for c, v in residual.items()},
         "periodicity": dict(zip(EMULATOR_JOINTS, periodic)),
         "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
@@ -417,17 +520,36 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "|---|---|---|---|---|---|---|",
         "| emulator (walk replay) | " + " | ".join(_fmt(m[f"rel_rms_{c}"]) for c in PAPER_NAMES) + " |",
         "| rigid torso (walk) | " + " | ".join(_fmt(m[f"rel_rms_rigid_{c}"]) for c in PAPER_NAMES) + " |",
+        f"| emulator (walk), touch-downs ± {m['impact_window_s'] * 1000:.0f} ms left out | " + " | ".join(
+            _fmt(m[f"rel_rms_impact_excluded_{c}"]) for c in PAPER_NAMES) + " |",
+        f"| rigid (walk), touch-downs ± {m['impact_window_s'] * 1000:.0f} ms left out | " + " | ".join(
+            _fmt(m[f"rel_rms_rigid_impact_excluded_{c}"]) for c in PAPER_NAMES) + " |",
+        "| full torso, gait amplitudes x (1 + 5e-4) (walk) | " + " | ".join(
+            _fmt(m[f"rel_rms_full_perturbed_{c}"]) for c in PAPER_NAMES) + " |",
         "| emulator on the full walk's pelvis motion | " + " | ".join(
             _fmt(m[f"rel_rms_same_base_{c}"]) for c in PAPER_NAMES) + " |",
         "| rigid on the full walk's pelvis motion | " + " | ".join(
             _fmt(m[f"rel_rms_same_base_rigid_{c}"]) for c in PAPER_NAMES) + " |",
+        "| emulator on the full walk's pelvis, instantaneous accelerations | " + " | ".join(
+            _fmt(m[f"rel_rms_same_base_instant_{c}"]) for c in PAPER_NAMES) + " |",
+        "| rigid on the full walk's pelvis, instantaneous accelerations | " + " | ".join(
+            _fmt(m[f"rel_rms_same_base_instant_rigid_{c}"]) for c in PAPER_NAMES) + " |",
         "| RPPP fixed base vs target | " + " | ".join(_fmt(m[f"rel_rms_fixed_base_{c}"]) for c in PAPER_NAMES)
         + " |",
         "",
-        "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table). "
-        "Rows 3-4: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
-        "the emulator on its solved joint trajectories), so only the mechanisms differ. Row 5: the emulator "
-        "on a fixed base (the paper's setting) against the fixed-base target.",
+        "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table); "
+        "rows 3-4 the same without the samples within the window around any touch-down of either walk "
+        f"({_fmt(m['impact_excluded_kept_fraction'])} of the samples kept); row 5: the full torso's walk again with "
+        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. "
+        "Rows 6-7: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
+        "the emulator on its solved joint trajectories), so only the mechanisms differ; the pelvis' velocities "
+        "and accelerations are central differences at the control step, which smooth the touch-down impacts. "
+        "Rows 8-9: the same with the full walk's instantaneous pelvis velocities and accelerations (impacts "
+        "included; against the measured wrench). Row 10: the emulator on a fixed base (the paper's setting) "
+        "against the fixed-base target.",
+        "",
+        "Emulator joint tracking in the walk (RMS of measured - solved): " + ", ".join(
+            f"{j} {v:.2e}" for j, v in m["emulator_tracking_rms"].items()) + " (rad, m).",
         "",
         "Targets: " + ", ".join(f"{k}: {'met' if v else 'NOT met'}" for k, v in targets.items()) + ".",
         "",
@@ -437,12 +559,13 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "",
         "## Lower body across the torso options",
         "",
-        "| torso | steps | ZMP tracking RMS (mm) | ZMP diff vs full RMS (mm) | pelvis diff vs full RMS (mm) |",
-        "|---|---|---|---|---|",
+        "| torso | steps | ZMP tracking RMS (mm) | ZMP diff vs full RMS (mm) | pelvis diff vs full RMS (mm) | "
+        "touch-down shift vs full (ms, mean) |",
+        "|---|---|---|---|---|---|",
     ]
     for name, v in lower.items():
         lines.append(f"| {name} | {v['steps_completed']} | {v['zmp_rms_mm']:.2f} | {v['zmp_diff_rms_mm']:.3f} | "
-                     f"{v['pelvis_diff_rms_mm']:.3f} |")
+                     f"{v['pelvis_diff_rms_mm']:.3f} | {v['touch_down_shift_ms']:.1f} |")
     lines += [
         "",
         "## Which components each mechanism reproduces (paper sections 4.1-4.3)",

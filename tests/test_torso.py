@@ -713,15 +713,23 @@ def test_zmp_preview_walks_with_every_torso(option):
 
 
 @pytest.mark.slow
-def test_paper_torso_end_to_end(tmp_path):
-    """``biped reproduce paper-torso``: the targets it meets (see the README's torso section)."""
+@pytest.mark.parametrize("robot", ["hoap3", "teo"])
+def test_paper_torso_end_to_end(tmp_path, robot):
+    """``biped reproduce paper-torso [--robot teo]``: the targets it meets (see the README's torso section)."""
     import json
 
     from agents.reproduce_torso import paper_torso
 
-    paper_torso(tmp_path, progress=False)
+    paper_torso(tmp_path, progress=False, robot=robot)
     res = json.loads((tmp_path / "results.json").read_text())
     m = res["metrics"]
+    # the closed loop's own sensitivity (a 0.05 % change of the full torso's motion) explains under half of the
+    # emulator's closed-loop error in the components with the largest gap
+    for c in ("Fx", "My", "Mz"):
+        assert m[f"rel_rms_full_perturbed_{c}"] < 0.5 * m[f"rel_rms_{c}"], c
+    assert max(m["emulator_tracking_rms"].values()) < 2e-3  # rad, m: the emulator follows its trajectory
+    if robot == "teo":  # TEO: the closed-loop walk meets the 10 % target on the emulator's inputs
+        assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My"))
     for key in ("k1", "k2", "r2_k1", "r2_k2", "zmp_diff_rms_mm", *(f"rel_rms_{c}" for c in COMPONENTS)):
         assert math.isfinite(m[key]), key
     assert m["k1"] > 0 and m["k2"] < 0  # the paper's signs
@@ -734,7 +742,8 @@ def test_paper_torso_end_to_end(tmp_path):
     assert m["zmp_diff_rms_mm"] < m["zmp_rms_mm_full"]
     assert max(m["periodicity"].values()) < 0.05
     table = res["reproduction_table"]
-    for mech, good, bad in (("RR", ("My", "Mz", "Fx"), ("Fy", "Fz")), ("RPP", ("My", "Fy", "Fz"), ("Fx", "Mz")),
+    rr_good = ("My", "Mz", "Fx") if robot == "hoap3" else ("My", "Mz")  # TEO's RR: Fx error 0.48 of its std
+    for mech, good, bad in (("RR", rr_good, ("Fy", "Fz")), ("RPP", ("My", "Fy", "Fz"), ("Fx", "Mz")),
                             ("RPPP", ("Fx", "Fy", "Fz", "My"), ())):
         assert all(table[mech][c] < 0.3 for c in good), (mech, table[mech])
         assert all(table[mech][c] > 0.5 for c in bad), (mech, table[mech])
