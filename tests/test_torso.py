@@ -180,11 +180,13 @@ def test_emulator_sizing_and_actuators(full):
     paper = spec.compile()
     izz = sum(paper.body_inertia[paper.body(n).id][2] for n in names if n.startswith("torso_"))
     assert izz == pytest.approx(3.0 * mass * a * a / (54 * 0.35**2), rel=1e-12)
-    # trajectory control (default): servos in group 3, ctrl in joint units; legs stay the 12 policy actuators
+    # trajectory control (default): servos in group 3 whose target (activation) integrates ctrl, within the joint
+    # range; legs stay the 12 policy actuators
     traj = [model.actuator(T.trajectory_actuator(j)) for j in T.EMULATOR_JOINTS]
     assert all(int(act.group[0]) == T.TRAJECTORY_ACTUATOR_GROUP for act in traj)
     assert [model.actuator(i).name for i in range(model.nu) if model.actuator_group[i] == 0] == list(HOAP3_JOINTS[:12])
-    np.testing.assert_allclose(model.actuator_ctrlrange[traj[1].id], model.jnt_range[model.joint("torso_fore_aft").id])
+    np.testing.assert_allclose(model.actuator_actrange[traj[1].id], model.jnt_range[model.joint("torso_fore_aft").id])
+    assert all(int(act.dyntype[0]) == mujoco.mjtDyn.mjDYN_INTEGRATOR for act in traj)
     policy = build_hoap3_model("emulator", emulator_control="policy")
     assert [policy.actuator(i).name for i in range(12, 16)] == list(T.EMULATOR_JOINTS)
     np.testing.assert_allclose(policy.actuator_ctrlrange[12:], [[-1, 1]] * 4)
@@ -271,9 +273,10 @@ def test_analytic_wrench_in_forward_simulation():
     acts = [model.actuator(T.trajectory_actuator(j)).id for j in T.EMULATOR_JOINTS]
     ranges = np.array([design.ranges[j] for j in T.EMULATOR_JOINTS])
     worst = 0.0
+    omega = np.array([5.0, 7.0, 9.0, 6.0])
     for k in range(400):
         tk = k * model.opt.timestep
-        data.ctrl[acts] = 0.5 * ranges * np.sin(np.array([5.0, 7.0, 9.0, 6.0]) * tk)
+        data.ctrl[acts] = 0.5 * ranges * omega * np.cos(omega * tk)  # the target's rate: target 0.5 r sin(w t)
         mujoco.mj_step(model, data)
         mujoco.mj_forward(model, data)
         w = rppp_wrench(data.qpos[qadr][None], data.qvel[dadr][None], data.qacc[dadr][None], design.params)[0]
@@ -568,7 +571,8 @@ def test_walk_torso_option_layouts_and_steps(option):
 
 def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     """upper_body_motion='gait' swings the arms in anti-phase with the legs; an emulator trajectory becomes the
-    servo command u = q + (kv/kp) qd + (m/kp) qdd (checked against the servo's own force law)."""
+    servo target u = q + (kv/kp) qd + (m qdd + g)/kp at each tick, ramped by the ctrl (its rate) in between
+    (checked against the servo's own force law, g the vertical slider's weight)."""
     env = gym.make(HOAP3_WALK, upper_body_motion="gait", arm_swing_deg=20.0, trunk_pitch_deg=0.0)
     task = env.unwrapped.task
     table = task.drive.ctrl_table
@@ -595,18 +599,20 @@ def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     model = task.model
     cols = [[model.actuator(i).name for i in range(model.nu)].index(T.trajectory_actuator(j))
             for j in T.EMULATOR_JOINTS]
-    k = 37  # the command of the step starting at tick k, for the middle of that step
-    tm = (k + 0.5) * task.dt % period
+    k = 37  # the servo target at tick k: its rate (ctrl) integrated over the control steps from reset (target 0)
+    tm = k * task.dt % period
     ref = np.array([np.interp(tm, np.append(t, period), np.append(x[:, j], x[0, j]))
                     for x in (q, qd, qdd) for j in range(4)]).reshape(3, 4)
-    u = task.drive.ctrl_table[k, cols]
+    u = task.dt * task.drive.ctrl_table[:k, cols].sum(axis=0)
     design_mass = [T.emulator_design(T.upper_body_inertia(*_nominal_full())).params.inertia]
     for i, joint in enumerate(T.EMULATOR_JOINTS):
         act = model.actuator(T.trajectory_actuator(joint))
         kp, kv = act.gainprm[0], -act.biasprm[2]
-        if i > 0:
+        if i > 0:  # the slider's mass; the vertical slider also carries its weight m4 g (pelvis upright)
             m = model.body_mass[model.body(f"{joint}_slider").id]
-            assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + m / kp * ref[2, i], rel=1e-9)
+            weight = m * -model.opt.gravity[2] if joint == "torso_vertical" else 0.0
+            assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + (m * ref[2, i] + weight) / kp,
+                                         rel=1e-6, abs=1e-9)
         else:  # the yaw: the whole platform's inertia about the axis (the emulator design's I at q = 0)
             assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + design_mass[0] / kp * ref[2, i],
                                          rel=1e-6)
@@ -707,15 +713,23 @@ def test_zmp_preview_walks_with_every_torso(option):
 
 
 @pytest.mark.slow
-def test_paper_torso_end_to_end(tmp_path):
-    """``biped reproduce paper-torso``: the targets it meets (see the README's torso section)."""
+@pytest.mark.parametrize("robot", ["hoap3", "teo"])
+def test_paper_torso_end_to_end(tmp_path, robot):
+    """``biped reproduce paper-torso [--robot teo]``: the targets it meets (see the README's torso section)."""
     import json
 
     from agents.reproduce_torso import paper_torso
 
-    paper_torso(tmp_path, progress=False)
+    paper_torso(tmp_path, progress=False, robot=robot)
     res = json.loads((tmp_path / "results.json").read_text())
     m = res["metrics"]
+    # the closed loop's own sensitivity (a 0.05 % change of the full torso's motion) explains under half of the
+    # emulator's closed-loop error in the components with the largest gap
+    for c in ("Fx", "My", "Mz"):
+        assert m[f"rel_rms_full_perturbed_{c}"] < 0.5 * m[f"rel_rms_{c}"], c
+    assert max(m["emulator_tracking_rms"].values()) < 2e-3  # rad, m: the emulator follows its trajectory
+    if robot == "teo":  # TEO: the closed-loop walk meets the 10 % target on the emulator's inputs
+        assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My"))
     for key in ("k1", "k2", "r2_k1", "r2_k2", "zmp_diff_rms_mm", *(f"rel_rms_{c}" for c in COMPONENTS)):
         assert math.isfinite(m[key]), key
     assert m["k1"] > 0 and m["k2"] < 0  # the paper's signs
@@ -728,7 +742,8 @@ def test_paper_torso_end_to_end(tmp_path):
     assert m["zmp_diff_rms_mm"] < m["zmp_rms_mm_full"]
     assert max(m["periodicity"].values()) < 0.05
     table = res["reproduction_table"]
-    for mech, good, bad in (("RR", ("My", "Mz", "Fx"), ("Fy", "Fz")), ("RPP", ("My", "Fy", "Fz"), ("Fx", "Mz")),
+    rr_good = ("My", "Mz", "Fx") if robot == "hoap3" else ("My", "Mz")  # TEO's RR: Fx error 0.48 of its std
+    for mech, good, bad in (("RR", rr_good, ("Fy", "Fz")), ("RPP", ("My", "Fy", "Fz"), ("Fx", "Mz")),
                             ("RPPP", ("Fx", "Fy", "Fz", "My"), ())):
         assert all(table[mech][c] < 0.3 for c in good), (mech, table[mech])
         assert all(table[mech][c] > 0.5 for c in bad), (mech, table[mech])
