@@ -62,3 +62,16 @@ def plot_tracking_and_zmp(trace: dict[str, np.ndarray], joints: Sequence[str], s
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def save_figure(fig: Any, path: Path, names: list[str] | None = None, dpi: int = 110) -> Path:
+    """Lay out ``fig``, write it to ``path`` (PNG), close it and, with ``names``, record the file name there (the
+    report lists of the ``reproduce`` experiments)."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    if names is not None:
+        names.append(Path(path).name)
+    return Path(path)

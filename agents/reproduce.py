@@ -23,7 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .evaluate import evaluate, versions
-from .plots import plot_tracking_and_zmp
+from .plots import plot_tracking_and_zmp, save_figure
 from .policy import make_policy
 from .reproduce_torso import paper_torso
 from .reproduce_walk import thesis_hoap3_walk
@@ -261,10 +261,7 @@ def _squat_figures(ep: dict[str, np.ndarray], out: Path) -> list[str]:
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
     fig.suptitle("TEO knee bends: leg joint trajectories (cf. thesis Fig. 6.6)")
-    fig.tight_layout()
-    fig.savefig(out / "squat_joints.png", dpi=110)
-    plt.close(fig)
-    names.append("squat_joints.png")
+    save_figure(fig, out / "squat_joints.png", names, dpi=110)
     # CoM height: reference vs obtained, and the error
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     axes[0].plot(t, 1000 * ep["com_ref"][:, 2], "k--", lw=1.2, label="reference")
@@ -280,10 +277,7 @@ def _squat_figures(ep: dict[str, np.ndarray], out: Path) -> list[str]:
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle("CoM height reference vs obtained")
-    fig.tight_layout()
-    fig.savefig(out / "squat_com.png", dpi=110)
-    plt.close(fig)
-    names.append("squat_com.png")
+    save_figure(fig, out / "squat_com.png", names, dpi=110)
     # ZMP against the support polygon: x-y, and x / y over time
     fig = plt.figure(figsize=(12, 6))
     ax = fig.add_subplot(1, 2, 1)
@@ -315,10 +309,7 @@ def _squat_figures(ep: dict[str, np.ndarray], out: Path) -> list[str]:
         a.legend(loc="best", fontsize=8)
         if i == 1:
             a.set_xlabel("time (s)")
-    fig.tight_layout()
-    fig.savefig(out / "squat_zmp.png", dpi=110)
-    plt.close(fig)
-    names.append("squat_zmp.png")
+    save_figure(fig, out / "squat_zmp.png", names, dpi=110)
     return names
 
 

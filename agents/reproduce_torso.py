@@ -44,6 +44,8 @@ from typing import Any
 
 import numpy as np
 
+from .plots import save_figure
+
 ROBOTS: dict[str, str] = {"hoap3": "biped_envs/HOAP3Walk-v0", "teo": "biped_envs/TEOWalk-v0"}
 #: paper-axes component names (the report's columns)
 PAPER_NAMES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
@@ -616,10 +618,7 @@ def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid:
             ax.legend(fontsize=7, ncol=3, loc="upper right")
         axes[0].set_title(f"Waist wrench on the upper body, {title}; paper axes")
         axes[-1].set_xlabel("t (s)")
-        fig.tight_layout()
-        fig.savefig(out / fname, dpi=100)
-        plt.close(fig)
-        names.append(fname)
+        save_figure(fig, out / fname, names, dpi=100)
 
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for j, name in enumerate(EMULATOR_JOINTS):
@@ -633,10 +632,7 @@ def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid:
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "emulator_joints.png", dpi=100)
-    plt.close(fig)
-    names.append("emulator_joints.png")
+    save_figure(fig, out / "emulator_joints.png", names, dpi=100)
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, (xi, yi, k, r2, lab) in zip(axes, ((2, 3, couplings["k1"], couplings["r2_k1"], "k1"),
@@ -650,10 +646,7 @@ def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid:
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.suptitle("Couplings Mx = k1 Fz, Mz = k2 Fx (paper eqs. 1-2), full torso")
-    fig.tight_layout()
-    fig.savefig(out / "couplings.png", dpi=100)
-    plt.close(fig)
-    names.append("couplings.png")
+    save_figure(fig, out / "couplings.png", names, dpi=100)
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     for ax, (key, i, lab) in zip(axes, (("zmp", 1, "ZMP y (mm)"), ("zmp", 0, "ZMP x (mm)"),
@@ -667,10 +660,7 @@ def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid:
         ax.legend(fontsize=7, ncol=4)
     axes[-1].set_xlabel("t (s)")
     axes[0].set_title("Lower body across the torso options")
-    fig.tight_layout()
-    fig.savefig(out / "lower_body.png", dpi=100)
-    plt.close(fig)
-    names.append("lower_body.png")
+    save_figure(fig, out / "lower_body.png", names, dpi=100)
     return names
 
 

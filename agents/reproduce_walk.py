@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from .plots import save_figure
+
 ENV_ID = "biped_envs/HOAP3Walk-v0"
 THESIS = {"steps": 12, "step_length": 0.08, "com_height": 0.32, "preview_time": 0.75, "seconds": 18.0}
 #: knee bend kept through the pattern when choosing the multibody walking height (deg)
@@ -165,10 +167,7 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     axes[0].legend(fontsize=7, ncol=3)
     axes[1].set_xlabel("t (s)")
     axes[0].set_title("Cart-table model, CoG height 0.32 m (thesis §6.4.2)")
-    fig.tight_layout()
-    fig.savefig(out / "cart_table_zmp.png", dpi=110)
-    plt.close(fig)
-    names.append("cart_table_zmp.png")
+    save_figure(fig, out / "cart_table_zmp.png", names, dpi=110)
 
     # 2. multibody ZMP vs reference, with and without the second stage
     fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
@@ -191,10 +190,7 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     axes[2].legend(fontsize=7)
     axes[2].grid(alpha=0.3)
     axes[0].set_title(f"MuJoCo HOAP-3 walk, CoM height {w0['com_height']} m")
-    fig.tight_layout()
-    fig.savefig(out / "multibody_zmp.png", dpi=110)
-    plt.close(fig)
-    names.append("multibody_zmp.png")
+    save_figure(fig, out / "multibody_zmp.png", names, dpi=110)
 
     # 3. top view: footprints, ZMP, CoM
     plan = w0["plan"]
@@ -211,10 +207,7 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     ax.set_ylabel("y (m)")
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title("HOAP-3 walk, top view (zmp-preview, no second stage)")
-    fig.tight_layout()
-    fig.savefig(out / "top_view.png", dpi=110)
-    plt.close(fig)
-    names.append("top_view.png")
+    save_figure(fig, out / "top_view.png", names, dpi=110)
 
     # 4. joint trajectories of both legs (thesis Fig. 6.8 style: one panel per joint, right and left columns)
     kinds = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
@@ -232,10 +225,7 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     axes[-1, 0].set_xlabel("t (s)")
     axes[-1, 1].set_xlabel("t (s)")
     fig.suptitle("HOAP-3 leg joints during the 12-step walk (cf. thesis Fig. 6.8)")
-    fig.tight_layout()
-    fig.savefig(out / "joint_trajectories.png", dpi=110)
-    plt.close(fig)
-    names.append("joint_trajectories.png")
+    save_figure(fig, out / "joint_trajectories.png", names, dpi=110)
     return names
 
 

@@ -283,3 +283,25 @@ def test_walking_height_keeps_the_knees_bent():
         knee_up = float(np.degrees(env.unwrapped.task.pattern_joints[:, [3, 9]].min()))
         if knee_up < MIN_WALK_KNEE_DEG:
             raise ValueError(knee_up)
+
+
+@pytest.mark.slow
+def test_reproduce_thesis_hoap3_walk_end_to_end(tmp_path):
+    """`biped reproduce thesis-hoap3-walk` (thesis §6.4.2): the report's contract metrics and figures. The
+    cart-table study at the thesis's 0.32 m tracks within RMS 1 mm and 2 mm per axis; the multibody walk completes
+    the 13 steps (12 + the closing step) with every single-support ZMP sample inside the support polygon."""
+    import json
+
+    from agents.cli import main
+
+    assert main(["reproduce", "thesis-hoap3-walk", "--out", str(tmp_path), "--quiet"]) == 0
+    m = json.loads((tmp_path / "results.json").read_text())["metrics"]
+    assert not m["fell"] and m["steps_completed"] == 13 and m["distance_m"] > 0.9
+    assert m["zmp_rms_mm_cart_table"] <= 1.0
+    assert max(m["cart_table"]["z_c=0.32 m, preview 0.75 s, T=5 ms"]["max_mm_xy"]) <= 2.0
+    assert m["com_height_m"] < m["com_height_straight_legs_m"] < m["com_height_thesis_m"]
+    assert 0.0 < m["zmp_margin_min_mm"] and m["zmp_rms_mm_multibody"] > m["zmp_rms_mm_cart_table"]
+    walk = m["walks"]["preview 0.75 s"]
+    assert walk["single_inside"] == walk["single_samples"] > 0
+    for name in ("report.md", "cart_table_zmp.png", "multibody_zmp.png", "top_view.png", "joint_trajectories.png"):
+        assert (tmp_path / name).stat().st_size > 0
