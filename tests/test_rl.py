@@ -390,7 +390,8 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
     assert ZOO["ppo-dip-balance"][1] == "biped_envs/DoublePendulum-v0"
     cfg = read_run_config(ZOO_DIR / ZOO["ppo-dip-balance"][0])
     assert cfg["residual"] == {"policy": "model-matching", "policy_kwargs": {"kp": [25, 400], "kd": [10, 40]}}
-    assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot",
+                                           "config": "envs/double_pendulum_foot_push_nomargin.yaml"}
     kw = {"task": "balance", "config": "envs/double_pendulum_foot.yaml", "episode_seconds": 4.0}
     m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
                  num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
@@ -401,9 +402,8 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
 def test_shipped_dip_balance_agent_meets_its_claims():
     """The README's claims for ppo-dip-balance, on the README's seeds (episodes 0..49, push sweep K = 3 from seed 0):
     on the free foot it falls less often than LQR and than the ZMP-clipped model matching; it recovers a larger
-    backward (-x) push than both and a larger forward one than LQR (not than model matching: its forward lean costs
-    forward range); on the clamped foot it falls no more than LQR; its minimum ZMP margin on the free foot is larger
-    than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
+    push than both in both directions (+x and -x); on the clamped foot it falls no more than LQR; its minimum ZMP
+    margin on the free foot is larger than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
     from agents.compare import compare, parse_policy_specs
 
     foot = {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
@@ -414,8 +414,8 @@ def test_shipped_dip_balance_agent_meets_its_claims():
     sweep = {p: {d: r["push_sweep"][d]["max_recoverable_impulse"] for d in ("+x", "-x")} for p, r in rows.items()}
     for base in ("lqr", "model-matching"):
         assert agent["metrics"]["fall_rate"] < rows[base]["metrics"]["fall_rate"]
-        assert sweep["ppo-dip-balance"]["-x"] > sweep[base]["-x"]
-    assert sweep["ppo-dip-balance"]["+x"] > sweep["lqr"]["+x"]
+        for direction in ("+x", "-x"):
+            assert sweep["ppo-dip-balance"][direction] > sweep[base][direction]
     result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("ppo-dip-balance-ablation"), 50, seed=0,
                         num_envs=25, env_kwargs=foot, progress=False)
     ablation = result["rows"][0]["metrics"]
