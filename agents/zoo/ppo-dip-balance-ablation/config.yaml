@@ -11,7 +11,7 @@ residual:
     - 10
     - 40
 config:
-  total_timesteps: 700000
+  total_timesteps: 1100000
   num_envs: 16
   vec_env: native
   policy: MlpPolicy
@@ -19,7 +19,7 @@ config:
   env_kwargs:
     task: balance
     base: foot
-    config: envs/double_pendulum_foot_ablation.yaml
+    config: envs/double_pendulum_foot_push_ablation.yaml
   residual_scale: 0.3
   normalize:
     obs: true
@@ -35,9 +35,8 @@ config:
     freq: 50000
     keep: 2
   learning_rate:
-    schedule: linear
-    start: 0.0003
-    end: 0.0
+    schedule: constant
+    value: 0.0002
   n_steps: 128
   batch_size: 1024
   n_epochs: 10
