@@ -398,6 +398,26 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
     assert m["fall_rate"] == 0.0
 
 
+def test_dip_stage2_configs_differ_only_where_documented():
+    """The stage-2 files of ppo-dip-balance and its ablation: each is its stage-1 file with the pushes weighted
+    forward (5-40 N s over -120..120 deg); the agent's turns the ZMP-margin kernel off and keeps the other ZMP terms,
+    the ablation's has all four ZMP weights 0 and otherwise the agent's stage-2 rewards."""
+    import dataclasses
+
+    from biped_envs.config import load_settings
+    from biped_envs.tasks.settings import TaskSettings
+
+    zmp = ("zmp_margin", "zmp_outside", "capture_margin", "zmp_shaping")
+    s1, s1_abl, s2, s2_abl = (load_settings(TaskSettings, f"envs/double_pendulum_foot{s}.yaml")
+                              for s in ("", "_ablation", "_push_nomargin", "_push_ablation"))
+    assert tuple(s2.push.impulse) == (5.0, 40.0) and tuple(s2.push.directions) == (-120.0, 120.0)
+    assert s2.reward_weights["zmp_margin"] == 0.0 and all(s2.reward_weights[t] != 0.0 for t in zmp[1:])
+    assert all(s2_abl.reward_weights[t] == 0.0 for t in zmp)
+    assert dataclasses.replace(s1, push=s2.push, reward_weights=s2.reward_weights) == s2
+    assert dataclasses.replace(s1_abl, push=s2.push) == s2_abl
+    assert dataclasses.replace(s2, reward_weights=s2_abl.reward_weights) == s2_abl
+
+
 @pytest.mark.slow
 def test_shipped_dip_balance_agent_meets_its_claims():
     """The README's claims for ppo-dip-balance, on the README's seeds (episodes 0..49, push sweep K = 3 from seed 0):

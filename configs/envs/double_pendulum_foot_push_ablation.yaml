@@ -1,5 +1,5 @@
 # biped_envs/DoublePendulum-v0 on the free foot, fine-tuning file for ppo-dip-balance-ablation:
-# double_pendulum_foot_push.yaml with the ZMP-stability reward weights (zmp_margin, zmp_outside, capture_margin,
+# double_pendulum_foot_push_nomargin.yaml with the ZMP-stability reward weights (zmp_margin, zmp_outside, capture_margin,
 # zmp_shaping) set to 0.
 timestep: 0.002            # s, the thesis's sample time (§5.3)
 frame_skip: 5              # control at 100 Hz (a policy step every 10 ms)

@@ -1,9 +1,8 @@
-# biped_envs/DoublePendulum-v0 on the free foot, fine-tuning file for ppo-dip-balance: double_pendulum_foot.yaml
-# with pushes weighted forward (impulse 5-40 N s, direction -120..120 deg: x component +40..-20 N s), so that
-# training pushes reach the forward sweep range (~32 N s); evaluation stays on double_pendulum_foot.yaml.
-# double_pendulum_foot_push_ablation.yaml is this file with the four ZMP-stability weights 0.
-# double_pendulum_foot_push_nomargin.yaml: the ZMP-margin kernel off, the other ZMP terms on (outside-sole penalty,
-# capture-point margin, shaping).
+# biped_envs/DoublePendulum-v0 on the free foot, stage 2 of ppo-dip-balance (fine-tuning from the stage-1 model):
+# double_pendulum_foot.yaml with pushes weighted forward (impulse 5-40 N s, direction -120..120 deg: x component
+# +40..-20 N s), so that training pushes reach the forward sweep range (~32 N s), and the ZMP-margin kernel off (it
+# paid for keeping toe margin unused); the outside-sole penalty, capture-point margin and shaping stay on.
+# Evaluation stays on double_pendulum_foot.yaml. double_pendulum_foot_push_ablation.yaml: this file, ZMP weights 0.
 timestep: 0.002            # s, the thesis's sample time (§5.3)
 frame_skip: 5              # control at 100 Hz (a policy step every 10 ms)
 episode_seconds: 8.0       # the thesis's DIP test lasts 8 s
