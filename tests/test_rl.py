@@ -414,20 +414,40 @@ def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():
     assert ZOO["ppo-dip-balance"][1] == "biped_envs/DoublePendulum-v0"
     cfg = read_run_config(ZOO_DIR / ZOO["ppo-dip-balance"][0])
     assert cfg["residual"] == {"policy": "model-matching", "policy_kwargs": {"kp": [25, 400], "kd": [10, 40]}}
-    assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    assert cfg["config"]["env_kwargs"] == {"task": "balance", "base": "foot",
+                                           "config": "envs/double_pendulum_foot_push_nomargin.yaml"}
     kw = {"task": "balance", "config": "envs/double_pendulum_foot.yaml", "episode_seconds": 4.0}
     m = evaluate("biped_envs/DoublePendulum-v0", lambda env: make_policy("ppo-dip-balance", env), episodes=4, seed=0,
                  num_envs=4, env_kwargs=kw, progress=False)["result"]["metrics"]
     assert m["fall_rate"] == 0.0
 
 
+def test_dip_stage2_configs_differ_only_where_documented():
+    """The stage-2 files of ppo-dip-balance and its ablation: each is its stage-1 file with the pushes weighted
+    forward (5-40 N s over -120..120 deg); the agent's turns the ZMP-margin kernel off and keeps the other ZMP terms,
+    the ablation's has all four ZMP weights 0 and otherwise the agent's stage-2 rewards."""
+    import dataclasses
+
+    from biped_envs.config import load_settings
+    from biped_envs.tasks.settings import TaskSettings
+
+    zmp = ("zmp_margin", "zmp_outside", "capture_margin", "zmp_shaping")
+    s1, s1_abl, s2, s2_abl = (load_settings(TaskSettings, f"envs/double_pendulum_foot{s}.yaml")
+                              for s in ("", "_ablation", "_push_nomargin", "_push_ablation"))
+    assert tuple(s2.push.impulse) == (5.0, 40.0) and tuple(s2.push.directions) == (-120.0, 120.0)
+    assert s2.reward_weights["zmp_margin"] == 0.0 and all(s2.reward_weights[t] != 0.0 for t in zmp[1:])
+    assert all(s2_abl.reward_weights[t] == 0.0 for t in zmp)
+    assert dataclasses.replace(s1, push=s2.push, reward_weights=s2.reward_weights) == s2
+    assert dataclasses.replace(s1_abl, push=s2.push) == s2_abl
+    assert dataclasses.replace(s2, reward_weights=s2_abl.reward_weights) == s2_abl
+
+
 @pytest.mark.slow
 def test_shipped_dip_balance_agent_meets_its_claims():
     """The README's claims for ppo-dip-balance, on the README's seeds (episodes 0..49, push sweep K = 3 from seed 0):
     on the free foot it falls less often than LQR and than the ZMP-clipped model matching; it recovers a larger
-    backward (-x) push than both and a larger forward one than LQR (not than model matching: its forward lean costs
-    forward range); on the clamped foot it falls no more than LQR; its minimum ZMP margin on the free foot is larger
-    than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
+    push than both in both directions (+x and -x); on the clamped foot it falls no more than LQR; its minimum ZMP
+    margin on the free foot is larger than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
     from agents.compare import compare, parse_policy_specs
 
     foot = {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
@@ -438,8 +458,8 @@ def test_shipped_dip_balance_agent_meets_its_claims():
     sweep = {p: {d: r["push_sweep"][d]["max_recoverable_impulse"] for d in ("+x", "-x")} for p, r in rows.items()}
     for base in ("lqr", "model-matching"):
         assert agent["metrics"]["fall_rate"] < rows[base]["metrics"]["fall_rate"]
-        assert sweep["ppo-dip-balance"]["-x"] > sweep[base]["-x"]
-    assert sweep["ppo-dip-balance"]["+x"] > sweep["lqr"]["+x"]
+        for direction in ("+x", "-x"):
+            assert sweep["ppo-dip-balance"][direction] > sweep[base][direction]
     result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("ppo-dip-balance-ablation"), 50, seed=0,
                         num_envs=25, env_kwargs=foot, progress=False)
     ablation = result["rows"][0]["metrics"]
