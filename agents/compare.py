@@ -19,6 +19,7 @@ import numpy as np
 import yaml
 
 from .evaluate import evaluate, versions
+from .plots import save_figure
 from .policy import is_known_policy, make_policy
 
 #: env kwargs the push sweep sets itself
@@ -151,8 +152,4 @@ def plot_overlay(traces: dict[str, dict[str, np.ndarray]], path: str | Path, tit
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("t (s)")
     fig.suptitle(title)
-    fig.tight_layout()
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, Path(path))

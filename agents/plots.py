@@ -56,20 +56,16 @@ def plot_tracking_and_zmp(trace: dict[str, np.ndarray], joints: Sequence[str], s
         ax.grid(alpha=0.3)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(path))
 
 
 def save_figure(fig: Any, path: Path, names: list[str] | None = None, dpi: int = 110) -> Path:
-    """Lay out ``fig``, write it to ``path`` (PNG), close it and, with ``names``, record the file name there (the
-    report lists of the ``reproduce`` experiments)."""
+    """Lay out ``fig``, write it to ``path`` (PNG; missing folders are made), close it and, with ``names``, record
+    the file name there (the report lists of the ``reproduce`` experiments)."""
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     if names is not None:

@@ -41,17 +41,18 @@ import hashlib
 import io
 import itertools
 import json
-import math
 import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import yaml
 
 from biped_envs.config import ConfigError
+
+from .plots import save_figure
 
 BACKENDS = ("local", "ray")
 SPEC_KEYS = ("env", "policies", "seeds", "episodes", "env_kwargs", "grid", "random", "samples", "random_seed")
@@ -469,10 +470,7 @@ def plot_sweep(out: Path, cells: Sequence[dict[str, Any]], swept: Sequence[str])
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         ax.set_title(f"{cells[0]['env']}: fall rate vs push impulse")
-        fig.tight_layout()
-        path = out / "fall_rate_vs_push.png"
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
+        path = save_figure(fig, out / "fall_rate_vs_push.png", dpi=120)
         written.append(path)
     from biped_envs.physics import NO_SUPPORT_MARGIN
 
@@ -505,9 +503,6 @@ def plot_sweep(out: Path, cells: Sequence[dict[str, Any]], swept: Sequence[str])
     ax.set_title(f"{cells[0]['env'].split('/')[-1]}: ZMP margin distribution ({sum(map(len, groups.values()))} "
                  f"episodes; red: episodes that lost all foot contact)", fontsize=9)
     ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    path = out / "zmp_margin.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    path = save_figure(fig, out / "zmp_margin.png", dpi=120)
     written.append(path)
     return written

@@ -12,6 +12,8 @@ import numpy as np
 from biped_envs.gait import FEET, FootstepPlan, LEFT
 from biped_envs.physics import sole_corners
 
+from .plots import save_figure
+
 
 def plot_walk(pattern: Mapping[str, np.ndarray], plan: FootstepPlan, path: str | Path,
               sole_length: float, sole_width: float, measured_zmp: np.ndarray | None = None,
@@ -83,9 +85,4 @@ def plot_walk(pattern: Mapping[str, np.ndarray], plan: FootstepPlan, path: str |
     for ax in (axx, axz):
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save_figure(fig, Path(path))
