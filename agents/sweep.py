@@ -481,7 +481,9 @@ def plot_sweep(out: Path, cells: Sequence[dict[str, Any]], swept: Sequence[str])
     lost: dict[str, int] = {}
     for c in cells:
         x = push_impulse_of(c["kwargs"]) if push_key is not None else None
-        label = c["policy"] + ("" if x is None else f"\n{x:g} N s")
+        # one violin per policy and grid point: the push impulse, and any other swept kwarg by value
+        point = [f"{k}={c['kwargs'][k]}" for k in swept if k != push_key and k in c["kwargs"]]
+        label = "\n".join([c["policy"], *point] + ([] if x is None else [f"{x:g} N s"]))
         for m in c["zmp_margin_min_mm_episodes"]:
             if m <= no_support + 1e-9:
                 lost[label] = lost.get(label, 0) + 1
@@ -501,7 +503,7 @@ def plot_sweep(out: Path, cells: Sequence[dict[str, Any]], swept: Sequence[str])
     ax.axhline(0.0, color="k", lw=0.8, ls="--")
     ax.set_ylabel("episode minimum ZMP margin (mm)")
     ax.set_title(f"{cells[0]['env'].split('/')[-1]}: ZMP margin distribution ({sum(map(len, groups.values()))} "
-                 f"episodes; red: episodes that lost all foot contact)", fontsize=9)
+                 f"episodes)\nred: episodes that lost all foot contact", fontsize=9)
     ax.grid(alpha=0.3, axis="y")
     path = save_figure(fig, out / "zmp_margin.png", dpi=120)
     written.append(path)
