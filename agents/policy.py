@@ -78,8 +78,6 @@ def is_known_policy(name: str) -> bool:
 def make_policy(name: str, env: Any, **kwargs: Any) -> Policy:
     """Build the policy ``name`` for ``env`` (single or vector): a registered controller, a training
     run ``sb3:RUN_DIR`` or a shipped agent's name. Unknown names list the allowed ones."""
-    import importlib
-
     from .rl.artifact import ZOO, artifact_dir, is_artifact_spec
     if is_artifact_spec(name):
         if kwargs:
@@ -89,10 +87,17 @@ def make_policy(name: str, env: Any, **kwargs: Any) -> Policy:
     if name not in POLICIES:
         raise ValueError(f"policy={name!r} is not known; choose one of {', '.join(sorted(POLICIES))}, "
                          f"sb3:RUN_DIR or a shipped agent ({', '.join(ZOO)})")
-    path, envs = POLICIES[name]
+    envs = POLICIES[name][1]
     spec = getattr(env.unwrapped, "spec", None)
     env_id = getattr(spec, "id", None)
     if envs and env_id is not None and env_id not in envs:
         raise ValueError(f"policy {name!r} supports {', '.join(envs)}; got env {env_id!r}")
-    module, _, cls = path.partition(":")
-    return getattr(importlib.import_module(module), cls)(env, **kwargs)
+    return policy_class(name)(env, **kwargs)
+
+
+def policy_class(name: str) -> type:
+    """The class of the registered controller ``name`` (imported on demand)."""
+    import importlib
+
+    module, _, cls = POLICIES[name][0].partition(":")
+    return getattr(importlib.import_module(module), cls)

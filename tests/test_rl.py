@@ -248,12 +248,13 @@ def test_cli_train_errors(tmp_path, capsys):
 # --- residual RL ---------------------------------------------------------------------------------------
 
 def _run_zero_residual_against_base(env_id: str, base: str, mode: AutoresetMode, env_kwargs: dict,
-                                    base_kwargs: dict | None = None, steps: int = 80) -> ResidualVectorEnv:
+                                    base_kwargs: dict | None = None, steps: int = 80,
+                                    space: str = "action") -> ResidualVectorEnv:
     """Step ``base`` alone and ``base`` + zero residual side by side on 3 rows (same seeds) through resets;
     assert bit-identical observations, rewards and done flags; return the residual env (its base holds the state)."""
     base_env = gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **env_kwargs)
     res_env = ResidualVectorEnv(gym.make_vec(env_id, num_envs=3, autoreset_mode=mode, **env_kwargs), base, 0.7,
-                                base_kwargs)
+                                base_kwargs, space)
     policy = make_policy(base, base_env, **(base_kwargs or {}))
     obs_a, _ = base_env.reset(seed=4)
     obs_b, _ = res_env.reset(seed=4)
@@ -295,13 +296,42 @@ def test_zero_residual_on_zmp_preview_with_its_second_stage_is_the_baseline(mode
     assert res_env.base._fifo is not None and np.abs(res_env.base._fifo).sum() > 0
 
 
+WALK_SHORT = {"config": "envs/hoap3_walk_push.yaml", "steps": 1, "push_schedule": [[0.1, 0.8, 0.3]],
+              "episode_seconds": 0.3}
+
+
+def test_zero_task_space_residual_on_zmp_preview_is_the_baseline():
+    """residual_space='task': the residual is zmp-preview's ZMP shift (2 numbers, not 28 servo targets);
+    a zero one gives zmp-preview's trajectory bit for bit over resets, and a non-zero one moves the ankles."""
+    res_env = _run_zero_residual_against_base("biped_envs/HOAP3Walk-v0", "zmp-preview", AutoresetMode.NEXT_STEP,
+                                              WALK_SHORT, steps=35, space="task")
+    assert res_env.single_action_space.shape == (2,) and res_env.action_space.shape == (3, 2)
+    obs, _ = res_env.reset(seed=0)
+    base = res_env.base
+    zero, _ = base.act_corrected(obs.astype(np.float64), None, np.ones(3, bool), np.zeros((3, 2)))
+    shifted, _ = base.act_corrected(obs.astype(np.float64), None, np.ones(3, bool),
+                                    np.tile([0.01, 0.0], (3, 1)))
+    moved = np.flatnonzero(np.any(shifted != zero, axis=0))
+    names = [base.task.model.actuator(int(i)).name for i in moved]
+    assert names and all("ankle_pitch" in n for n in names), names   # a forward ZMP shift: the ankle pitches only
+    with pytest.raises(ValueError, match="correction has shape"):
+        base.act_corrected(obs.astype(np.float64), None, np.ones(3, bool), np.zeros((3, 3)))
+
+
+def test_task_space_residual_needs_a_base_with_corrections(tmp_path):
+    with pytest.raises(ValueError, match="residual_space='task' needs a base controller"):
+        tiny_run(tmp_path / "t", ["residual_space=task"], residual="pid")
+    with pytest.raises(ValueError, match="residual_space='joint' is not allowed"):
+        tiny_run(tmp_path / "u", ["residual_space=joint"], residual="pid")
+
+
 def test_residual_run_records_its_base(tmp_path):
     run = tiny_run(tmp_path / "res", ["total_timesteps=128", "eval.freq=0", "residual_scale=0.5"], residual="pid")
     learn(run, progress=False)
     assert run.meta["residual"] == {"policy": "pid", "policy_kwargs": {}}
     env = gym.make_vec(ANKLE, num_envs=2, **SHORT)
     policy = SB3Policy(env, run.path)
-    assert type(policy.base).__name__ == "PIDPolicy" and policy.residual_scale == 0.5
+    assert type(policy.residual.base).__name__ == "PIDPolicy" and policy.residual.scale == 0.5
     obs, _ = env.reset(seed=1)
     action, state = policy.predict(obs, None, np.ones(2, bool))
     base, _ = make_policy("pid", env).predict(obs, None, np.ones(2, bool))

@@ -34,7 +34,7 @@ all references in the heading frame of the measured pelvis):
      includes the swing leg's weight on the stance hip roll and the yaw moment of the swing on the stance hip
      yaw.
    * velocity lead (``velocity_feedforward``): ``+ (kv / kp) d q_t / dt``, the servo's first-order lag undone.
-   * DCM feedback (``dcm_gain``, ``dcm_max_shift``; :meth:`ZMPPreviewPolicy.dcm_offsets`): the measured capture
+   * DCM feedback (``dcm_gain``, ``dcm_max_shift``; :meth:`ZMPPreviewPolicy.dcm_shift`, :meth:`~ZMPPreviewPolicy.ankle_offsets`): the measured capture
      point's error relative to the stance sole shifts the ZMP through the ankle targets (Englsberger et al.
      2011), which damps the lateral sway that an open-loop pattern on compliant servos lets grow.
 
@@ -309,17 +309,15 @@ class ZMPPreviewPolicy(BatchPolicy):
         self._tick += 1
         return k
 
-    def dcm_offsets(self, obs: np.ndarray, k: np.ndarray, share: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
-        """Ankle target offsets (n, 12) of the DCM (capture-point) feedback on the measured CoM.
+    def dcm_shift(self, obs: np.ndarray, k: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+        """ZMP shift (n, 2) of the DCM (capture-point) feedback on the measured CoM (heading frame, m).
 
         Divergent component of motion ``xi = c + c_dot / omega``, ``omega = sqrt(g / z_c)`` (Englsberger et al.
         2011, IROS, "Bipedal walking control based on capture point dynamics"; Pratt et al. 2006): the LIPM
         gives ``xi_dot = omega (xi - p)``, so shifting the ZMP by ``dp = dcm_gain (xi - xi_ref)`` (``dcm_gain``
         > 1) makes the DCM error decay at ``omega (dcm_gain - 1)``. ``xi - xi_ref`` is measured relative to the
         stance sole (the observation's ``com`` block against the pattern's CoM minus the planned sole centre,
-        and the measured CoM velocity against the pattern's), ``|dp|`` is clipped to ``dcm_max_shift``. The
-        ZMP shift is made by the ankles: foot ``i`` carries ``a_i m g dp`` of extra moment, i.e. its ankle pitch target moves by
-        ``+a_i m g dp_x' / kp`` and its roll by ``-a_i m g dp_y' / kp`` (``'``: the sole's axes)."""
+        and the measured CoM velocity against the pattern's), ``|dp|`` is clipped to ``dcm_max_shift``."""
         from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT
         task = self.task
         n = obs.shape[0]
@@ -339,8 +337,15 @@ class ZMPPreviewPolicy(BatchPolicy):
         norm = np.linalg.norm(dp, axis=1, keepdims=True)
         cap = self.gains["dcm_max_shift"]
         dp *= np.minimum(1.0, cap / np.maximum(norm, 1e-12))
-        out = np.zeros((n, 12))
-        mg = task.weight
+        return dp
+
+    def ankle_offsets(self, dp: np.ndarray, share: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+        """Ankle target offsets (n, 12) that shift the ZMP by ``dp`` (n, 2; heading frame, m): foot ``i`` carries
+        ``a_i m g dp`` of extra moment (``a_i``: its share of the load, :meth:`support_shares`), so its ankle
+        pitch target moves by ``+a_i m g dp_x' / kp`` and its roll by ``-a_i m g dp_y' / kp`` (``'``: the sole's
+        axes; the position servo makes torque ``kp`` per radian of lag)."""
+        out = np.zeros((dp.shape[0], 12))
+        mg = self.task.weight
         for f in range(2):
             cf, sf = np.cos(feet_yaw[:, f]), np.sin(feet_yaw[:, f])
             dx = cf * dp[:, 0] + sf * dp[:, 1]
@@ -350,16 +355,40 @@ class ZMPPreviewPolicy(BatchPolicy):
             out[:, ir] = -share[:, f] * mg * dy / self._leg_kp[ir]
         return out
 
+    #: the task-space corrections of :meth:`act_corrected` (a residual policy's inputs, ``residual_space='task'``)
+    CORRECTIONS = ("zmp_shift_x", "zmp_shift_y")
+    #: metres per unit of each correction for a residual policy (its action in [-1, 1] times this): ZMP shifts up
+    #: to 3 cm (HOAP-3's sole reaches 5-6 cm from the ankle, TEO's 12 cm). A shift of the CoM reference was tried
+    #: as well and left out: exploration noise on it jerks the pelvis (white noise of 0.4 cm fells HOAP-3 in every
+    #: episode within 3 s, while 0.6 cm of ZMP-shift noise changes its falls by 1 of 16)
+    correction_scale = (0.03, 0.03)
+
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
-        correction = self._second_stage(obs, episode_start) if self.gains["second_stage"] else None
-        pelvis, yaw, feet, feet_yaw, q = self.pattern_pose(obs, correction)
+        return self.act_corrected(obs, state, episode_start, None)
+
+    def act_corrected(self, obs: np.ndarray, state: Any, episode_start: np.ndarray,
+                      correction: np.ndarray | None) -> tuple[np.ndarray, Any]:
+        """:meth:`act` with task-space corrections ``correction`` (n, 2) = :data:`CORRECTIONS` in metres (heading
+        frame): a ZMP shift made by the ankles (:meth:`ankle_offsets`, added to the DCM feedback's shift; the
+        ankle strategy of push recovery). Zero corrections give exactly :meth:`act`'s action."""
+        com_shift = self._second_stage(obs, episode_start) if self.gains["second_stage"] else None
+        if correction is not None:
+            correction = np.asarray(correction, dtype=np.float64)
+            if correction.shape != (obs.shape[0], len(self.CORRECTIONS)):
+                raise ValueError(f"correction has shape {correction.shape}; expected ({obs.shape[0]}, "
+                                 f"{len(self.CORRECTIONS)}) = {', '.join(self.CORRECTIONS)}")
+        pelvis, yaw, feet, feet_yaw, q = self.pattern_pose(obs, com_shift)
         k = self.gains["deflection_compensation"]
         if k > 0.0:
             qd, qdd = self._rates(q, episode_start)
             q = q + k * self.leg_torques(obs, pelvis, yaw, q, qd, qdd, feet, feet_yaw) / self._leg_kp
+        dp = None
         if self.gains["dcm_gain"] > 0.0:
-            k_row = self._ticks(obs.shape[0], episode_start)
-            q = q + self.dcm_offsets(obs, k_row, self.support_shares(obs, feet, feet_yaw), feet_yaw)
+            dp = self.dcm_shift(obs, self._ticks(obs.shape[0], episode_start), feet_yaw)
+        if correction is not None:
+            dp = correction if dp is None else dp + correction
+        if dp is not None:
+            q = q + self.ankle_offsets(dp, self.support_shares(obs, feet, feet_yaw), feet_yaw)
         if self.gains["velocity_feedforward"] > 0.0:
             q = q + self.gains["velocity_feedforward"] * self._velocity_lead(q, episode_start)
         action = np.broadcast_to(self.hold, (obs.shape[0], self.hold.size)).copy()

@@ -97,37 +97,38 @@ class ModelPolicy:
     """An SB3 model (+ observation normalizer, + optional residual base controller) as a Policy."""
 
     def __init__(self, model: Any, normalize: Callable[[np.ndarray], np.ndarray] | None = None,
-                 base: Any = None, residual_scale: float = 1.0):
+                 residual: Any = None):
         self.model = model
         self.normalize = normalize
-        self.base = base
-        self.residual_scale = residual_scale
+        self.residual = residual   # agents.rl.residual.ResidualBase or None
 
     def predict(self, observation: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        from .residual import combine
-
         obs = np.asarray(observation)
         single = obs.ndim == 1
         batch = obs[None] if single else obs
-        base_action = None
-        if self.base is not None:
-            starts = np.ones(batch.shape[0], bool) if episode_start is None else np.atleast_1d(episode_start)
-            base_action, state = self.base.predict(batch, state, starts, deterministic=True)
         model_obs = self.normalize(batch) if self.normalize is not None else batch
         action, _ = self.model.predict(model_obs, deterministic=deterministic)
-        action = (combine(base_action, action, self.residual_scale) if base_action is not None
-                  else np.asarray(action, dtype=np.float32))
+        if self.residual is not None:
+            starts = np.ones(batch.shape[0], bool) if episode_start is None else np.atleast_1d(episode_start)
+            action, state = self.residual.act(batch, state, starts, action)
+        else:
+            action = np.asarray(action, dtype=np.float32)
         return (action[0] if single else action), state
 
 
-def build_base(env: Any, residual: dict[str, Any] | None) -> Any:
-    """The residual run's base controller for ``env`` (None for a plain run)."""
+def build_base(env: Any, residual: dict[str, Any] | None, cfg: dict[str, Any]) -> Any:
+    """The residual run's base controller for ``env`` with the run config's ``residual_scale`` and
+    ``residual_space`` (:class:`agents.rl.residual.ResidualBase`; None for a plain run)."""
     if not residual:
         return None
     from agents.policy import make_policy
 
-    return make_policy(residual["policy"], env, **dict(residual.get("policy_kwargs") or {}))
+    from .residual import ResidualBase
+
+    base = make_policy(residual["policy"], env, **dict(residual.get("policy_kwargs") or {}))
+    return ResidualBase(base, float(cfg.get("residual_scale", 1.0)), cfg.get("residual_space", "action"),
+                        residual["policy"])
 
 
 class SB3Policy(ModelPolicy):
@@ -142,9 +143,8 @@ class SB3Policy(ModelPolicy):
         model_path, norm_path = model_files(self.run_dir)
         model = algo_class(run["algo"]).load(str(model_path), device="cpu")
         norm = load_normalizer(norm_path)
-        residual = run.get("residual")
-        scale = float(run["config"].get("residual_scale", 1.0)) if residual else 1.0
-        super().__init__(model, norm.normalize_obs if norm is not None else None, build_base(env, residual), scale)
+        super().__init__(model, norm.normalize_obs if norm is not None else None,
+                         build_base(env, run.get("residual"), run["config"]))
         self.run = run
         self.num_timesteps = int(model.num_timesteps)
 

@@ -34,6 +34,7 @@ RUN_KEYS: dict[str, Any] = {
     "torch_threads": int,
     "env_kwargs": dict,
     "residual_scale": NUMBER,
+    "residual_space": str,
     "normalize": {"obs": bool, "reward": bool, "clip_obs": NUMBER, "clip_reward": NUMBER, "gamma": NUMBER},
     "eval": {"freq": int, "episodes": int, "seed": int},
     "checkpoint": {"freq": int, "keep": int},

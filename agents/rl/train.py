@@ -45,7 +45,7 @@ from biped_envs.config import ConfigError
 
 from . import config as rlconfig
 from .artifact import ModelPolicy, algo_class, build_base, latest_checkpoint, read_run_config
-from .residual import ResidualVectorEnv, check_scale
+from .residual import ResidualVectorEnv, check_scale, check_space
 from .vec_env import make_vec_env
 
 EVAL_FIELDS = ("timesteps", "return_mean", "return_std", "episode_length_mean", "fall_rate",
@@ -207,10 +207,9 @@ class EvalCallback(_PeriodicCallback):
             frozen.training = False
             normalize = frozen.normalize_obs
         meta = self.run.meta
-        scale = float(self.run.cfg.get("residual_scale", 1.0))
 
         def factory(venv: Any) -> ModelPolicy:
-            return ModelPolicy(self.model, normalize, build_base(venv, meta.get("residual")), scale)
+            return ModelPolicy(self.model, normalize, build_base(venv, meta.get("residual"), self.run.cfg))
 
         out = evaluate(meta["env"], factory, self.episodes, seed=self.seed, num_envs=self.episodes,
                        env_kwargs=self.run.cfg.get("env_kwargs", {}), progress=False)
@@ -290,9 +289,10 @@ def _make_env(meta: dict[str, Any]) -> VecEnv:
     wrap = None
     if residual:
         scale = check_scale(cfg.get("residual_scale", 1.0))
+        space = cfg.get("residual_space", "action")
 
         def wrap(venv: Any) -> Any:
-            return ResidualVectorEnv(venv, residual["policy"], scale, residual.get("policy_kwargs"))
+            return ResidualVectorEnv(venv, residual["policy"], scale, residual.get("policy_kwargs"), space)
     return make_vec_env(meta["env"], cfg["num_envs"], cfg.get("vec_env", "native"), cfg.get("env_kwargs", {}), wrap)
 
 
@@ -333,6 +333,11 @@ def prepare(env_id: str, algo: str, config_path: str | None = None, overrides: d
         if cfg.get("vec_env", "native") != "native":
             raise ConfigError("a residual run needs vec_env=native (the base controller lives in the vector wrapper)")
         check_scale(cfg.get("residual_scale", 1.0))
+        from agents.policy import policy_class
+        try:
+            check_space(cfg.get("residual_space", "action"), residual, policy_class(residual))
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
     path = Path(run_dir) if run_dir is not None else default_run_dir(env_id, algo, seed)
     if (path / "config.yaml").exists():
         raise RunError(f"run directory {str(path)!r} already holds a run; use --resume {path} or another --run-dir")

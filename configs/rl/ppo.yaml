@@ -80,26 +80,26 @@ biped_envs/TEOBalance-v0:
   residual_scale: 0.5
   policy_kwargs: {net_arch: [128, 128], log_std_init: -1.5}
 
-# Shipped agent residual-hoap3-walk: a residual on the walking pattern generator's servo targets
-# (`--residual zmp-preview`), 6-step walks under random pelvis pushes (configs/envs/hoap3_walk_push.yaml, env kwarg
-# pushes=true), the walk task's default reward (alive, progress, ZMP and capture-point margins). The action is
-# normalized to the joint ranges (HOAP-3 legs: 25-77 deg half ranges), so the residual is scaled to 0.1 of them and
-# the exploration noise is small: std e^-3.5 of the residual (0.2 deg at the hip pitch). The walk is that
-# sensitive: white action noise of std 0.04 / 0.08 (residual units) alone shortens the pushed episodes from 706 to
-# 574 / 379 steps (0.02: no change). Pilots: std e^-1 fell in every eval episode after 16k steps; e^-2.5 trained
-# with 370-step episodes and fell in 8 of 16 eval episodes at 50k steps. With lr 3e-4 the approximate KL per update
-# was 0.1-0.5, hence the lower rate and target_kl.
+# Shipped agent residual-hoap3-walk: a task-space residual on the walking pattern generator (`--residual
+# zmp-preview`, residual_space: task): the policy's 2 outputs are a ZMP shift of up to 3 cm made by the ankles
+# (ZMPPreviewPolicy.act_corrected), on 6-step walks under random pelvis pushes (configs/envs/hoap3_walk_push.yaml,
+# env kwarg pushes=true) with the walk task's default reward (alive, progress, ZMP and capture-point margins).
+# Exploration std e^-1.6 = 0.2 (0.6 cm of ZMP shift): white noise of that size changes zmp-preview's falls by 1 of 16
+# pushed episodes, 0.4 by 2 of 16. The first version's residual on all 28 servo targets (normalized joint ranges)
+# did not beat its base in five runs: noise of std 0.04 there already shortened the pushed episodes by a fifth
+# (agents/zoo/residual-hoap3-walk/README.md).
 biped_envs/HOAP3Walk-v0:
   env_kwargs: {config: envs/hoap3_walk_push.yaml, pushes: true}
-  total_timesteps: 400000
+  total_timesteps: 300000
   num_envs: 8
   n_steps: 256
   batch_size: 512
   gamma: 0.99
-  learning_rate: {schedule: linear, start: 1.0e-4, end: 0.0}
-  target_kl: 0.02
+  learning_rate: {schedule: linear, start: 3.0e-4, end: 0.0}
+  target_kl: 0.03
   normalize: {gamma: 0.99}
   eval: {freq: 50000, episodes: 16, seed: 10000}
   checkpoint: {freq: 25000, keep: 20}
-  residual_scale: 0.1
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
+  residual_space: task
+  residual_scale: 1.0
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.6}
