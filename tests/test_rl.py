@@ -561,8 +561,9 @@ WALK_PUSH = {"config": "envs/hoap3_walk_push.yaml", "pushes": True}
 
 
 def test_shipped_residual_walker_loads_and_predicts_deterministically():
-    """residual-hoap3-walk (a PPO residual on zmp-preview) loads by name, is < 2 MB, records its base and the push
-    benchmark's env kwargs; it acts deterministically, within residual_scale of zmp-preview's action."""
+    """residual-hoap3-walk (a task-space PPO residual on zmp-preview) loads by name, is < 2 MB, records its base, its
+    residual space and the push benchmark's env kwargs; it acts deterministically, and its action is zmp-preview's
+    with the ankle targets moved (the ZMP shift) and every other servo target unchanged."""
     from agents.rl.artifact import ZOO, ZOO_DIR, model_files, read_run_config
 
     assert ZOO["residual-hoap3-walk"][1] == WALK
@@ -571,26 +572,27 @@ def test_shipped_residual_walker_loads_and_predicts_deterministically():
     assert norm is not None and path.stat().st_size < 2_000_000
     run = read_run_config(run_dir)
     assert run["residual"]["policy"] == "zmp-preview" and run["config"]["env_kwargs"] == WALK_PUSH
-    scale = run["config"]["residual_scale"]
+    assert run["config"]["residual_space"] == "task"
     env = gym.make_vec(WALK, num_envs=2, steps=1, **WALK_PUSH)   # a 1-step plan: same observation layout, cheaper
     obs, _ = env.reset(seed=0)
     agent = make_policy("residual-hoap3-walk", env)
     action = agent.predict(obs)[0]
-    base = make_policy("zmp-preview", env).predict(obs)[0]
+    base_policy = make_policy("zmp-preview", env)
+    base = base_policy.predict(obs)[0]
+    names = [base_policy.task.model.actuator(i).name for i in range(base.shape[1])]
     env.close()
     assert action.shape == (2, 28) and np.array_equal(action, agent.predict(obs)[0])
-    assert np.all(np.abs(action.astype(np.float64) - base) <= scale + 1e-6) and not np.array_equal(action, base)
+    changed = {names[i] for i in np.flatnonzero(np.any(action != base, axis=0))}
+    assert changed and all("ankle" in n for n in changed), changed
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="residual-hoap3-walk does not fall less than zmp-preview on the push "
-                   "benchmark yet (31 vs 28 of 50 episodes; agents/zoo/residual-hoap3-walk/README.md)")
 def test_shipped_residual_walker_falls_less_than_zmp_preview_under_pushes():
-    """On the push benchmark's first 20 seeds (episode i from reset(seed=1000 + i)), the residual walker should fall
-    in fewer episodes than zmp-preview alone."""
+    """On the push benchmark's first 20 seeds (episode i from reset(seed=1000 + i)), the residual walker falls in fewer
+    episodes than zmp-preview alone (50 episodes: agents/zoo/residual-hoap3-walk/README.md)."""
     from agents.evaluate import evaluate
 
     falls = {name: evaluate(WALK, lambda env, name=name: make_policy(name, env), 20, seed=1000, num_envs=10,
                             env_kwargs=WALK_PUSH, progress=False)["result"]["metrics"]["fall_rate"]
              for name in ("zmp-preview", "residual-hoap3-walk")}
-    assert falls["residual-hoap3-walk"] < falls["zmp-preview"]
+    assert falls["residual-hoap3-walk"] < falls["zmp-preview"], falls

@@ -5,7 +5,7 @@ residual:
   policy: zmp-preview
   policy_kwargs: {}
 config:
-  total_timesteps: 400000
+  total_timesteps: 300000
   num_envs: 8
   vec_env: native
   policy: MlpPolicy
@@ -13,7 +13,7 @@ config:
   env_kwargs:
     config: envs/hoap3_walk_push.yaml
     pushes: true
-  residual_scale: 0.1
+  residual_scale: 1.0
   normalize:
     obs: true
     reward: true
@@ -29,7 +29,7 @@ config:
     keep: 20
   learning_rate:
     schedule: linear
-    start: 0.0001
+    start: 0.0003
     end: 0.0
   n_steps: 256
   batch_size: 512
@@ -44,5 +44,6 @@ config:
     net_arch:
     - 64
     - 64
-    log_std_init: -3.5
-  target_kl: 0.02
+    log_std_init: -1.6
+  target_kl: 0.03
+  residual_space: task
