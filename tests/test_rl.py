@@ -154,6 +154,23 @@ def test_resume_continues_step_count_and_schedule(trained, tmp_path):
     assert (path / "command.txt").read_text().count("test") == 2
 
 
+def test_resume_with_overrides_is_a_second_stage(trained, tmp_path):
+    """--set / --env-kwargs on --resume change the learning rate and the env from the resumed step on, recorded in
+    config.yaml and command.txt (a second training stage without editing the run directory by hand); keys saved
+    inside the model (e.g. n_epochs) or shaping the vector env (num_envs) are refused by name."""
+    run, _ = trained
+    path = tmp_path / "stage2"
+    shutil.copytree(run.path, path)
+    assert main(["train", "--resume", str(path), "--timesteps", "512", "--quiet", "--set",
+                 "learning_rate={schedule: constant, value: 1.0e-5}", "--env-kwargs", "episode_seconds=0.3"]) == 0
+    meta = yaml.safe_load((path / "config.yaml").read_text())
+    assert meta["config"]["learning_rate"] == {"schedule": "constant", "value": 1.0e-5}
+    assert meta["config"]["env_kwargs"]["episode_seconds"] == 0.3 and meta["config"]["total_timesteps"] == 512
+    rates = {int(r["time/total_timesteps"]): r["train/learning_rate"] for r in _rows(path / "progress.csv")}
+    assert float(rates[512]) == pytest.approx(1.0e-5) and float(rates[256]) != pytest.approx(1.0e-5)
+    assert len((path / "command.txt").read_text().splitlines()) == 2   # the first stage's line + the resume's
+
+
 class _Interrupt(BaseCallback):
     def _on_step(self) -> bool:
         if self.model.num_timesteps >= 200:
@@ -432,7 +449,9 @@ def test_cli_train_env_kwargs_are_recorded(tmp_path, capsys):
     assert env.unwrapped.task.free_foot
     env.close()
     with pytest.raises(SystemExit, match="--resume continues"):
-        main(["train", "--resume", str(run_dir), "--env-kwargs", "base=fixed", "--quiet"])
+        main(["train", "--resume", str(run_dir), "--num-envs", "4", "--quiet"])
+    with pytest.raises(SystemExit, match="--resume cannot change n_epochs, num_envs"):
+        main(["train", "--resume", str(run_dir), "--set", "num_envs=4", "n_epochs=3", "--quiet"])
 
 
 def test_shipped_dip_balance_agent_loads_and_holds_the_clamped_pendulum():

@@ -2,6 +2,8 @@
 
     biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle
     biped train --resume runs/ppo-ankle
+    biped train --resume runs/dip --timesteps 1100000 --env-kwargs config=envs/double_pendulum_foot_push_nomargin.yaml \
+        --set "learning_rate={schedule: constant, value: 2.0e-4}"     # a second stage: changed from the resumed step on
     biped train --env biped_envs/DoublePendulum-v0 --algo ppo --env-kwargs task=balance base=foot \\
         config=envs/double_pendulum_foot.yaml --run-dir runs/ppo-dip-balance
     biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2
@@ -31,9 +33,14 @@ def cmd_train(args: argparse.Namespace) -> int:
     command = ["biped", *sys.argv[1:]] if args.command_line is None else args.command_line
     try:
         if args.resume:
-            if args.set or args.config or args.residual or args.num_envs or args.vec_env or args.env_kwargs:
-                raise RunError("--resume continues the recorded configuration; only --timesteps may change it")
-            run = open_run(args.resume, args.env, args.algo, args.timesteps, command)
+            if args.config or args.residual or args.num_envs or args.vec_env:
+                raise RunError("--resume continues the recorded configuration; only --timesteps, --set and "
+                               "--env-kwargs may change it")
+            overrides = rlconfig.parse_overrides(args.set)
+            env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
+            if env_kwargs:
+                overrides = rlconfig.merge(overrides, {"env_kwargs": env_kwargs})
+            run = open_run(args.resume, args.env, args.algo, args.timesteps, command, overrides)
             resume = True
         else:
             if args.env is None or args.algo is None:

@@ -360,9 +360,21 @@ def _append_command(path: Path, command: Sequence[str] | None) -> None:
         f.write(line + "\n")
 
 
+#: keys a resumed run may change (the others fix the vector env's shape, the saved model's and normalizer's
+#: structure, or are algorithm settings saved inside model.zip; only the schedules are re-applied on load)
+RESUMABLE = ("total_timesteps", "env_kwargs", "eval", "checkpoint", "residual_scale", "torch_threads",
+             "learning_rate", "clip_range")
+
+
 def open_run(run_dir: str | os.PathLike, env_id: str | None = None, algo: str | None = None,
-             total_timesteps: int | None = None, command: Sequence[str] | None = None) -> Run:
-    """An existing run directory to resume; checks it belongs to ``env_id`` / ``algo`` when given."""
+             total_timesteps: int | None = None, command: Sequence[str] | None = None,
+             overrides: dict[str, Any] | None = None) -> Run:
+    """An existing run directory to resume; checks it belongs to ``env_id`` / ``algo`` when given.
+
+    ``overrides`` (``--set`` / ``--env-kwargs`` on ``--resume``) change the recorded configuration from the
+    resumed step on, e.g. a second training stage on another env config or learning rate; they are merged into
+    ``config.yaml`` (checked like a new run's) and the command line is appended to ``command.txt``, so the run
+    directory still records how it was made. Keys outside :data:`RESUMABLE` are refused."""
     path = Path(run_dir)
     if not path.is_dir():
         raise RunError(f"--resume {str(path)!r}: no such run directory")
@@ -376,9 +388,16 @@ def open_run(run_dir: str | os.PathLike, env_id: str | None = None, algo: str | 
         raise RunError(f"run directory {str(path)!r} was made for algo {meta['algo']!r}, not {algo!r}")
     if latest_checkpoint(path) is None:
         raise RunError(f"run directory {str(path)!r} holds no complete checkpoint to resume from")
+    overrides = dict(overrides or {})
+    frozen = sorted(k for k in overrides if k not in RESUMABLE)
+    if frozen:
+        raise RunError(f"--resume cannot change {', '.join(frozen)}; it may change {', '.join(RESUMABLE)} "
+                       f"(start a new run for the others)")
     if total_timesteps is not None:
-        meta["config"]["total_timesteps"] = int(total_timesteps)
-        rlconfig.check(meta["algo"], meta["config"], "--timesteps")
+        overrides["total_timesteps"] = int(total_timesteps)
+    if overrides:
+        meta["config"] = rlconfig.merge(meta["config"], overrides)
+        rlconfig.check(meta["algo"], meta["config"], "--resume overrides")
         _write_atomic(path / "config.yaml", yaml.safe_dump(meta, sort_keys=False))
     _append_command(path, command)
     return Run(path, meta)
