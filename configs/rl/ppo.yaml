@@ -90,16 +90,16 @@ biped_envs/TEOBalance-v0:
 # (agents/zoo/residual-hoap3-walk/README.md).
 biped_envs/HOAP3Walk-v0:
   env_kwargs: {config: envs/hoap3_walk_push.yaml, pushes: true}
-  total_timesteps: 300000
+  total_timesteps: 800000
   num_envs: 8
   n_steps: 256
   batch_size: 512
-  gamma: 0.99
+  gamma: 0.995              # a 2 s horizon: the fall that a push causes comes 0.5-1.5 s later (0.99: 300k-step run, 22/50 falls)
   learning_rate: {schedule: linear, start: 3.0e-4, end: 0.0}
   target_kl: 0.03
-  normalize: {gamma: 0.99}
-  eval: {freq: 50000, episodes: 16, seed: 10000}
-  checkpoint: {freq: 25000, keep: 20}
+  normalize: {gamma: 0.995}
+  eval: {freq: 100000, episodes: 16, seed: 10000}
+  checkpoint: {freq: 50000, keep: 20}
   residual_space: task
   residual_scale: 1.0
   policy_kwargs: {net_arch: [64, 64], log_std_init: -1.6}
