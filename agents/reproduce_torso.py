@@ -194,9 +194,46 @@ def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, 
     return out
 
 
+def _substep_wrenches(model: Any, data: Any, before: np.ndarray, after: np.ndarray, frame_skip: int) -> np.ndarray:
+    """(frame_skip, 6) waist wrench (pelvis frame, package axes) at every physics step of one control step.
+
+    The control step is replayed from the integration state ``before`` with the controls (and applied wrenches)
+    of ``after`` (the state the env reached: :data:`biped_envs.sim.ROW_SPEC` carries the ctrl it stepped with),
+    ``mj_step`` by ``mj_step`` as the single-row sim steps it; after each ``mj_step`` the sensors and the
+    kinematics still hold the pre-integration values of that physics step.  Their mean is the waist impulse
+    over the control step divided by its duration (rectangle rule at the physics step): the wrench without the
+    aliasing of the control-rate ringing that a sample at the control tick carries.
+
+    Raises:
+        RuntimeError: the replay does not end bitwise in ``after`` (the replay is not the env's step).
+    """
+    import mujoco
+
+    from biped_envs.robots.torso import waist_wrench
+    from biped_envs.sim import CONTROL_SPEC, ROW_SPEC
+
+    mujoco.mj_setState(model, data, after, ROW_SPEC)
+    controls = np.empty(mujoco.mj_stateSize(model, CONTROL_SPEC))
+    mujoco.mj_getState(model, data, controls, CONTROL_SPEC)
+    mujoco.mj_setState(model, data, before, ROW_SPEC)
+    mujoco.mj_setState(model, data, controls, CONTROL_SPEC)
+    out = np.empty((frame_skip, 6))
+    for k in range(frame_skip):
+        mujoco.mj_step(model, data)
+        out[k] = waist_wrench(model, data)
+    end = np.empty_like(after)
+    mujoco.mj_getState(model, data, end, ROW_SPEC)
+    if not np.array_equal(end, after):
+        raise RuntimeError("the substep replay of a control step does not reproduce the env's step "
+                           f"(max state difference {np.max(np.abs(end - after)):.3g})")
+    return out
+
+
 def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """One ``zmp-preview`` episode; per control step the waist wrench (pelvis frame, package axes), qpos, pelvis
-    position, ZMP and its reference, the feet's normal forces, the emulator's joint positions if it has them;
+    """One ``zmp-preview`` episode; per control step the waist wrench (pelvis frame, package axes) sampled at the
+    control tick (``wrench``), at each physics step of the control step (``wrench_substeps``, (N, frame_skip, 6),
+    :func:`_substep_wrenches`) and their mean (``wrench_step_mean``), qpos, pelvis position, ZMP and its
+    reference, the feet's normal forces, the emulator's joint positions if it has them;
     ``touch_downs``: the times a foot's normal force rises from zero (touch-downs and contact bounces)."""
     import gymnasium as gym
     import mujoco
@@ -213,14 +250,18 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     policy = make_policy("zmp-preview", env)
     pelvis = model.body("pelvis").id
     emu = [model.joint(j).id for j in EMULATOR_JOINTS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0]
-    keys = ("t", "wrench", "qpos", "qvel", "qacc", "pelvis", "zmp", "zmp_ref", "q_emulator", "foot_force")
+    keys = ("t", "wrench", "wrench_substeps", "qpos", "qvel", "qacc", "pelvis", "zmp", "zmp_ref", "q_emulator",
+            "foot_force")
     rec: dict[str, list] = {k: [] for k in keys}
+    replay = mujoco.MjData(model)
     obs, _ = env.reset(seed=0)
     start, info, terminated = True, {}, False
     while True:
         action, _ = policy.predict(obs, None, np.array([start]))
         start = False
+        before = sim.rows[0].copy()
         obs, _, terminated, truncated, info = env.step(action)
+        rec["wrench_substeps"].append(_substep_wrenches(model, replay, before, sim.rows[0], sim.frame_skip))
         mujoco.mj_setState(model, data, sim.rows[0], ROW_SPEC)
         mujoco.mj_forward(model, data)
         mujoco.mj_rnePostConstraint(model, data)
@@ -237,6 +278,7 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         if terminated or truncated:
             break
     out: dict[str, Any] = {k: np.asarray(v) for k, v in rec.items()}
+    out["wrench_step_mean"] = out["wrench_substeps"].mean(axis=1)
     err = out["zmp"] - out["zmp_ref"]
     loaded = out["foot_force"] > 0.0  # N, per foot
     out["touch_downs"] = out["t"][np.flatnonzero((loaded[1:] & ~loaded[:-1]).any(axis=1)) + 1]
@@ -256,15 +298,16 @@ def _check_walk(name: str, env_id: str, w: dict[str, Any]) -> None:
                            "needs a complete zmp-preview walk of this robot")
 
 
-def _emulator_inertia(env_id: str) -> Any:
+def _emulator_inertia(env_id: str, torso: str = "emulator") -> Any:
     """The emulator's mass properties about O at q = 0 (:func:`biped_envs.robots.torso.upper_body_inertia` of its
-    waist body's subtree): mass, rest CoM ``(dx, dy, a)`` and inertia, from which its RPPP parameters follow."""
+    waist body's subtree): mass, rest CoM ``(dx, dy, a)`` and inertia, from which its RPPP parameters follow
+    (``torso="rigid"``: the lumped upper body's, the same quantities of the upper body at its nominal pose)."""
     import gymnasium as gym
     import mujoco
 
     from biped_envs.robots.torso import WRENCH_SITE, upper_body_inertia
 
-    env = gym.make(env_id, torso="emulator")
+    env = gym.make(env_id, torso=torso)
     model = env.unwrapped.task.model
     data = mujoco.MjData(model)
     data.qpos[:] = model.qpos0
@@ -288,6 +331,15 @@ def _impact_excluded(t: np.ndarray, *touch_downs: np.ndarray, window: float = IM
         for x in td:
             keep &= np.abs(t - x) > window
     return keep
+
+
+def _intra_step_fraction(substeps: np.ndarray) -> np.ndarray:
+    """Per component: the share of the variance of a (N, frame_skip, 6) physics-step wrench series that lies
+    within the control steps, ``1 - var(step means) / var(all)`` (law of total variance): the part at and above
+    the control rate (its ringing), which a sample per control tick aliases."""
+    flat = substeps.reshape(-1, substeps.shape[-1])
+    total = flat.var(axis=0)
+    return 1.0 - substeps.mean(axis=1).var(axis=0) / np.where(total > 0, total, 1.0)
 
 
 def _touch_down_shift_ms(reference: np.ndarray, other: np.ndarray) -> float:
@@ -357,6 +409,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
 
     # the fixed-base target: the upper body embedded at O and animated with its recorded joints (paper section 2)
     body = _emulator_inertia(env_id)
+    lumped = _emulator_inertia(env_id, "rigid")
+    inertia_diff = float(np.max(np.abs(body.inertia - lumped.inertia)) / np.max(np.abs(lumped.inertia)))
     task = full["task"]
     model = task.model
     upper = tuple(model.joint(j).name for j in range(model.njnt)
@@ -397,6 +451,13 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     span = paper_full[:n].max(axis=0) - paper_full[:n].min(axis=0)
     keep = _impact_excluded(t[:n], full["touch_downs"], emu["touch_downs"])
     keep_rigid = _impact_excluded(t[:n], full["touch_downs"], rigid["touch_downs"])
+    # the same with the control-step means of the wrench (the waist impulse per control step / dt): free of the
+    # aliased control-rate ringing that the samples at the ticks carry (_substep_wrenches)
+    mean_full = package_to_paper(full["wrench_step_mean"][:n])
+    rel_step = _rel_rms(package_to_paper(emu["wrench_step_mean"][:n]), mean_full)
+    rel_step_rigid = _rel_rms(package_to_paper(rigid["wrench_step_mean"][:n]), mean_full)
+    ringing = _intra_step_fraction(package_to_paper(full["wrench_substeps"].reshape(-1, 6)).reshape(
+        full["wrench_substeps"].shape))
     rel_excl = np.sqrt(np.mean((paper_emu - paper_full[:n])[keep] ** 2, axis=0)) / span
     rel_excl_rigid = np.sqrt(np.mean((paper_rigid - paper_full[:n])[keep_rigid] ** 2, axis=0)) / span
     tracking = np.sqrt(np.mean((emu["q_emulator"][:n] - sol.q[:n]) ** 2, axis=0))
@@ -453,6 +514,9 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         **{f"rel_rms_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_excl)},
         **{f"rel_rms_rigid_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_excl_rigid)},
         **{f"rel_rms_full_perturbed_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_perturbed)},
+        **{f"rel_rms_step_mean_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_step)},
+        **{f"rel_rms_step_mean_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_step_rigid)},
+        **{f"intra_step_variance_fraction_{c}": float(v) for c, v in zip(PAPER_NAMES, ringing)},
         "impact_window_s": IMPACT_WINDOW, "impact_excluded_kept_fraction": float(keep.mean()),
         "pelvis_diff_rms_mm_full_perturbed": lower["full, perturbed"]["pelvis_diff_rms_mm"],
         "touch_down_shift_ms_emulator": lower["emulator"]["touch_down_shift_ms"],
@@ -469,6 +533,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
         **{f"{k}_fixed_base": v for k, v in couplings_fixed.items()},
         "upper_body_mass_kg": body.mass, "emulator_a_m": a,
+        "waist_inertia_max_rel_diff": inertia_diff,
         "steps_completed": full["steps_completed"],
     }
     targets = {}
@@ -528,6 +593,10 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
             _fmt(m[f"rel_rms_rigid_impact_excluded_{c}"]) for c in PAPER_NAMES) + " |",
         "| full torso, gait amplitudes x (1 + 5e-4) (walk) | " + " | ".join(
             _fmt(m[f"rel_rms_full_perturbed_{c}"]) for c in PAPER_NAMES) + " |",
+        "| emulator (walk), control-step means | " + " | ".join(
+            _fmt(m[f"rel_rms_step_mean_{c}"]) for c in PAPER_NAMES) + " |",
+        "| rigid (walk), control-step means | " + " | ".join(
+            _fmt(m[f"rel_rms_step_mean_rigid_{c}"]) for c in PAPER_NAMES) + " |",
         "| emulator on the full walk's pelvis motion | " + " | ".join(
             _fmt(m[f"rel_rms_same_base_{c}"]) for c in PAPER_NAMES) + " |",
         "| rigid on the full walk's pelvis motion | " + " | ".join(
@@ -542,13 +611,23 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table); "
         "rows 3-4 the same without the samples within the window around any touch-down of either walk "
         f"({_fmt(m['impact_excluded_kept_fraction'])} of the samples kept); row 5: the full torso's walk again with "
-        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. "
-        "Rows 6-7: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
+        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. Rows 6-7: the "
+        "closed-loop walks' wrenches averaged over each control step (all physics steps of it: the waist impulse "
+        "per control step / dt) instead of sampled at the control tick; the full torso's physics-step wrench "
+        "has " + ", ".join(f"{c} {_fmt(m[f'intra_step_variance_fraction_{c}'])}" for c in PAPER_NAMES)
+        + " of its variance inside the control steps (the ringing that the position servos' targets -- legs and "
+        "the full torso's upper body -- excite at the control rate and above, being constant over each 10 ms "
+        "control step; a sample per tick aliases it). "
+        "Rows 8-9: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
         "the emulator on its solved joint trajectories), so only the mechanisms differ; the pelvis' velocities "
         "and accelerations are central differences at the control step, which smooth the touch-down impacts. "
-        "Rows 8-9: the same with the full walk's instantaneous pelvis velocities and accelerations (impacts "
-        "included; against the measured wrench). Row 10: the emulator on a fixed base (the paper's setting) "
+        "Rows 10-11: the same with the full walk's instantaneous pelvis velocities and accelerations (impacts "
+        "included; against the measured wrench). Row 12: the emulator on a fixed base (the paper's setting) "
         "against the fixed-base target.",
+        "",
+        "Composite inertia about the waist at rest, emulator vs upper body (rigid option): largest entry "
+        f"difference {_fmt(m['waist_inertia_max_rel_diff'])} of the largest entry (the emulator keeps the "
+        "diagonal of the upper body's inertia about its CoM and drops its products).",
         "",
         "Emulator joint tracking in the walk (RMS of measured - solved): " + ", ".join(
             f"{j} {v:.2e}" for j, v in m["emulator_tracking_rms"].items()) + " (rad, m).",
