@@ -30,7 +30,7 @@ direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
    the closed loop's own sensitivity to a negligible change of the upper body's motion.
 5. **Negative results**: RR (inputs My, Mz) and RPP (inputs My, Fy, Fz) with the paper's Tables 1-2 scaled to the
    robot like the emulator (masses x M / 54 kg, lengths x a / 0.35 m, inertias x both), on the same target:
-   per-component relative RMS error (:func:`reproduction_table`).
+   per-component relative RMS error (:func:`reproduction_errors`).
 
 Writes ``report.md``, ``results.json`` (``metrics``: ``k1``, ``k2``, ``r2_k1``, ``r2_k2``, ``rel_rms_Fx`` ..
 ``rel_rms_Mz``, ``zmp_diff_rms_mm``, ...), ``emulator_trajectory.npz`` and PNG figures.
@@ -318,6 +318,24 @@ def _emulator_inertia(env_id: str, torso: str = "emulator") -> Any:
     return inertia
 
 
+def _turning_inertia(env_id: str) -> float:
+    """The RPPP's yaw inertia I (the GSE's): the inertia of the turning bodies (platform and sliders, the
+    subtree of ``torso_platform``) about the yaw axis at q = 0, from the emulator's model."""
+    import gymnasium as gym
+    import mujoco
+
+    from biped_envs.robots.torso import upper_body_inertia
+
+    env = gym.make(env_id, torso="emulator")
+    model = env.unwrapped.task.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    mujoco.mj_kinematics(model, data)
+    turning = float(upper_body_inertia(model, data, "torso_platform").inertia[2, 2])
+    env.close()
+    return turning
+
+
 def _rel_rms(model: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Per column RMS(model - target) / (max - min of target)."""
     span = target.max(axis=0) - target.min(axis=0)
@@ -389,7 +407,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     """Run the experiment (module docstring) for ``robot`` (``"hoap3"`` or ``"teo"``) and write the report."""
     from biped_envs.robots.torso import EMULATOR_JOINTS
     from biped_envs.torso_wrench import (InverseSolution, RPPPParams, fit_couplings, mechanism_wrench,
-                                         package_to_paper, reproduction_table, rppp_inverse_momentum)
+                                         package_to_paper, reproduction_errors, rppp_inverse_momentum)
     from biped_envs.validation import check_choice
 
     from .reproduce import _write
@@ -418,10 +436,9 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     target, com, lz = fixed_base_wrench(model, task.start_qpos, full["qpos"], dt, upper)
     couplings_fixed = fit_couplings(target)
     a = float(body.com[2])
-    # the emulator's own parameters: masses and rest CoM as scaled, I = its inertia about the yaw axis at q = 0
+    # the emulator's own parameters: masses and rest CoM as scaled, I = its turning inertia about the yaw axis
     dx, dy = float(body.com[0]), float(body.com[1])
-    params = dataclasses.replace(RPPPParams.scaled(body.mass, a, (dx, dy)),
-                                 inertia=float(body.inertia[2, 2] - body.mass * (dx * dx + dy * dy)))
+    params = dataclasses.replace(RPPPParams.scaled(body.mass, a, (dx, dy)), inertia=_turning_inertia(env_id))
     q = rppp_inverse_momentum(com - body.com, lz, dt, params)
     qd = np.gradient(q, dt, axis=0)
     sol = InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4))
@@ -494,7 +511,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     k0 = int(round((full["first_touch_down"] + period) / dt))  # whole steady gait cycles: a periodic window
     cycles = max(1, int((full["last_touch_down"] - period - k0 * dt) // period))
     window = slice(k0, k0 + int(round(cycles * period / dt)))
-    table_pkg = reproduction_table(target[window], dt, mech, centred=True)
+    # RR and RPP by their GSE (periodic); the RPPP's row is its first-integral solution below (the replayed one)
+    table_pkg = {m: reproduction_errors(target[window], dt, m, mech[m], centred=True)[0] for m in ("RR", "RPP")}
     from biped_envs.torso_wrench import COMPONENTS, PAPER_COMPONENT
     table = {m: {PAPER_COMPONENT[c][0]: v for c, v in comps.items()} for m, comps in table_pkg.items()}
     # the emulator's own row: its first-integral solution (the one replayed) over the same window

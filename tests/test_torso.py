@@ -155,7 +155,8 @@ def test_emulator_sizing_and_actuators(full):
     emulator = [b for b in range(model.nbody) if model.body("chest").id in _ancestors(model, b)]
     assert sum(model.body_mass[b] for b in emulator) == pytest.approx(mass, rel=1e-12)  # exactly the upper body's
     m = {j: model.body_mass[model.body(f"{j}_slider").id] for j in T.EMULATOR_JOINTS[1:]}
-    platform = model.body_mass[model.body("torso_platform").id]
+    # the platform link m1 + m2: the turning platform plus the stator on the (welded) waist body
+    platform = model.body_mass[model.body("torso_platform").id] + model.body_mass[model.body("chest").id]
     np.testing.assert_allclose(np.array([platform, *m.values()]) / mass, np.array([35, 7, 5, 7]) / 54, rtol=1e-12)
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
@@ -176,7 +177,7 @@ def test_emulator_sizing_and_actuators(full):
     # inertia="paper": the yaw inertia scaled from the paper's 3 kg m^2 by M a^2
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
     spec_to_radians(spec)
-    a = T.emulator_torso(spec, "chest", inertia="paper").params.a
+    a = T.emulator_torso(spec, "chest", inertia="paper", stator=0.0).params.a
     paper = spec.compile()
     izz = sum(paper.body_inertia[paper.body(n).id][2] for n in names if n.startswith("torso_"))
     assert izz == pytest.approx(3.0 * mass * a * a / (54 * 0.35**2), rel=1e-12)
@@ -191,6 +192,53 @@ def test_emulator_sizing_and_actuators(full):
     assert [policy.actuator(i).name for i in range(12, 16)] == list(T.EMULATOR_JOINTS)
     np.testing.assert_allclose(policy.actuator_ctrlrange[12:], [[-1, 1]] * 4)
     assert build_hoap3_model("emulator", "torque", emulator_control="policy").actuator_biastype[12] == 0
+
+
+def test_released_yaw_inertia_closed_form():
+    """A body of mass m and inertia I_c about its CoM, on a vertical hinge at O with armature J, its CoM r off
+    the axis: a yaw acceleration of the base leaves the hinge's coupling h = I_c + m r^2 over its joint-space
+    inertia I_c + m r^2 + J behind, so the released inertia is h^2 / (h + J); a body with no joint releases 0."""
+    m, r, ic, arm = 2.0, 0.3, 0.05, 0.04
+    xml = f"""<mujoco><worldbody><body name="base"><freejoint/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+      <body name="arm"><joint name="hinge" axis="0 0 1" armature="{arm}"/>
+        <inertial pos="{r} 0 0.1" mass="{m}" diaginertia="{ic} {ic} {ic}"/></body>
+      <body name="lump" pos="0 0.2 0"><inertial pos="0 0 0" mass="1" diaginertia="0.1 0.1 0.1"/></body>
+    </body></worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    h = ic + m * r * r
+    assert T.released_yaw_inertia(model, data, "arm") == pytest.approx(h * h / (h + arm), rel=1e-12)
+    assert T.released_yaw_inertia(model, data, "lump") == 0.0
+
+
+def test_emulator_stator_matches_the_released_yaw_inertia():
+    """The emulator (default: matched stator) releases the upper body's yaw inertia, by the closed form of
+    :func:`emulator_design` and by the Schur complement of its model; mass, CoM and composite inertia at rest
+    stay the upper body's (the stator only splits the platform link); the GSE's yaw inertia is the turning part."""
+    fm, fd, _ = _nominal_full()  # the pose the emulator is sized at
+    model = build_hoap3_model("emulator")
+    data = mujoco.MjData(model)
+    target = T.released_yaw_inertia(fm, fd, "chest")
+    assert T.released_yaw_inertia(model, data, "chest") == pytest.approx(target, rel=1e-9)
+    ub = T.upper_body_inertia(fm, fd, "chest")
+    design = T.emulator_design(ub, released_yaw=target)
+    prm, share = design.params, design.stator_mass / (design.params.m12)
+    assert 0.0 < share < 1.0
+    dx, dy = prm.offset
+    closed = prm.inertia + prm.m5 * dx * dx + prm.m3 * dy * dy  # turning inertia + the sliders along the tangent
+    assert closed == pytest.approx(target, rel=1e-9)
+    turning = T.upper_body_inertia(model, data, "torso_platform").inertia[2, 2]  # about the yaw axis
+    assert turning == pytest.approx(prm.inertia, rel=1e-9)
+    rigid = T.upper_body_inertia(fm, fd, "chest")
+    emu = T.upper_body_inertia(model, data, "chest")
+    assert emu.mass == pytest.approx(rigid.mass, rel=1e-12)
+    np.testing.assert_allclose(emu.com, rigid.com, atol=1e-12)
+    np.testing.assert_allclose(np.diag(emu.inertia), np.diag(rigid.inertia), rtol=1e-9)
+    # no stator: the whole platform turns, and the emulator releases more yaw inertia than the upper body
+    plain = T.emulator_design(ub, stator=0.0)
+    assert plain.stator_mass == 0.0 and plain.params.inertia > prm.inertia
+    with pytest.raises(ValueError, match="stator"):
+        T.emulator_design(ub, stator=1.0)
 
 
 def test_torso_option_errors():
@@ -604,7 +652,9 @@ def test_gait_motion_and_emulator_trajectory_drive_the_servos():
     ref = np.array([np.interp(tm, np.append(t, period), np.append(x[:, j], x[0, j]))
                     for x in (q, qd, qdd) for j in range(4)]).reshape(3, 4)
     u = task.dt * task.drive.ctrl_table[:k, cols].sum(axis=0)
-    design_mass = [T.emulator_design(T.upper_body_inertia(*_nominal_full())).params.inertia]
+    rest = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, rest)
+    design_mass = [T.upper_body_inertia(model, rest, "torso_platform").inertia[2, 2]]  # the turning inertia
     for i, joint in enumerate(T.EMULATOR_JOINTS):
         act = model.actuator(T.trajectory_actuator(joint))
         kp, kv = act.gainprm[0], -act.biasprm[2]
@@ -613,7 +663,7 @@ def test_gait_motion_and_emulator_trajectory_drive_the_servos():
             weight = m * -model.opt.gravity[2] if joint == "torso_vertical" else 0.0
             assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + (m * ref[2, i] + weight) / kp,
                                          rel=1e-6, abs=1e-9)
-        else:  # the yaw: the whole platform's inertia about the axis (the emulator design's I at q = 0)
+        else:  # the yaw: the turning platform's inertia about the axis (the emulator design's I at q = 0)
             assert u[i] == pytest.approx(ref[0, i] + kv / kp * ref[1, i] + design_mass[0] / kp * ref[2, i],
                                          rel=1e-6)
     env.close()

@@ -341,13 +341,14 @@ def build_hoap3_model(
 
     spec = mujoco.MjSpec.from_file(str(HOAP3_ASSET))
     spec_to_radians(spec)
-    _TORSO_VARIANTS[torso](spec, control, actuation, scale)
-    joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
-    for name in joints:
+    # the drive train first: the torso variant sizes the emulator from the upper body's joints, armature included
+    for name in [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]:
         rc = _joint_kind(name) in RC_SERVO_KINDS
         joint = spec.joint(name)
         joint.armature = ARMATURE_EST[rc]
         joint.damping = [DAMPING_EST[rc], 0.0, 0.0]
+    _TORSO_VARIANTS[torso](spec, control, actuation, scale)
+    joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
     kinds = [_joint_kind(name) for name in joints]
     return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
                              [HOAP3_SERVO_GAINS[k][0] for k in kinds], [HOAP3_SERVO_GAINS[k][1] for k in kinds], standing_qpos)

@@ -337,13 +337,14 @@ def build_teo_model(
     spec = mujoco.MjSpec.from_file(str(TEO_ASSET))
     spec_to_radians(spec)
     _apply_upper_body(spec, upper_body)
-    if torso is not None:
-        torso_variants.teo_torso(spec, torso, emulator_control, actuation, scale)
-    joints = [actuator.target for actuator in spec.actuators if _joint_kind(actuator.target) in TEO_GEAR_RATIO]
-    for name in joints:
+    # the drive train first: the torso variant sizes the emulator from the upper body's joints, armature included
+    for name in [a.target for a in spec.actuators if _joint_kind(a.target) in TEO_GEAR_RATIO]:
         joint = spec.joint(name)
         joint.armature = ROTOR_INERTIA_EST * TEO_GEAR_RATIO[_joint_kind(name)] ** 2
         joint.damping = [JOINT_DAMPING_EST, 0.0, 0.0]
+    if torso is not None:
+        torso_variants.teo_torso(spec, torso, emulator_control, actuation, scale)
+    joints = [actuator.target for actuator in spec.actuators if _joint_kind(actuator.target) in TEO_GEAR_RATIO]
     kinds = [_joint_kind(name) for name in joints]
     return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
                              [TEO_SERVO_GAINS[k][0] for k in kinds], [TEO_SERVO_GAINS[k][1] for k in kinds], standing_qpos)

@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped_envs.torso_wrench import RPPPParams
-from biped_envs.validation import check_choice, check_positive
+from biped_envs.validation import check_choice, check_positive, check_real
 
 __all__ = [
     "EMULATOR_CONTROLS",
@@ -54,6 +54,7 @@ __all__ = [
     "emulator_torso",
     "full_torso",
     "nominal_upper_body",
+    "released_yaw_inertia",
     "rigid_torso",
     "teo_torso",
     "trajectory_actuator",
@@ -86,6 +87,7 @@ _YAW_RANGE = 0.5  # rad, covers the -0.1 .. 0.3 rad axis of Fig. 11 with margin
 _PAPER_PEAK = {"torso_yaw": 20.0, "torso_fore_aft": 200.0, "torso_vertical": 45.0, "torso_lateral": 100.0}
 _LOAD_MARGIN = 2.0
 _SLIDER_EDGE = 0.12  # m at the paper's scale: the sliders are cubes of this edge
+_STATOR_MAX = 0.95  # largest share of the platform link on the stator (emulator_design)
 _SERVO_HZ = 5.0  # servo bandwidth at the paper's scale (6x its 0.83 Hz gait frequency)
 
 
@@ -147,6 +149,39 @@ def upper_body_inertia(model: mujoco.MjModel, data: mujoco.MjData, waist_body: s
         first += m * d
         inertia += rb @ np.diag(model.body_inertia[b]) @ rb.T + m * (float(d @ d) * np.eye(3) - np.outer(d, d))
     return UpperBodyInertia(mass, first / mass, inertia, origin)
+
+
+def released_yaw_inertia(model: mujoco.MjModel, data: mujoco.MjData, waist_body: str) -> float:
+    """The yaw inertia (kg m^2) that the joints of ``waist_body``'s subtree release (runs mj_forward on ``data``).
+
+    Move the upper body rigidly with a unit rotation about the vertical through the waist point O (the pelvis'
+    yaw): body b's CoM velocity ``v_b = z x (x_b - O)``, its angular velocity ``z``.  The joints couple to it by
+    the generalized momentum ``h = sum_b Jp_b^T m_b v_b + Jr_b^T I_b z`` (CoM Jacobians over the subtree's joint
+    dofs, ``I_b`` the body's world-frame inertia); with the joints free of applied torque (a servo's spring
+    acts through a deflection, not instantaneously) a yaw acceleration of the pelvis leaves ``h^T M_uu^-1 h`` of
+    the composite yaw inertia behind (``M_uu``: the joint-space inertia of those dofs, armature included): the
+    Schur complement of the joint block of the mass matrix (Featherstone, "Rigid Body Dynamics Algorithms",
+    2008, sec. 7.2: the articulated-body inertia).  Zero for a subtree without joints.
+    """
+    mujoco.mj_forward(model, data)
+    wid = model.body(waist_body).id
+    bodies = _subtree(model, wid)
+    dofs = [d for d in range(model.nv) if model.dof_bodyid[d] in bodies]
+    if not dofs:
+        return 0.0
+    origin = _waist_point(model, data, wid)
+    z = np.array([0.0, 0.0, 1.0])
+    h = np.zeros(model.nv)
+    jp, jr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    for b in bodies:
+        mujoco.mj_jacBodyCom(model, data, jp, jr, b)
+        rot = data.ximat[b].reshape(3, 3)
+        inertia = rot @ np.diag(model.body_inertia[b]) @ rot.T
+        h += jp.T @ (model.body_mass[b] * np.cross(z, data.xipos[b] - origin)) + jr.T @ (inertia @ z)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    hu = h[dofs]
+    return float(hu @ np.linalg.solve(full[np.ix_(dofs, dofs)], hu))
 
 
 def nominal_upper_body(
@@ -311,6 +346,8 @@ class EmulatorDesign:
         gains: joint -> (kp, kv) of its servo.
         upper_body: the replaced upper body's mass properties.
         platform_inertia: ``(3,)`` principal inertia of the platform about its CoM (kg m^2), axes of the pelvis.
+        stator_mass: mass of the stator (kg): the non-turning part of the platform link, on the waist body.
+        stator_inertia: ``(3,)`` principal inertia of the stator about the same point (kg m^2).
     """
 
     params: RPPPParams
@@ -319,6 +356,8 @@ class EmulatorDesign:
     gains: Mapping[str, tuple[float, float]]
     upper_body: UpperBodyInertia
     platform_inertia: FloatArray
+    stator_mass: float = 0.0
+    stator_inertia: FloatArray = dataclasses.field(default_factory=lambda: np.zeros(3))
 
 
 def _slider_inertia(mass: float, size: float) -> FloatArray:
@@ -326,7 +365,8 @@ def _slider_inertia(mass: float, size: float) -> FloatArray:
 
 
 def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0,
-                    inertia: str = "upper_body") -> EmulatorDesign:
+                    inertia: str = "upper_body", stator: float | None = None,
+                    released_yaw: float | None = None) -> EmulatorDesign:
     """Size the paper's RPPP (Fig. 8, Table 3) to ``upper_body``.
 
     * Masses 35 : 7 : 5 : 7 (of the manikin's 54 kg) of the upper body's mass ``M`` (summing to it exactly);
@@ -337,8 +377,26 @@ def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0,
       rigid torso on a moving pelvis too; the GSE's yaw inertia ``I`` is then the upper body's about the vertical
       through its CoM.  ``"paper"``: the yaw inertia scaled from the paper's with ``M a^2``,
       ``I = 3 kg m^2 M a^2 / (54 kg (0.35 m)^2)`` (:meth:`RPPPParams.scaled`), the platform a flat disc.
+    * Stator (``stator``, ``released_yaw``): the platform link (the paper's m1 + m2, "links 1 and 2") is split
+      into a stator welded to the waist body and the turning platform, both on the yaw axis at height ``a``, the
+      stator carrying the share ``f`` of the platform's mass and inertia.  The split changes nothing at rest
+      (mass, CoM and composite inertia about O are the platform's) nor on a fixed base; it sets how much yaw
+      inertia the pelvis carries rigidly.  A joint releases inertia: a pelvis yaw acceleration about the vertical
+      through O, the joints held by their (finite-stiffness) servos, instantaneously accelerates only the inertia
+      the joints do not release, ``I_O,zz - g^T S g`` with ``S = M_ru M_uu^-1 M_ur`` the Schur complement of the
+      upper body's joint block (:func:`released_yaw_inertia`).  The emulator at q = 0 releases its turning
+      inertia about the yaw axis and the sliders' masses along the rotation's tangent ``(-dy, dx)``::
+
+          R(f) = (1 - f) P_z + S_z + m5 dx^2 + m3 dy^2
+
+      (``P_z``: the platform's yaw inertia, ``S_z``: the sliders' own, the sliders on the axis; the vertical
+      slider moves along the axis).  With ``released_yaw`` (the upper body's ``R``) and ``stator=None``, ``f``
+      solves ``R(f) = released_yaw`` (clipped to ``[0, 0.95]``): the emulator presents the pelvis the upper
+      body's released yaw inertia as well as its composite one.  ``stator`` fixes ``f`` instead (0: no
+      stator).  The GSE's yaw inertia ``I`` is the turning part, ``(1 - f) P_z + S_z``.
     * Lengths scale with ``lam = a / 0.35 m``: slider ranges +-0.3 lam m (the span of Fig. 11's slider motions),
-      yaw range +-0.5 rad (Fig. 11's rotation stays within -0.1 .. 0.3 rad).
+      yaw range +-0.5 rad (Fig. 11's rotation stays within -0.1 .. 0.3 rad) times ``I_total / I`` (the same
+      angular momentum on a smaller turning inertia turns it proportionally further).
     * Loads: under gravity (Froude) similarity accelerations are unchanged, forces scale with ``mu = M / 54 kg``
       and moments with ``mu lam``; each joint's limit is 2 x the paper's peak dynamic load on it (Fig. 3: fore-aft
       200 N, lateral 100 N, vertical 45 N about the weight, vertical moment 20 N m) scaled so, plus the vertical
@@ -362,9 +420,23 @@ def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0,
     platform = target - own
     if np.any(platform <= 0.0):
         raise ValueError(f"the sliders' own inertia {own.tolist()} exceeds the emulator's {target.tolist()}")
+    if stator is not None:
+        share = check_real("stator", stator, low=0.0, high=_STATOR_MAX)
+    elif released_yaw is not None:
+        dx, dy = params.offset
+        own_release = own[2] + params.m5 * dx * dx + params.m3 * dy * dy
+        share = float(np.clip(1.0 - (check_real("released_yaw", released_yaw, low=0.0) - own_release) / platform[2],
+                              0.0, _STATOR_MAX))
+    else:
+        share = 0.0
+    total_yaw = params.inertia
+    stator_inertia = share * platform
+    platform = platform - stator_inertia
+    stator_mass = share * params.m12
+    params = dataclasses.replace(params, inertia=float(platform[2] + own[2]))
     lam = a / _PAPER_A
     mu = upper_body.mass / _PAPER_MASS
-    ranges = {"torso_yaw": _YAW_RANGE, "torso_fore_aft": _PAPER_SLIDER_RANGE * lam,
+    ranges = {"torso_yaw": _YAW_RANGE * total_yaw / params.inertia, "torso_fore_aft": _PAPER_SLIDER_RANGE * lam,
               "torso_vertical": _PAPER_SLIDER_RANGE * lam, "torso_lateral": _PAPER_SLIDER_RANGE * lam}
     limits = {j: _LOAD_MARGIN * _PAPER_PEAK[j] * mu * (lam if j == "torso_yaw" else 1.0) for j in EMULATOR_JOINTS}
     limits["torso_vertical"] += params.m4 * params.g
@@ -373,7 +445,7 @@ def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0,
     inertias = {"torso_yaw": params.inertia, "torso_fore_aft": params.m3, "torso_vertical": params.m4,
                 "torso_lateral": params.m5}
     gains = {j: (m * omega * omega, 2.0 * m * omega) for j, m in inertias.items()}
-    return EmulatorDesign(params, ranges, limits, gains, upper_body, platform)
+    return EmulatorDesign(params, ranges, limits, gains, upper_body, platform, stator_mass, stator_inertia)
 
 
 def trajectory_actuator(joint: str) -> str:
@@ -418,6 +490,7 @@ def emulator_torso(
     torque_scale: float = 1.0,
     collision: tuple[int, int] = (2, 1),
     inertia: str = "upper_body",
+    stator: float | None = None,
 ) -> EmulatorDesign:
     """``emulator``: replace the upper body by the RPPP of :func:`emulator_design`.
 
@@ -442,15 +515,21 @@ def emulator_torso(
         collision: ``(contype, conaffinity)`` of the platform's collision box (default: the assets' upper-body
             collision class, floor contacts only).
         inertia: ``"upper_body"`` or ``"paper"`` (:func:`emulator_design`).
+        stator: the stator's share of the platform link (:func:`emulator_design`); default None: matched to the
+            upper body's released yaw inertia (:func:`released_yaw_inertia` of the spec before the change).
     """
     check_choice("emulator_control", control, EMULATOR_CONTROLS)
+    _, model, data = nominal_upper_body(spec, waist_body, pose)
+    released = released_yaw_inertia(model, data, waist_body)
     ub = _weld_upper_body(spec, waist_body, pose, keep_geoms=False)
-    design = emulator_design(ub, torque_scale, inertia)
+    design = emulator_design(ub, torque_scale, inertia, stator, released)
     prm = design.params
     base = spec.body(waist_body)
     base.explicitinertial = True
-    base.mass, base.inertia = 0.0, [0.0, 0.0, 0.0]
-    base.ipos, base.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
+    base.mass, base.inertia = design.stator_mass, list(design.stator_inertia)
+    base.fullinertia = [math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]
+    base.ipos = [prm.offset[0], prm.offset[1], prm.a] if design.stator_mass > 0.0 else [0.0, 0.0, 0.0]
+    base.iquat = [1.0, 0.0, 0.0, 0.0]
     _add_wrench_sensor(spec, base, np.zeros(3))
     lam = prm.a / _PAPER_A
     dx, dy = prm.offset
@@ -461,7 +540,7 @@ def emulator_torso(
            (("torso_fore_aft", prm.m3), ("torso_vertical", prm.m4), ("torso_lateral", prm.m5))}
     platform = base.add_body(name="torso_platform", pos=[dx, dy, prm.a])
     platform.explicitinertial = True
-    platform.mass = prm.m12
+    platform.mass = prm.m12 - design.stator_mass
     platform.ipos, platform.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]
     platform.inertia = list(design.platform_inertia)
     platform.add_joint(name="torso_yaw", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
