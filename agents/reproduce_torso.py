@@ -11,7 +11,9 @@ direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
 
 1. **Measure**: walk with ``torso="full"`` and the gait-synchronized upper-body motion
    (``upper_body_motion="gait"``: arm swing, trunk motion); every control step the waist's 6-axis sensor gives the
-   wrench of the pelvis on the upper body at O, in the pelvis frame (:func:`biped_envs.robots.torso.waist_wrench`).
+   wrench of the pelvis on the upper body at O, in the pelvis frame (:func:`biped_envs.robots.torso.waist_wrench`),
+   sampled at the control tick and, replaying the control step, at each physics step (:func:`_substep_wrenches`;
+   their mean over the step is the wrench free of the aliased control-rate ringing).
 2. **Couplings**: least-squares ``Mx = k1 Fz + c1`` and ``Mz = k2 Fx + c2`` with R^2 (:func:`fit_couplings`).
 3. **Inverse problem**: the measured wrench contains the pelvis' own motion carrying the upper body; the emulator
    on the same pelvis carries that part itself, so its joints must produce the rest: the paper's fixed-base
@@ -318,6 +320,20 @@ def _emulator_inertia(env_id: str, torso: str = "emulator") -> Any:
     return inertia
 
 
+def _released_at_start(task: Any) -> list[float]:
+    """Diagonal of the upper body's :func:`biped_envs.robots.torso.released_inertia` at O in ``task``'s start
+    stance: released inertia about x, y, z (kg m^2), then released mass along x, y, z (kg)."""
+    import mujoco
+
+    from biped_envs.robots.torso import WRENCH_SITE, released_inertia
+
+    model = task.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = task.start_qpos
+    waist = model.body(int(model.site(WRENCH_SITE).bodyid[0])).name
+    return np.diag(released_inertia(model, data, waist)).tolist()
+
+
 def _turning_inertia(env_id: str) -> float:
     """The RPPP's yaw inertia I (the GSE's): the inertia of the turning bodies (platform and sliders, the
     subtree of ``torso_platform``) about the yaw axis at q = 0, from the emulator's model."""
@@ -480,6 +496,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     tracking = np.sqrt(np.mean((emu["q_emulator"][:n] - sol.q[:n]) ** 2, axis=0))
     rel_fixed = _rel_rms(package_to_paper(w_fixed), package_to_paper(target))
     residual = _coupling_residuals(paper_full)
+    residual_step = _coupling_residuals(package_to_paper(full["wrench_step_mean"]))
+    couplings_step = fit_couplings(full["wrench_step_mean"])
     # the same comparison on one pelvis motion: the full walk's, both torsos moved along it (inverse dynamics)
     same_full = moving_base_wrench(model, full["qpos"], dt)
     emu_model, rigid_model = emu["task"].model, rigid["task"].model
@@ -495,6 +513,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     rel_inst = _rel_rms(package_to_paper(inst_emu), paper_full)
     rel_inst_rigid = _rel_rms(package_to_paper(inst_rigid), paper_full)
     rel_same_rigid = _rel_rms(package_to_paper(same_rigid), package_to_paper(same_full))
+
+    released = {name: _released_at_start(w["task"]) for name, w in (("full", full), ("emulator", emu))}
 
     def diff_mm(x: dict, key: str) -> float:
         d = x[key][:n] - full[key][:n]
@@ -547,11 +567,15 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         **{f"rel_rms_same_base_instant_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_inst)},
         **{f"rel_rms_same_base_instant_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_inst_rigid)},
         **{f"coupling_residual_{c}": v for c, v in residual.items()},
+        **{f"coupling_residual_step_mean_{c}": v for c, v in residual_step.items()},
+        **{f"{k}_step_mean": v for k, v in couplings_step.items()},
         "periodicity": dict(zip(EMULATOR_JOINTS, periodic)),
         "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
         **{f"{k}_fixed_base": v for k, v in couplings_fixed.items()},
         "upper_body_mass_kg": body.mass, "emulator_a_m": a,
         "waist_inertia_max_rel_diff": inertia_diff,
+        **{f"released_inertia_{name}": v for name, v in released.items()},
+        "composite_inertia": [*np.diag(lumped.inertia).tolist(), *([lumped.mass] * 3)],
         "steps_completed": full["steps_completed"],
     }
     targets = {}
@@ -595,6 +619,11 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         f"{'yes' if couplings['k1'] > 0 else 'no'} | {_fmt(residual['Mx'])} |",
         f"| Mz = k2 Fx | k2 = {couplings['k2']:.4f} m | {couplings['r2_k2']:.4f} | k2 < 0: "
         f"{'yes' if couplings['k2'] < 0 else 'no'} | {_fmt(residual['Mz'])} |",
+        "",
+        f"On the control-step means of the walk's wrench (no aliased control-rate ringing): k1 = "
+        f"{m['k1_step_mean']:.4f} m (R² {m['r2_k1_step_mean']:.3f}, residual {_fmt(m['coupling_residual_step_mean_Mx'])}), "
+        f"k2 = {m['k2_step_mean']:.4f} m (R² {m['r2_k2_step_mean']:.3f}, residual "
+        f"{_fmt(m['coupling_residual_step_mean_Mz'])}).",
         "",
         f"On the fixed-base wrench (the upper body embedded at O, the paper's setting): k1 = {m['k1_fixed_base']:.4f} m "
         f"(R² {m['r2_k1_fixed_base']:.3f}), k2 = {m['k2_fixed_base']:.4f} m (R² {m['r2_k2_fixed_base']:.3f}).",
@@ -646,6 +675,14 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "Composite inertia about the waist at rest, emulator vs upper body (rigid option): largest entry "
         f"difference {_fmt(m['waist_inertia_max_rel_diff'])} of the largest entry (the emulator keeps the "
         "diagonal of the upper body's inertia about its CoM and drops its products).",
+        "",
+        "Inertia the upper body's joints release at O (a pelvis acceleration leaves it behind: the Schur "
+        "complement of the joints' block of the mass matrix, `released_inertia`), about x, y, z (kg m²) / along "
+        "x, y, z (kg): full torso " + " / ".join(f"{v:.4g}" for v in m["released_inertia_full"]) + ", emulator "
+        + " / ".join(f"{v:.4g}" for v in m["released_inertia_emulator"]) + ", of the composite "
+        + " / ".join(f"{v:.4g}" for v in m["composite_inertia"]) + ". The emulator's stator matches the yaw "
+        "entry; the RPPP with the paper's mass ratios releases in pitch only its fore-aft slider's m3 a² and "
+        "along x only m3.",
         "",
         "Emulator joint tracking in the walk (RMS of measured - solved): " + ", ".join(
             f"{j} {v:.2e}" for j, v in m["emulator_tracking_rms"].items()) + " (rad, m).",

@@ -209,6 +209,12 @@ def test_released_yaw_inertia_closed_form():
     h = ic + m * r * r
     assert T.released_yaw_inertia(model, data, "arm") == pytest.approx(h * h / (h + arm), rel=1e-12)
     assert T.released_yaw_inertia(model, data, "lump") == 0.0
+    # the same hinge released along y: a push of O along y carries the CoM (r off the axis) along the hinge's
+    # tangent, coupling m r; along x (radial) nothing
+    released = T.released_inertia(model, data, "arm")
+    assert released[4, 4] == pytest.approx((m * r) ** 2 / (h + arm), rel=1e-12)
+    assert released[3, 3] == pytest.approx(0.0, abs=1e-15)
+    np.testing.assert_allclose(released, released.T, atol=1e-15)
 
 
 def test_emulator_stator_matches_the_released_yaw_inertia():

@@ -54,6 +54,7 @@ __all__ = [
     "emulator_torso",
     "full_torso",
     "nominal_upper_body",
+    "released_inertia",
     "released_yaw_inertia",
     "rigid_torso",
     "teo_torso",
@@ -151,37 +152,49 @@ def upper_body_inertia(model: mujoco.MjModel, data: mujoco.MjData, waist_body: s
     return UpperBodyInertia(mass, first / mass, inertia, origin)
 
 
-def released_yaw_inertia(model: mujoco.MjModel, data: mujoco.MjData, waist_body: str) -> float:
-    """The yaw inertia (kg m^2) that the joints of ``waist_body``'s subtree release (runs mj_forward on ``data``).
+def released_inertia(model: mujoco.MjModel, data: mujoco.MjData, waist_body: str) -> FloatArray:
+    """``(6, 6)`` spatial inertia at the waist point O that the joints of ``waist_body``'s subtree release
+    (runs mj_forward on ``data``); rows and columns: rotations about x, y, z through O, then translations along
+    x, y, z (world axes; kg m^2, kg m, kg).
 
-    Move the upper body rigidly with a unit rotation about the vertical through the waist point O (the pelvis'
-    yaw): body b's CoM velocity ``v_b = z x (x_b - O)``, its angular velocity ``z``.  The joints couple to it by
-    the generalized momentum ``h = sum_b Jp_b^T m_b v_b + Jr_b^T I_b z`` (CoM Jacobians over the subtree's joint
-    dofs, ``I_b`` the body's world-frame inertia); with the joints free of applied torque (a servo's spring
-    acts through a deflection, not instantaneously) a yaw acceleration of the pelvis leaves ``h^T M_uu^-1 h`` of
-    the composite yaw inertia behind (``M_uu``: the joint-space inertia of those dofs, armature included): the
-    Schur complement of the joint block of the mass matrix (Featherstone, "Rigid Body Dynamics Algorithms",
-    2008, sec. 7.2: the articulated-body inertia).  Zero for a subtree without joints.
+    Move the upper body rigidly with the unit twist ``k`` (angular velocity ``w_k``, velocity of O ``v_k``):
+    body b's CoM moves with ``v_k + w_k x (x_b - O)`` and turns with ``w_k``.  The joints couple to that motion
+    by the generalized momentum ``h_k = sum_b Jp_b^T m_b (v_k + w_k x (x_b - O)) + Jr_b^T I_b w_k`` (CoM
+    Jacobians over the subtree's joint dofs, ``I_b`` the body's world-frame inertia).  With the joints free of
+    applied torque -- a servo's spring acts through a deflection, not instantaneously -- an acceleration of the
+    pelvis along ``k`` leaves ``h_k^T M_uu^-1 h_k`` of the composite inertia behind (``M_uu``: the joint-space
+    inertia of those dofs, armature included): ``S = H^T M_uu^-1 H``, the Schur complement of the joint block
+    of the mass matrix, i.e. composite minus articulated-body inertia (Featherstone, "Rigid Body Dynamics
+    Algorithms", Springer 2008, ch. 7).  Zero for a subtree without joints.
     """
     mujoco.mj_forward(model, data)
     wid = model.body(waist_body).id
     bodies = _subtree(model, wid)
     dofs = [d for d in range(model.nv) if model.dof_bodyid[d] in bodies]
     if not dofs:
-        return 0.0
+        return np.zeros((6, 6))
     origin = _waist_point(model, data, wid)
-    z = np.array([0.0, 0.0, 1.0])
-    h = np.zeros(model.nv)
+    basis = np.eye(6)
+    h = np.zeros((model.nv, 6))
     jp, jr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     for b in bodies:
         mujoco.mj_jacBodyCom(model, data, jp, jr, b)
         rot = data.ximat[b].reshape(3, 3)
         inertia = rot @ np.diag(model.body_inertia[b]) @ rot.T
-        h += jp.T @ (model.body_mass[b] * np.cross(z, data.xipos[b] - origin)) + jr.T @ (inertia @ z)
+        lever = data.xipos[b] - origin
+        for k in range(6):
+            w, v = basis[k, :3], basis[k, 3:]
+            h[:, k] += jp.T @ (model.body_mass[b] * (v + np.cross(w, lever))) + jr.T @ (inertia @ w)
     full = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, full)
     hu = h[dofs]
-    return float(hu @ np.linalg.solve(full[np.ix_(dofs, dofs)], hu))
+    return hu.T @ np.linalg.solve(full[np.ix_(dofs, dofs)], hu)
+
+
+def released_yaw_inertia(model: mujoco.MjModel, data: mujoco.MjData, waist_body: str) -> float:
+    """The yaw inertia (kg m^2, about the vertical through O) that the joints of ``waist_body``'s subtree
+    release: the z-rotation entry of :func:`released_inertia`."""
+    return float(released_inertia(model, data, waist_body)[2, 2])
 
 
 def nominal_upper_body(
@@ -494,9 +507,11 @@ def emulator_torso(
 ) -> EmulatorDesign:
     """``emulator``: replace the upper body by the RPPP of :func:`emulator_design`.
 
-    The waist body stays, welded to the pelvis at O (massless; it keeps the upper body's sites, e.g. the IMU, at
-    their nominal poses, and carries the wrench sensor); on it ``torso_platform`` (mass m1+m2, yaw inertia the
-    rest of I after the sliders' own) turns on ``torso_yaw`` about z at ``(dx, dy, a)``, and carries the three
+    The waist body stays, welded to the pelvis at O (it keeps the upper body's sites, e.g. the IMU, at their
+    nominal poses, and carries the wrench sensor); it is the stator, the share ``f`` of the platform link's mass
+    and inertia at ``(dx, dy, a)`` (:func:`emulator_design`; massless with ``stator=0``); on it
+    ``torso_platform`` (the rest of m1+m2 and of the platform's inertia after the sliders' own) turns on
+    ``torso_yaw`` about z at ``(dx, dy, a)``, and carries the three
     slider bodies (``torso_fore_aft`` along x, ``torso_vertical`` along z, ``torso_lateral`` along y), all
     centred on the yaw axis at height ``a`` at q = 0.  Joints have no armature, damping or friction (the paper's
     ideal mechanism); each has ``<joint>_pos`` and ``<joint>_vel`` sensors.
