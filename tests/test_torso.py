@@ -806,6 +806,10 @@ def test_paper_torso_end_to_end(tmp_path, robot):
     assert m["waist_inertia_max_rel_diff"] < 0.02  # the emulator's composite inertia about O: the upper body's
     if robot == "teo":  # TEO: the closed-loop walk meets the 10 % target on the emulator's inputs
         assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My"))
+    else:  # HOAP-3: all but Fx (its waist pitch releases what an RPPP cannot; README)
+        assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fy", "Fz", "My"))
+    # the stator: the emulator releases the upper body's yaw inertia at the waist, composite unchanged
+    assert m["released_inertia_emulator"][2] == pytest.approx(m["released_inertia_full"][2], rel=1e-6)
     for key in ("k1", "k2", "r2_k1", "r2_k2", "zmp_diff_rms_mm", *(f"rel_rms_{c}" for c in COMPONENTS)):
         assert math.isfinite(m[key]), key
     assert m["k1"] > 0 and m["k2"] < 0  # the paper's signs
