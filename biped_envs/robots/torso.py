@@ -390,7 +390,7 @@ def emulator_design(upper_body: UpperBodyInertia, torque_scale: float = 1.0,
       rigid torso on a moving pelvis too; the GSE's yaw inertia ``I`` is then the upper body's about the vertical
       through its CoM.  ``"paper"``: the yaw inertia scaled from the paper's with ``M a^2``,
       ``I = 3 kg m^2 M a^2 / (54 kg (0.35 m)^2)`` (:meth:`RPPPParams.scaled`), the platform a flat disc.
-    * Stator (``stator``, ``released_yaw``): the platform link (the paper's m1 + m2, "links 1 and 2") is split
+    * Stator (``stator``, ``released_yaw``): the platform link (the paper's m1 + m2, its links 1 and 2) is split
       into a stator welded to the waist body and the turning platform, both on the yaw axis at height ``a``, the
       stator carrying the share ``f`` of the platform's mass and inertia.  The split changes nothing at rest
       (mass, CoM and composite inertia about O are the platform's) nor on a fixed base; it sets how much yaw
