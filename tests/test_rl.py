@@ -608,7 +608,7 @@ def test_shipped_residual_walker_loads_and_predicts_deterministically():
 @pytest.mark.slow
 def test_shipped_residual_walker_falls_less_than_zmp_preview_under_pushes():
     """On the push benchmark's first 20 seeds (episode i from reset(seed=1000 + i)), the residual walker falls in fewer
-    episodes than zmp-preview alone (50 episodes: agents/zoo/residual-hoap3-walk/README.md)."""
+    episodes than zmp-preview alone (50 episodes: 8 against 28, agents/zoo/residual-hoap3-walk/README.md)."""
     from agents.evaluate import evaluate
 
     falls = {name: evaluate(WALK, lambda env, name=name: make_policy(name, env), 20, seed=1000, num_envs=10,

@@ -5,7 +5,7 @@ residual:
   policy: zmp-preview
   policy_kwargs: {}
 config:
-  total_timesteps: 300000
+  total_timesteps: 800000
   num_envs: 8
   vec_env: native
   policy: MlpPolicy
@@ -19,13 +19,13 @@ config:
     reward: true
     clip_obs: 10.0
     clip_reward: 10.0
-    gamma: 0.99
+    gamma: 0.995
   eval:
-    freq: 50000
+    freq: 100000
     episodes: 16
     seed: 10000
   checkpoint:
-    freq: 25000
+    freq: 50000
     keep: 20
   learning_rate:
     schedule: linear
@@ -34,7 +34,7 @@ config:
   n_steps: 256
   batch_size: 512
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.995
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
