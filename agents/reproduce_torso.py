@@ -6,7 +6,8 @@ O, measures its wrench on the lower limbs (Fig. 3), finds ``Mx = k1 Fz`` (k1 > 0
 (eqs. 1-2), shows that RR and RPP mechanisms reproduce only some components (Figs. 5, 7) and that the RPPP of
 Fig. 8 / Table 3 reproduces all six (Figs. 9-10) with joint motions periodic in the gait (Fig. 11).
 
-Here, with the robot's walking env and the ``zmp-preview`` policy (paper axes throughout the report: x walking
+Here, with the robot's walking env (``servo_interpolation`` :data:`SERVO_INTERPOLATION` in every walk) and the
+``zmp-preview`` policy (paper axes throughout the report: x walking
 direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
 
 1. **Measure**: walk with ``torso="full"`` and the gait-synchronized upper-body motion
@@ -55,6 +56,10 @@ PAPER_NAMES: tuple[str, ...] = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 INPUTS: tuple[str, ...] = ("Fx", "Fy", "Fz", "My")
 COUPLED: tuple[str, ...] = ("Mx", "Mz")
 TARGET_REL_RMS = 0.10
+#: the walks' ``servo_interpolation`` (all of them, so the torso options are compared under one servo model):
+#: the position-servo targets ramp over each control step instead of a 100 Hz staircase that rings the pelvis
+#: (:class:`biped_envs.tasks.walk.WalkSettings`)
+SERVO_INTERPOLATION = "linear"
 #: half-width (s) of the windows around touch-downs left out by the impact-excluded comparison
 IMPACT_WINDOW = 0.05
 #: relative change of the full torso's gait-motion amplitudes in the closed-loop sensitivity walk
@@ -196,12 +201,14 @@ def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, 
     return out
 
 
-def _substep_wrenches(model: Any, data: Any, before: np.ndarray, after: np.ndarray, frame_skip: int) -> np.ndarray:
+def _substep_wrenches(model: Any, data: Any, before: np.ndarray, after: np.ndarray, frame_skip: int,
+                      ramp_from: np.ndarray | None = None, ramped: np.ndarray | None = None) -> np.ndarray:
     """(frame_skip, 6) waist wrench (pelvis frame, package axes) at every physics step of one control step.
 
     The control step is replayed from the integration state ``before`` with the controls (and applied wrenches)
     of ``after`` (the state the env reached: :data:`biped_envs.sim.ROW_SPEC` carries the ctrl it stepped with),
-    ``mj_step`` by ``mj_step`` as the single-row sim steps it; after each ``mj_step`` the sensors and the
+    ``mj_step`` by ``mj_step`` as the single-row sim steps it (with ``servo_interpolation="linear"``, the ramped
+    actuators' ctrl of each physics step from ``ramp_from``, :func:`biped_envs.sim.ramped_controls`); after each ``mj_step`` the sensors and the
     kinematics still hold the pre-integration values of that physics step.  Their mean is the waist impulse
     over the control step divided by its duration (rectangle rule at the physics step): the wrench without the
     aliasing of the control-rate ringing that a sample at the control tick carries.
@@ -212,15 +219,19 @@ def _substep_wrenches(model: Any, data: Any, before: np.ndarray, after: np.ndarr
     import mujoco
 
     from biped_envs.robots.torso import waist_wrench
-    from biped_envs.sim import CONTROL_SPEC, ROW_SPEC
+    from biped_envs.sim import CONTROL_SPEC, ROW_SPEC, ramped_controls
 
     mujoco.mj_setState(model, data, after, ROW_SPEC)
     controls = np.empty(mujoco.mj_stateSize(model, CONTROL_SPEC))
     mujoco.mj_getState(model, data, controls, CONTROL_SPEC)
+    ctrl = np.tile(data.ctrl, (frame_skip, 1))
+    if ramp_from is not None:
+        ctrl = ramped_controls(ramp_from[None], data.ctrl[None], ramped, frame_skip)[:, 0]
     mujoco.mj_setState(model, data, before, ROW_SPEC)
     mujoco.mj_setState(model, data, controls, CONTROL_SPEC)
     out = np.empty((frame_skip, 6))
     for k in range(frame_skip):
+        data.ctrl[:] = ctrl[k]
         mujoco.mj_step(model, data)
         out[k] = waist_wrench(model, data)
     end = np.empty_like(after)
@@ -244,7 +255,7 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     from biped_envs.robots.torso import EMULATOR_JOINTS, waist_wrench
     from biped_envs.sim import ROW_SPEC
 
-    env = gym.make(env_id, reset_noise_deg=0.0, **env_kwargs)
+    env = gym.make(env_id, reset_noise_deg=0.0, **{"servo_interpolation": SERVO_INTERPOLATION, **env_kwargs})
     task = env.unwrapped.task
     sim = env.unwrapped.core.sim
     model = task.model
@@ -262,8 +273,10 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         action, _ = policy.predict(obs, None, np.array([start]))
         start = False
         before = sim.rows[0].copy()
+        ramp_from = env.unwrapped.core.state.prev_ctrl[0].copy() if task.ramped_actuators is not None else None
         obs, _, terminated, truncated, info = env.step(action)
-        rec["wrench_substeps"].append(_substep_wrenches(model, replay, before, sim.rows[0], sim.frame_skip))
+        rec["wrench_substeps"].append(_substep_wrenches(model, replay, before, sim.rows[0], sim.frame_skip,
+                                                        ramp_from, task.ramped_actuators))
         mujoco.mj_setState(model, data, sim.rows[0], ROW_SPEC)
         mujoco.mj_forward(model, data)
         mujoco.mj_rnePostConstraint(model, data)
@@ -592,9 +605,10 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
                        emu, rigid, couplings, n)
     body_md = _report(env_id, metrics, lower, table, couplings, residual, targets)
     results = {"experiment": "paper-torso", "robot": robot, "env": env_id,
-               "env_kwargs": {"full": {"torso": "full", "upper_body_motion": "gait"},
-                              "emulator": {"torso": "emulator", "emulator_trajectory": "emulator_trajectory.npz"},
-                              "rigid": {"torso": "rigid"}},
+               "env_kwargs": {k: {**v, "servo_interpolation": SERVO_INTERPOLATION} for k, v in {
+                   "full": {"torso": "full", "upper_body_motion": "gait"},
+                   "emulator": {"torso": "emulator", "emulator_trajectory": "emulator_trajectory.npz"},
+                   "rigid": {"torso": "rigid"}}.items()},
                "policy": "zmp-preview", "metrics": metrics, "lower_body": lower, "reproduction_table": table,
                "figures": figures}
     return _write(out, f"Reproduction: torso emulator (Mohamed, Gravez, Ouezdou), {robot}", body_md, results)
@@ -607,7 +621,7 @@ def _fmt(x: float) -> str:
 def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, residual: dict,
             targets: dict) -> list[str]:
     lines = [
-        f"Env `{env_id}`, policy `zmp-preview`; full torso with `upper_body_motion='gait'`. Upper body "
+        f"Env `{env_id}`, policy `zmp-preview`, `servo_interpolation='{SERVO_INTERPOLATION}'` in every walk; full torso with `upper_body_motion='gait'`. Upper body "
         f"{m['upper_body_mass_kg']:.3f} kg, its CoM {m['emulator_a_m'] * 1000:.1f} mm above the waist (the "
         "emulator's a). Paper axes: x walking, y vertical, z lateral.",
         "",
@@ -663,8 +677,9 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "per control step / dt) instead of sampled at the control tick; the full torso's physics-step wrench "
         "has " + ", ".join(f"{c} {_fmt(m[f'intra_step_variance_fraction_{c}'])}" for c in PAPER_NAMES)
         + " of its variance inside the control steps (the ringing that the position servos' targets -- legs and "
-        "the full torso's upper body -- excite at the control rate and above, being constant over each 10 ms "
-        "control step; a sample per tick aliases it). "
+        "the full torso's upper body -- excite at the control rate and above, "
+        + ("ramped linearly over each 10 ms control step" if SERVO_INTERPOLATION == "linear" else
+           "being constant over each 10 ms control step") + "; a sample per tick aliases it). "
         "Rows 8-9: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
         "the emulator on its solved joint trajectories), so only the mechanisms differ; the pelvis' velocities "
         "and accelerations are central differences at the control step, which smooth the touch-down impacts. "

@@ -8,7 +8,8 @@ single env seeded with ``seed + i``), so same seeds and actions give bit-identic
 trajectories on both paths.
 
 One step: the task maps the clipped action to the MuJoCo ctrl (``Task.controls``, e.g. servo targets
-around the nominal pose, rate-limited), advances the pushes, the physics runs, the reference is
+around the nominal pose, rate-limited), advances the pushes, the physics runs (the ctrl held over the
+control step, or for ``Task.ramped_actuators`` ramped from ``prev_ctrl``), the reference is
 computed once and handed to ``observe`` and ``evaluate`` (which only read the state; ``Task.outputs``
 runs the three, or a task's fused kernel of them), then the core records ``prev_action`` / ``prev_ctrl``.
 
@@ -139,7 +140,10 @@ class BatchCore:
         task, sim, st, rz = self.task, self.sim, self.state, self.randomizer
         ctrl, saturated = task.controls(action if rz is None else rz.delayed(action), st)
         task.apply_pushes(st, self.time(), sim.xfrc, active)
-        sim.step(ctrl)
+        if task.ramped_actuators is None:
+            sim.step(ctrl)
+        else:   # servo targets interpolated from the previous step's (before prev_ctrl takes this one's)
+            sim.step(ctrl, st.prev_ctrl, task.ramped_actuators)
         if kernels.AVAILABLE:
             t = kernels.tick(st.step, self.task.dt)
         else:

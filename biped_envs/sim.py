@@ -1,6 +1,8 @@
 """BatchSim: N physics states of one MuJoCo model stepped together.
 
-One control step is "set ctrl (and the applied body wrenches), step ``frame_skip`` times".
+One control step is "set ctrl (and the applied body wrenches), step ``frame_skip`` times"; optionally some
+actuators' ctrl ramps linearly from the previous control step's over the ``frame_skip`` physics steps
+(:func:`ramped_controls`, one ``mj_step`` per ctrl value, on both paths).
 Each row of the batch is a complete ``mjSTATE_INTEGRATION`` state (MuJoCo manual,
 "Simulation > State"): time, qpos, qvel, act, actuator history, the constraint solver's
 warm start ``qacc_warmstart``, ctrl and ``xfrc_applied``. A control step loads a row into an
@@ -69,6 +71,20 @@ def default_threads(model: mujoco.MjModel, nbatch: int, frame_skip: int, cpus: i
         return 0
     call = nbatch * frame_skip * step_seconds_estimate(model)
     return min(nbatch, cpus) if call >= THREAD_MIN_CALL_SECONDS else 0
+
+
+def ramped_controls(start: np.ndarray, end: np.ndarray, ramped: np.ndarray, nsub: int) -> np.ndarray:
+    """(nsub, N, nu) ctrl of the physics steps of one control step whose ``ramped`` actuators (mask (nu,)) go
+    linearly from ``start`` (N, nu; the previous control step's ctrl) to ``end`` (N, nu):
+    ``u_i = (1 - i / nsub) start + (i / nsub) end`` at physics step i = 1 .. nsub, so the last physics step
+    holds ``end`` exactly; the other actuators hold ``end`` throughout (the zero-order hold).  Elementwise,
+    so every row gets the same bits whatever the batch size."""
+    out = np.empty((nsub,) + np.shape(end))
+    for i in range(1, nsub):
+        w = i / nsub
+        out[i - 1] = np.where(ramped, (1.0 - w) * start + w * end, end)
+    out[nsub - 1] = end
+    return out
 
 
 def _component(model: mujoco.MjModel, bit: mujoco.mjtState) -> slice:
@@ -175,15 +191,29 @@ class BatchSim:
         return self.rows[:, self._warm_slice]
 
     # ------------------------------------------------------------------- step
-    def step(self, ctrl: np.ndarray) -> None:
-        """Apply ``ctrl`` (N, nu) and ``self.xfrc`` for ``frame_skip`` physics steps, all rows at once."""
-        self._ctrl[:] = ctrl
+    def step(self, ctrl: np.ndarray, ramp_from: np.ndarray | None = None, ramped: np.ndarray | None = None) -> None:
+        """Apply ``ctrl`` (N, nu) and ``self.xfrc`` for ``frame_skip`` physics steps, all rows at once.
+
+        With ``ramp_from`` (N, nu) and the actuator mask ``ramped`` (nu,), the ramped actuators' ctrl instead
+        goes linearly from ``ramp_from`` to ``ctrl`` over the control step, one value per physics step
+        (:func:`ramped_controls`); the others hold ``ctrl``. The rows end holding ``ctrl`` either way."""
         if self._models_dirty:
             self._sync_models()
-        if self._data is not None:
-            self._step_one()
-        else:
-            self._batch.step(nstep=self.frame_skip)
+        if ramp_from is None:
+            self._ctrl[:] = ctrl
+            if self._data is not None:
+                self._step_one()
+            else:
+                self._batch.step(nstep=self.frame_skip)
+                np.copyto(self.sensordata, self._batch_sensordata)
+            return
+        for sub in ramped_controls(ramp_from, ctrl, ramped, self.frame_skip):
+            self._ctrl[:] = sub
+            if self._data is not None:
+                self._step_one(1)
+            else:
+                self._batch.step(nstep=1)
+        if self._data is None:
             np.copyto(self.sensordata, self._batch_sensordata)
 
     def advance(self, nstep: int) -> None:

@@ -30,13 +30,15 @@ from biped_envs.tasks.pendulum import PendulumTask
 from biped_envs.vector import BipedVectorEnv
 
 ALL_IDS = list(biped_envs.ENV_IDS)
-#: env-kwarg variants that change an env's spaces or dynamics (the walking envs' torso options): (id, kwargs,
-#: slow tier); HOAP-3's in the default tier, TEO's in the slow one
+#: env-kwarg variants that change an env's spaces or dynamics (the walking envs' torso options, the ramped servo
+#: targets): (id, kwargs, slow tier); HOAP-3's torso options in the default tier, TEO's and the ramped servos in
+#: the slow one
 _VARIANTS = [
     ("biped_envs/HOAP3Walk-v0", {"torso": "full", "upper_body_motion": "gait"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "rigid"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "emulator_control": "policy"}, False),
+    ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "servo_interpolation": "linear"}, True),
     ("biped_envs/TEOWalk-v0", {"torso": "rigid"}, True),
     ("biped_envs/TEOWalk-v0", {"torso": "emulator", "emulator_control": "policy"}, True),
 ]

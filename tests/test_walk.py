@@ -47,10 +47,20 @@ def hoap3_env():
     ({"torso": "soft"}, "torso"),
     ({"velocity": 0.05, "step_length": 0.05}, "not both"),
     ({"stride": 0.1}, "stride"),
+    ({"servo_interpolation": "cubic"}, "servo_interpolation='cubic'.*'hold', 'linear'"),
 ])
 def test_bad_input_is_rejected_at_construction(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):
         gym.make(HOAP3, **kwargs)
+
+
+def test_servo_interpolation_in_the_config_is_checked(tmp_path):
+    from pathlib import Path
+    cfg = tmp_path / "walk.yaml"
+    own = (Path(__file__).resolve().parents[1] / "configs" / "envs" / "hoap3_walk.yaml").read_text()
+    cfg.write_text(own.replace("servo_interpolation: hold", "servo_interpolation: spline"))
+    with pytest.raises(Exception, match="servo_interpolation='spline'.*'hold', 'linear'"):
+        gym.make(HOAP3, config=str(cfg))
 
 
 def test_too_straight_knees_are_rejected():
@@ -305,3 +315,75 @@ def test_reproduce_thesis_hoap3_walk_end_to_end(tmp_path):
     assert walk["single_inside"] == walk["single_samples"] > 0
     for name in ("report.md", "cart_table_zmp.png", "multibody_zmp.png", "top_view.png", "joint_trajectories.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+# ------------------------------------------------------------------------------------------- servo interpolation
+#: a slider on a position servo and one on a rate-integrating servo (ctrl = the target's rate), no contacts
+_RAMP_XML = """<mujoco><option timestep="0.002"/><worldbody><body><joint name="a" type="slide" axis="1 0 0"/>
+<geom size="0.05" mass="1"/><body><joint name="b" type="slide" axis="0 1 0"/><geom size="0.05" mass="0.5"/>
+</body></body></worldbody><actuator><position joint="a" kp="400" kv="20"/>
+<general joint="b" dyntype="integrator" gainprm="300" biasprm="0 -300 -15" biastype="affine"/>
+</actuator></mujoco>"""
+
+
+def test_ramped_step_equals_a_manual_mj_step_loop():
+    """BatchSim's ramped step against a second method: a plain mj_step loop with the ctrl of each physics step
+    written out, ``(1 - i/n) u_prev + (i/n) u`` for the position servo and ``u`` held for the integrator; both
+    for one row and for a batch of three (bitwise), ending with the new ctrl in the rows."""
+    import mujoco
+    from biped_envs.sim import BatchSim
+
+    model = mujoco.MjModel.from_xml_string(_RAMP_XML)
+    ramped = model.actuator_dyntype == mujoco.mjtDyn.mjDYN_NONE
+    rng = np.random.default_rng(4)
+    prev, new = rng.uniform(-0.3, 0.3, (3, 2)), rng.uniform(-0.3, 0.3, (3, 2))
+    n = 5
+    reference = []
+    for row in range(3):
+        data = mujoco.MjData(model)
+        for i in range(1, n + 1):
+            data.ctrl[:] = [prev[row, 0] + (new[row, 0] - prev[row, 0]) * i / n if i < n else new[row, 0], new[row, 1]]
+            mujoco.mj_step(model, data)
+        reference.append(np.concatenate([data.qpos, data.qvel, data.act]))
+    for rows in (1, 3):
+        sim = BatchSim(model, rows, n)
+        sim.step(new[:rows], prev[:rows], ramped)
+        got = np.concatenate([sim.qpos(), sim.qvel(), sim.state[:, sim.qvel_slice.stop:][:, :1]], axis=1)
+        np.testing.assert_allclose(got, np.array(reference[:rows]), rtol=0, atol=1e-12)
+        held = BatchSim(model, rows, n)
+        held.step(new[:rows])
+        assert not np.allclose(held.qpos()[:, 0], sim.qpos()[:, 0], atol=1e-9)  # the ramp changes the motion
+        assert np.array_equal(held.qpos()[:, 1], sim.qpos()[:, 1])  # the integrator's slider is not ramped
+    one, three = BatchSim(model, 1, n), BatchSim(model, 3, n)
+    one.step(new[1:2], prev[1:2], ramped)
+    three.step(new, prev, ramped)
+    assert np.array_equal(one.rows[0], three.rows[1])  # the same bits on both paths, the new ctrl held at the end
+
+
+@pytest.mark.slow
+def test_servo_interpolation_hold_is_the_default_and_linear_ramps_every_servo():
+    """``hold`` leaves the walk as it was (bitwise); ``linear`` ramps the position servos only (not the emulator's
+    rate-integrating trajectory servos) and changes the motion."""
+    import mujoco
+
+    def run(**kw):
+        env = gym.make(HOAP3, torso="emulator", episode_seconds=0.1, **kw)
+        obs, _ = env.reset(seed=2)
+        out = [obs]
+        for _ in range(10):
+            out.append(env.step(env.unwrapped.task.nominal_action.astype(np.float32))[0])
+        task = env.unwrapped.task
+        env.close()
+        return np.array(out), task
+
+    default, task = run()
+    hold, task_hold = run(servo_interpolation="hold")
+    linear, task_linear = run(servo_interpolation="linear")
+    assert task.ramped_actuators is None and task_hold.ramped_actuators is None
+    assert np.array_equal(default, hold)
+    m = task_linear.model
+    names = [m.actuator(i).name for i in range(m.nu)]
+    ramped = {names[i] for i in np.flatnonzero(task_linear.ramped_actuators)}
+    assert ramped == {n for n in names if not n.endswith("_trajectory")} and len(ramped) == 12
+    assert all(m.actuator_dyntype[i] == mujoco.mjtDyn.mjDYN_INTEGRATOR for i in range(m.nu) if names[i] not in ramped)
+    assert not np.array_equal(default, linear)

@@ -64,6 +64,9 @@ class Task(ABC):
     observation_space: spaces.Box
     action_space: spaces.Box
     obs_layout: dict[str, slice]
+    #: actuator mask (nu,) whose ctrl ramps linearly from the previous control step's over the physics steps
+    #: (:func:`biped_envs.sim.ramped_controls`); None: every ctrl is held over the control step
+    ramped_actuators: np.ndarray | None = None
 
     def new_state(self, n: int) -> EpisodeState:
         """The episode state of ``n`` rows (:mod:`biped_envs.tasks.state`): unseeded generators, zero

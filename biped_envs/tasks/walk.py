@@ -69,7 +69,7 @@ from ..pushes import check_push_impulse, check_push_schedule
 from ..robots.leg_ik import LegGeometry, leg_ik_batch
 from ..robots.servo import holding_ctrl
 from ..robots.spec import RobotSpec
-from ..validation import check_bool, check_int, check_kwargs, check_positive, check_real
+from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
 from .base import Task, sensor_slice
 from .state import EpisodeState
 from .settings import PushSettings
@@ -81,9 +81,11 @@ REWARD_SCALES = ("zmp_margin", "capture_margin")
 TORSO_OPTIONS = TORSO_VARIANTS
 SIDES = ("right", "left")
 LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+#: ``servo_interpolation``: the position-servo targets over a control step (:class:`WalkSettings`)
+SERVO_INTERPOLATIONS = ("hold", "linear")
 KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
                     "preview_time", "velocity", "pushes", "push_impulse", "push_schedule",
-                    "episode_seconds", "reset_noise_deg", "config"}) | TORSO_KWARGS
+                    "episode_seconds", "reset_noise_deg", "servo_interpolation", "config"}) | TORSO_KWARGS
 
 
 # ------------------------------------------------------------------------------------------ platform
@@ -161,7 +163,18 @@ def teo_robot() -> WalkRobot:
 # ------------------------------------------------------------------------------------------ settings
 @dataclass(frozen=True)
 class WalkSettings:
-    """The walking task's config (``configs/envs/hoap3_walk.yaml``, ``teo_walk.yaml``)."""
+    """The walking task's config (``configs/envs/hoap3_walk.yaml``, ``teo_walk.yaml``).
+
+    ``servo_interpolation`` (also an env kwarg): how the position servos' targets pass from one control step's
+    command to the next over the ``frame_skip`` physics steps.  ``"hold"`` (default): a zero-order hold, the
+    new target from the first physics step on (a staircase at the control period).  ``"linear"``: the target
+    ramps from the previous command to the new one, reaching it at the last physics step
+    (:func:`biped_envs.sim.ramped_controls`), as a servo controller that interpolates the host's joint
+    commands at its own, faster cycle (the HOAP-3 instruction manual gives its joint commands per servo cycle of
+    1 ms: position and velocity in pulse/ms, Table 6.3-2 and App. S.2).  It ramps every position servo, the
+    prescribed upper-body ones included; the emulator's trajectory servos are ramped by construction
+    (:mod:`biped_envs.tasks.walk_torso`) and keep their ctrl, a rate.
+    """
 
     timestep: float = 0.002
     frame_skip: int = 5
@@ -190,6 +203,7 @@ class WalkSettings:
     fall_height_fraction: float = 0.7
     fall_tilt_deg: float = 30.0
     fall_on_contact: bool = True
+    servo_interpolation: str = "hold"
     reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS)
     reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES)
     push: PushSettings = section_field(PushSettings)
@@ -218,6 +232,7 @@ class WalkSettings:
         check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
         check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
         check_bool("fall_on_contact", self.fall_on_contact)
+        check_choice("servo_interpolation", self.servo_interpolation, SERVO_INTERPOLATIONS)
         for k, v in self.reward_scales.items():
             check_positive(f"reward_scales.{k}", v)
 
@@ -321,6 +336,9 @@ class WalkTask(Task):
                     "preview_time", "reset_noise_deg"):
             if key in kwargs:
                 overrides[key] = check_real(key, kwargs.pop(key))
+        if "servo_interpolation" in kwargs:
+            overrides["servo_interpolation"] = check_choice("servo_interpolation", kwargs.pop("servo_interpolation"),
+                                                            SERVO_INTERPOLATIONS)
         if velocity is not None and "step_length" in overrides:
             raise ValueError("give either velocity (commanded forward speed, m/s) or step_length, not both")
         if "com_height" in overrides and overrides["com_height"] <= 0.0:
@@ -396,6 +414,8 @@ class WalkTask(Task):
                                              robot.upper_body_swing)
         self._nominal_action = full_ctrl[self.drive.action_actuators]
         self._nominal_ctrl = full_ctrl if self.drive.ctrl_table is None else self.drive.ctrl_table[0].copy()
+        if s.servo_interpolation == "linear":   # the position servos (the trajectory servos integrate a rate)
+            self.ramped_actuators = model.actuator_dyntype == mujoco.mjtDyn.mjDYN_NONE
         #: the action's actuator names, in action order
         self.action_names = tuple(model.actuator(int(i)).name for i in self.drive.action_actuators)
 

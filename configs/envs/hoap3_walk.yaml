@@ -26,6 +26,7 @@ joint_limit_tolerance_deg: 0.0   # how far (deg) the pattern's joints may pass t
 # builder's gains the swing-side sag of the stance hip roll tips the robot at the first full stride.
 servo_kp_scale: 2.0
 servo_kv_scale: 2.0
+servo_interpolation: hold  # servo targets over a control step: hold (a staircase) or linear (ramped from the last)
 torque_scale: 1.0          # on the manual's peak allowable torques (Table 6.5-1)
 fall_height_fraction: 0.7  # fall: pelvis below this fraction of its start height
 fall_tilt_deg: 30.0

@@ -37,6 +37,7 @@ joint_limit_tolerance_deg: 4.0
 # Servo gains: the TEO builder's.
 servo_kp_scale: 1.0
 servo_kv_scale: 1.0
+servo_interpolation: hold  # servo targets over a control step: hold (a staircase) or linear (ramped from the last)
 torque_scale: 1.0          # on the TEO builder's actuator torque limits
 fall_height_fraction: 0.7  # fall: pelvis below this fraction of its start height
 fall_tilt_deg: 30.0
