@@ -803,6 +803,11 @@ def test_paper_torso_end_to_end(tmp_path, robot):
     # the control-step means (the walks' substeps replayed bitwise, else walk() raises) and their ringing share
     for c in COMPONENTS:
         assert math.isfinite(m[f"rel_rms_step_mean_{c}"]) and 0.0 <= m[f"intra_step_variance_fraction_{c}"] <= 1.0
+    # with the servo targets ramped (servo_interpolation="linear", the experiment's setting) the control-step means
+    # of the emulator's wrench meet the 10 % target in all six components, on both robots
+    assert res["env_kwargs"]["emulator"]["servo_interpolation"] == "linear"
+    step_means = {c: m[f"rel_rms_step_mean_{c}"] for c in COMPONENTS}
+    assert all(v <= 0.10 for v in step_means.values()), step_means
     assert m["waist_inertia_max_rel_diff"] < 0.02  # the emulator's composite inertia about O: the upper body's
     if robot == "teo":  # TEO: the closed-loop walk meets the 10 % target on the emulator's inputs
         assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My"))

@@ -170,8 +170,10 @@ class WalkSettings:
     new target from the first physics step on (a staircase at the control period).  ``"linear"``: the target
     ramps from the previous command to the new one, reaching it at the last physics step
     (:func:`biped_envs.sim.ramped_controls`), as a servo controller that interpolates the host's joint
-    commands at its own, faster cycle (the HOAP-3 instruction manual gives its joint commands per servo cycle of
-    1 ms: position and velocity in pulse/ms, Table 6.3-2 and App. S.2).  It ramps every position servo, the
+    commands at its own, faster cycle.  The HOAP-3 instruction manual states the joint servo's commands per
+    millisecond (pulse/ms: Table 6.3-2, App. S.2 command "H"), i.e. a 1 ms servo cycle under the 10 ms control
+    step; that the servo ramps between the host's commands rather than stepping is an assumption (EST), not a
+    statement of the manual.  It ramps every position servo, the
     prescribed upper-body ones included; the emulator's trajectory servos are ramped by construction
     (:mod:`biped_envs.tasks.walk_torso`) and keep their ctrl, a rate.
     """
