@@ -148,11 +148,15 @@ class BalancePolicy(BatchPolicy):
         """Posture servo targets (N, nu) before the balance offsets: the nominal pose (subclasses may move it)."""
         return np.broadcast_to(self.nominal_target, (obs.shape[0], self.nominal_target.size)).copy()
 
-    def targets(self, obs: np.ndarray) -> np.ndarray:
+    def targets(self, obs: np.ndarray, correction: np.ndarray | None = None) -> np.ndarray:
+        """Servo targets (N, nu) of the law in the module docstring; ``correction`` (N, 4) =
+        :data:`CORRECTIONS` (see :meth:`act_corrected`) or None (the law alone)."""
         g = self.gains
         xi, c, _ = self.capture_point(obs)
         p_free = xi + g["k_xi"] * (xi - self.xi_ref)
-        p_d = np.clip(p_free, self.clip_lo, self.clip_hi)
+        p_d = p_law = np.clip(p_free, self.clip_lo, self.clip_hi)
+        if correction is not None:
+            p_d = np.clip(p_law + correction[:, :2], self.rect_lo, self.rect_hi)
         dp = p_d - c
         q_t = self.base_targets(obs)
         pitch = np.clip(dp[:, :1] * self.pitch_per_m, -self.ankle_max, self.ankle_max)
@@ -161,7 +165,7 @@ class BalancePolicy(BatchPolicy):
         q_t[:, self.i_ankle_roll] += roll
         if g["hip_gain"] > 0.0 or g["trunk_kp"] != 0.0 or g["trunk_kd"] != 0.0:
             o = self.split(obs)
-            excess = p_free - p_d
+            excess = p_free - p_law
             # pelvis tilt from the IMU gravity direction (gravity = -z_world in the IMU frame)
             grav = o["gravity"]
             tilt_pitch = np.arctan2(grav[:, 0], -grav[:, 2])    # pelvis rotation about +y (leaning forward)
@@ -171,13 +175,48 @@ class BalancePolicy(BatchPolicy):
             hr = g["hip_gain"] * excess[:, 1] + g["trunk_kp"] * tilt_roll + g["trunk_kd"] * o["gyro"][:, 0]
             q_t[:, self.i_hip_pitch] += np.clip(hp, -self.hip_max, self.hip_max)[:, None]
             q_t[:, self.i_hip_roll] += np.clip(hr, -self.hip_max, self.hip_max)[:, None]
+        if correction is not None:
+            q_t[:, self.i_hip_pitch] += correction[:, 2:3]
+            q_t[:, self.i_hip_roll] += correction[:, 3:4]
         return q_t
 
+    #: the task-space corrections of :meth:`act_corrected` (a residual policy's inputs, ``residual_space='task'``):
+    #: a shift of the desired CoP p_d (m, x / y relative to the mid-feet point; the ankle strategy) and a trunk lean
+    #: through both hips (rad, hip pitch + leans the trunk forward, hip roll + rotates the pelvis about -x; the hip
+    #: strategy: a fast trunk rotation moves the centroidal moment pivot beyond the sole, Horak & Nashner 1986,
+    #: J. Neurophysiol. 55(6); Popovic, Goswami & Herr 2005, IJRR 24(12), CMP; Stephens 2007, Humanoids, "Humanoid
+    #: push recovery", ankle / hip / stepping strategies)
+    CORRECTIONS = ("cop_shift_x", "cop_shift_y", "hip_pitch_lean", "hip_roll_lean")
+    #: units per unit of each correction for a residual policy (its action in [-1, 1] times this). EST, chosen here:
+    #: CoP shifts up to 5 cm (the support rectangle of the nominal stance reaches 16.8 cm forward, 7.7 cm back and
+    #: 20 cm sideways of the CoM projection, and ``balance`` keeps p_d 2 cm inside it; the shifted p_d is clipped
+    #: to the rectangle itself), trunk leans up to 15 deg pitch / 6 deg roll (roll smaller: both hips rolling by
+    #: 6 deg already move the pelvis ~8 cm sideways over TEO's 0.8 m legs and unload one foot). White noise of std
+    #: 0.22 on all four changes ``balance``'s falls under 10-30 N s pushes by 1 of 25 (configs/rl/ppo.yaml).
+    correction_scale = (0.05, 0.05, math.radians(15.0), math.radians(6.0))
+
+    def act_corrected(self, obs: np.ndarray, state: Any, episode_start: np.ndarray,
+                      correction: np.ndarray | None) -> tuple[np.ndarray, Any]:
+        """:meth:`act` with task-space corrections ``correction`` (N, 4) = :data:`CORRECTIONS` in metres and radians:
+        the desired CoP p_d shifted by ``correction[:, :2]`` after the support-margin clip (then clipped to the
+        support rectangle) before the ankle conversion of step 4, and ``correction[:, 2:]`` added to both hips'
+        pitch / roll targets after step 5. A zero correction gives exactly :meth:`act`'s action."""
+        if correction is not None:
+            correction = np.asarray(correction, dtype=np.float64)
+            if correction.shape != (obs.shape[0], len(self.CORRECTIONS)):
+                raise ValueError(f"correction has shape {correction.shape}; expected ({obs.shape[0]}, "
+                                 f"{len(self.CORRECTIONS)}) = {', '.join(self.CORRECTIONS)}")
+        return self._action(obs, self.targets(obs, correction)), state
+
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:
-        q_t = self.targets(obs)
+        return self._action(obs, self.targets(obs)), state
+
+    def _action(self, obs: np.ndarray, q_t: np.ndarray) -> np.ndarray:
+        """Normalized action for servo targets ``q_t``: the targets themselves (position servos) or the PD torque
+        ``kp (q_t - q) - kv qdot`` over the torque limits (``actuation="torque"``)."""
         if self.actuation == "position":
-            return self.task.action_for_targets(q_t), state
+            return self.task.action_for_targets(q_t)
         o = self.split(obs)
         q, qd = o["q"][:, self.obs_col], o["qd"][:, self.obs_col]
         torque = self.kp * (q_t - q) - self.kv * qd
-        return torque / self.limit, state
+        return torque / self.limit

@@ -60,25 +60,29 @@ biped_envs/DoublePendulum-v0:
   residual_scale: 0.3
   policy_kwargs: {net_arch: [64, 64], log_std_init: -4.5}
 
-# Shipped agent ppo-teo-balance: a residual on the capture-point ankle controller (`--residual balance`), standing
-# balance under random pelvis pushes of 10-70 N s from any direction (every 2-4 s, 0.1 s each; the env's default
-# ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond twice the ankle-only bound
-# m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) so that the pushes that matter dominate training.
-# residual_scale 0.5: up to 0.5 * action_scale = 0.25 rad on every servo target, room for hip and knee motion.
-# The run was stopped at 1M steps (60-minute budget); the shipped model is its 300k-step checkpoint
-# (agents/zoo/ppo-teo-balance/README.md: the curve plateaued after ~150k steps).
+# Shipped agent ppo-teo-balance: a task-space residual on the capture-point controller (`--residual balance`,
+# residual_space: task): the policy's 4 outputs are a shift of the desired CoP of up to 5 cm (ankle strategy) and a
+# trunk lean through both hips of up to 15 deg pitch / 6 deg roll (hip strategy; BalancePolicy.act_corrected), on
+# standing balance under random pelvis pushes of 10-55 N s from any direction (every 2-4 s, 0.1 s each; the env's
+# default ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond the ankle-only bound
+# m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) in every direction.
+# Exploration std e^-1.5 = 0.22 (1.1 cm of CoP shift, 3.3 deg / 1.3 deg of lean): white noise of that size on the
+# corrections changes balance's falls under 10-30 N s pushes by 1 of 25 episodes (0.37: by 1 of 25 as well).
 biped_envs/TEOBalance-v0:
-  env_kwargs: {pushes: true, push_impulse: [10.0, 70.0]}
-  total_timesteps: 1200000
+  env_kwargs: {pushes: true, push_impulse: [10.0, 55.0]}
+  total_timesteps: 600000
   num_envs: 16
   n_steps: 256
   batch_size: 1024
   gamma: 0.99
+  learning_rate: {schedule: linear, start: 3.0e-4, end: 0.0}
+  target_kl: 0.03
   normalize: {gamma: 0.99}
   eval: {freq: 100000, episodes: 4, seed: 10000}
-  checkpoint: {freq: 50000, keep: 3}
-  residual_scale: 0.5
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -1.5}
+  checkpoint: {freq: 50000, keep: 20}
+  residual_space: task
+  residual_scale: 1.0
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.5}
 
 # Shipped agent residual-hoap3-walk: a task-space residual on the walking pattern generator (`--residual
 # zmp-preview`, residual_space: task): the policy's 2 outputs are a ZMP shift of up to 3 cm made by the ankles
