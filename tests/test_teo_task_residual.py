@@ -31,7 +31,7 @@ def test_zero_balance_correction_is_the_controller_each_moves_its_joints_and_a_w
     for kwargs in ({}, {"hip_gain": 2.0, "trunk_kp": 0.5, "trunk_kd": 0.05}):
         _check_corrections(make_policy("balance", env, **kwargs), obs0)
     policy = make_policy("balance", env)
-    with pytest.raises(ValueError, match=r"correction has shape \(2, 2\); expected \(2, 4\) = cop_shift_x"):
+    with pytest.raises(ValueError, match=r"correction has shape \(2, 2\); expected \(2, 10\) = cop_shift_x"):
         policy.act_corrected(obs0.astype(np.float64), None, np.ones(2, bool), np.zeros((2, 2)))
     env.close()
 
@@ -40,8 +40,9 @@ def _check_corrections(policy, obs0: np.ndarray) -> None:
     obs = _pushed_observations(policy, obs0)
     n, starts = obs.shape[0], np.ones(obs.shape[0], bool)
     base, _ = policy.act(obs, None, starts)
-    assert len(policy.CORRECTIONS) == len(policy.correction_scale) == 4
-    zero, _ = policy.act_corrected(obs, None, starts, np.zeros((n, 4)))
+    k = len(policy.CORRECTIONS)
+    assert k == len(policy.correction_scale) == 10
+    zero, _ = policy.act_corrected(obs, None, starts, np.zeros((n, k)))
     assert np.array_equal(zero, base) and np.array_equal(policy.act_corrected(obs, None, starts, None)[0], base)
     # the clip of the law is active in some rows (the 60 N s pushes), so the zero path went through it
     xi, _, _ = policy.capture_point(obs)
@@ -52,7 +53,7 @@ def _check_corrections(policy, obs0: np.ndarray) -> None:
     # a CoP shift of 1 cm forward, on the 0 N s rows (p_d inside the rectangle): both ankle pitches by
     # pitch_per_m * 1 cm (the quasi-static ankle conversion m g dp / (n kp)), nothing else
     rest = np.arange(4)
-    shift = np.zeros((n, 4))
+    shift = np.zeros((n, k))
     shift[:, 0] = 0.01
     dq = policy.targets(obs, shift)[rest] - q_base[rest]
     moved = np.flatnonzero(np.any(dq != 0.0, axis=0))
@@ -60,16 +61,42 @@ def _check_corrections(policy, obs0: np.ndarray) -> None:
     np.testing.assert_allclose(dq[:, policy.i_ankle_pitch], 0.01 * policy.pitch_per_m[None].repeat(len(rest), 0),
                                rtol=1e-9)
     # a huge CoP shift stops at the support rectangle's edge (the sole), not beyond
-    big = np.zeros((n, 4))
+    big = np.zeros((n, k))
     big[:, 1] = 1.0
     _, c, _ = policy.capture_point(obs)
     roll = policy.targets(obs, big)[:, policy.i_ankle_roll] - policy.base_targets(obs)[:, policy.i_ankle_roll]
     np.testing.assert_allclose(roll, -(policy.rect_hi[1] - c[:, 1:2]) * policy.roll_per_m[None], rtol=1e-9)
     # a trunk lean goes into both hips' pitch (resp. roll) targets, exactly
     for col, idx in ((2, policy.i_hip_pitch), (3, policy.i_hip_roll)):
-        lean = np.zeros((n, 4))
+        lean = np.zeros((n, k))
         lean[:, col] = 0.1
         dq = policy.targets(obs, lean) - q_base
         assert sorted(np.flatnonzero(np.any(dq != 0.0, axis=0))) == sorted(idx)
         np.testing.assert_allclose(dq[:, idx], 0.1, rtol=1e-12)
+    # a foot placement moves only that leg, by joint changes whose forward kinematics (the MuJoCo model, a second
+    # method next to the analytic IK) moves that sole by the offset relative to the pelvis; the floor stops a
+    # downward offset, and a lift of 3 cm bends hip, knee and ankle pitch of that leg only
+    import mujoco
+
+    model = policy.task.model
+    data = mujoco.MjData(model)
+    site = policy.task.spec.feet[0].sole_site   # the right sole
+
+    def sole(q_legs: np.ndarray) -> np.ndarray:
+        data.qpos[:] = policy.task.standing_qpos
+        for col, name in enumerate(policy.act_joints):
+            data.qpos[model.jnt_qposadr[model.joint(name).id]] = q_legs[col]
+        mujoco.mj_kinematics(model, data)
+        return data.site(site).xpos - data.qpos[:3]
+
+    q_nom = np.array([policy.task.standing_qpos[model.jnt_qposadr[model.joint(j).id]] for j in policy.act_joints])
+    for offset in ([0.06, 0.0, 0.0], [0.0, -0.04, 0.03], [-0.05, 0.02, 0.05]):
+        place = np.zeros((1, k))
+        place[0, 4:7] = offset
+        dq = policy.targets(obs[:1], place) - policy.targets(obs[:1])
+        assert all(name.startswith("right_") for name in names[np.flatnonzero(dq[0] != 0.0)])
+        np.testing.assert_allclose(sole(q_nom + dq[0]) - sole(q_nom), offset, atol=2e-3)
+    down = np.zeros((1, k))
+    down[0, 9] = -0.05
+    assert np.array_equal(policy.targets(obs[:1], down), policy.targets(obs[:1]))
 

@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from biped_envs.robots.leg_ik import teo_leg_geometry
 from biped_envs.robots.stance import gravity, nominal_stance
 from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
 from biped_envs.validation import check_real
@@ -130,6 +131,8 @@ class BalancePolicy(BatchPolicy):
         m = g["support_margin"]
         self.clip_lo = np.minimum(self.rect_lo + m, self.xi_ref)
         self.clip_hi = np.maximum(self.rect_hi - m, self.xi_ref)
+        self._stance = stance
+        self._feet_ik: tuple[Any, ...] | None = None   # built on the first foot-placement correction
 
     # ------------------------------------------------------------------ readouts
     def split(self, obs: np.ndarray) -> dict[str, np.ndarray]:
@@ -149,7 +152,7 @@ class BalancePolicy(BatchPolicy):
         return np.broadcast_to(self.nominal_target, (obs.shape[0], self.nominal_target.size)).copy()
 
     def targets(self, obs: np.ndarray, correction: np.ndarray | None = None) -> np.ndarray:
-        """Servo targets (N, nu) of the law in the module docstring; ``correction`` (N, 4) =
+        """Servo targets (N, nu) of the law in the module docstring; ``correction`` (N, 10) =
         :data:`CORRECTIONS` (see :meth:`act_corrected`) or None (the law alone)."""
         g = self.gains
         xi, c, _ = self.capture_point(obs)
@@ -178,7 +181,47 @@ class BalancePolicy(BatchPolicy):
         if correction is not None:
             q_t[:, self.i_hip_pitch] += correction[:, 2:3]
             q_t[:, self.i_hip_roll] += correction[:, 3:4]
+            q_t[:, self._feet_columns()[0]] += self.foot_placement(correction[:, 4:10].reshape(-1, 2, 3))
         return q_t
+
+    def _feet_columns(self) -> tuple[np.ndarray, Any, Any]:
+        """(actuator columns of the 12 leg joints in leg-IK order, the two TEO leg geometries, the nominal
+        (pelvis position, sole centres (2, 3), sole yaws (2,), leg angles (1, 12) by the IK))."""
+        if self._feet_ik is None:
+            from biped_envs.tasks.walk import LEG_KINDS, legs_ik
+
+            cols = np.array([self.act_joints.index(f"{side}_{k}") for side in ("right", "left") for k in LEG_KINDS])
+            geoms = (teo_leg_geometry("right"), teo_leg_geometry("left"))
+            pelvis = np.asarray(self.task.standing_qpos, float)[None, :3].copy()
+            feet = self._stance.sole_centres[None].copy()
+            yaws = np.asarray(self._stance.sole_yaws, float)[None].copy()
+            q0 = legs_ik(geoms, pelvis, np.zeros(1), feet, yaws)
+            self._feet_ik = (cols, geoms, (pelvis, feet, yaws, q0))
+        return self._feet_ik
+
+    def foot_placement(self, offset: np.ndarray) -> np.ndarray:
+        """Leg-joint target changes (N, 12, leg-IK order) that move each sole by ``offset`` (N, 2, 3) (right, left;
+        m, world axes of the nominal stance) relative to the pelvis, by the analytic leg IK of the upright pelvis
+        (:func:`biped_envs.tasks.walk.legs_ik`): ``q_ik(nominal soles + offset) - q_ik(nominal soles)``. A sole
+        is never lowered below its nominal height (``offset_z`` clipped at 0: the floor), and a target beyond
+        99 % of the leg's reach is lifted onto that sphere about the hip centre (the stretched leg)."""
+        from biped_envs.tasks.walk import legs_ik
+
+        _, geoms, (pelvis, feet0, yaws, q0) = self._feet_columns()
+        n = offset.shape[0]
+        off = offset.copy()
+        off[:, :, 2] = np.maximum(off[:, :, 2], 0.0)
+        feet = feet0 + off
+        for f, geom in enumerate(geoms):
+            hip = pelvis[0] + np.asarray(geom.hip_centre)
+            ankle0 = feet0[0, f] - np.asarray(geom.ankle_to_sole)   # flat soles, yaw 0 in the nominal stance
+            v = ankle0 + off[:, f] - hip
+            r2 = (0.99 * geom.max_reach) ** 2
+            h2 = np.minimum(v[:, 0] ** 2 + v[:, 1] ** 2, 0.9 * r2)
+            vz = -np.minimum(-v[:, 2], np.sqrt(r2 - h2))
+            feet[:, f, 2] += vz - v[:, 2]
+        q = legs_ik(geoms, np.repeat(pelvis, n, axis=0), np.zeros(n), feet, np.repeat(yaws, n, axis=0))
+        return q - q0
 
     #: the task-space corrections of :meth:`act_corrected` (a residual policy's inputs, ``residual_space='task'``):
     #: a shift of the desired CoP p_d (m, x / y relative to the mid-feet point; the ankle strategy) and a trunk lean
@@ -186,21 +229,27 @@ class BalancePolicy(BatchPolicy):
     #: strategy: a fast trunk rotation moves the centroidal moment pivot beyond the sole, Horak & Nashner 1986,
     #: J. Neurophysiol. 55(6); Popovic, Goswami & Herr 2005, IJRR 24(12), CMP; Stephens 2007, Humanoids, "Humanoid
     #: push recovery", ankle / hip / stepping strategies)
-    CORRECTIONS = ("cop_shift_x", "cop_shift_y", "hip_pitch_lean", "hip_roll_lean")
+    #: and a placement of each sole relative to the pelvis (m; lifting and moving a foot: the stepping strategy)
+    CORRECTIONS = ("cop_shift_x", "cop_shift_y", "hip_pitch_lean", "hip_roll_lean",
+                   "right_foot_x", "right_foot_y", "right_foot_lift", "left_foot_x", "left_foot_y", "left_foot_lift")
     #: units per unit of each correction for a residual policy (its action in [-1, 1] times this). EST, chosen here:
     #: CoP shifts up to 5 cm (the support rectangle of the nominal stance reaches 16.8 cm forward, 7.7 cm back and
     #: 20 cm sideways of the CoM projection, and ``balance`` keeps p_d 2 cm inside it; the shifted p_d is clipped
     #: to the rectangle itself), trunk leans up to 15 deg pitch / 6 deg roll (roll smaller: both hips rolling by
     #: 6 deg already move the pelvis ~8 cm sideways over TEO's 0.8 m legs and unload one foot). White noise of std
     #: 0.22 on all four changes ``balance``'s falls under 10-30 N s pushes by 1 of 25 (configs/rl/ppo.yaml).
-    correction_scale = (0.05, 0.05, math.radians(15.0), math.radians(6.0))
+    #: Foot placement up to 10 cm forward/back and 6 cm sideways, lift up to 5 cm (TEO's gait experiments step
+    #: 5-15 cm with a 3-5 cm swing height; EST).
+    correction_scale = (0.05, 0.05, math.radians(15.0), math.radians(6.0), 0.10, 0.06, 0.05, 0.10, 0.06, 0.05)
 
     def act_corrected(self, obs: np.ndarray, state: Any, episode_start: np.ndarray,
                       correction: np.ndarray | None) -> tuple[np.ndarray, Any]:
-        """:meth:`act` with task-space corrections ``correction`` (N, 4) = :data:`CORRECTIONS` in metres and radians:
+        """:meth:`act` with task-space corrections ``correction`` (N, 10) = :data:`CORRECTIONS` in metres and radians:
         the desired CoP p_d shifted by ``correction[:, :2]`` after the support-margin clip (then clipped to the
-        support rectangle) before the ankle conversion of step 4, and ``correction[:, 2:]`` added to both hips'
-        pitch / roll targets after step 5. A zero correction gives exactly :meth:`act`'s action."""
+        support rectangle) before the ankle conversion of step 4, ``correction[:, 2:4]`` added to both hips'
+        pitch / roll targets after step 5, and the leg-joint changes of :meth:`foot_placement` for the sole
+        offsets ``correction[:, 4:10]`` (right x, y, lift, left x, y, lift). A zero correction gives exactly
+        :meth:`act`'s action."""
         if correction is not None:
             correction = np.asarray(correction, dtype=np.float64)
             if correction.shape != (obs.shape[0], len(self.CORRECTIONS)):

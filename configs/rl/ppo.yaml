@@ -82,7 +82,7 @@ biped_envs/TEOBalance-v0:
   checkpoint: {freq: 50000, keep: 20}
   residual_space: task
   residual_scale: 1.0
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.5}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.8}
 
 # Shipped agent residual-hoap3-walk: a task-space residual on the walking pattern generator (`--residual
 # zmp-preview`, residual_space: task): the policy's 2 outputs are a ZMP shift of up to 3 cm made by the ankles
