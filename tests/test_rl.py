@@ -537,17 +537,17 @@ def test_shipped_teo_balance_agent_is_the_committed_config_and_predicts_determin
 @pytest.mark.slow
 def test_shipped_teo_balance_agent_against_the_balance_controller():
     """On the push-sweep protocol (one 0.1 s pelvis push at 1 s, 4 s trials, seeds 0-2), ppo-teo-balance recovers a
-    backward (-x) and a sideways (+y) impulse that the capture-point controller does not recover in all three
-    trials (just above balance's swept maxima, 17.8 and 44.4 N s); and under 10-30 N s random pushes it falls in
-    fewer of the same 50 seeded episodes."""
+    backward (-x) and two sideways (+y, -y) impulses that the capture-point controller does not recover in all three
+    trials (above balance's swept maxima 17.8, 44.4 and 43.5 N s by more than the sweep's 0.25 N s tolerance); and
+    under 10-30 N s random pushes it falls in fewer of the same 50 seeded episodes."""
     from agents.evaluate import evaluate
     from agents.push_sweep import run_trials
 
-    impulses = np.repeat(np.array([[-19.5, 0.0], [0.0, 45.5]]), 3, axis=0)
-    seeds = [0, 1, 2] * 2
-    venv = gym.make_vec(TEO, num_envs=6, push_schedule=[], episode_seconds=4.0)
-    agent = run_trials(venv, make_policy("ppo-teo-balance", venv), impulses, seeds, 1.0).reshape(2, 3)
-    base = run_trials(venv, make_policy("balance", venv), impulses, seeds, 1.0).reshape(2, 3)
+    impulses = np.repeat(np.array([[-18.5, 0.0], [0.0, 45.5], [0.0, -44.0]]), 3, axis=0)
+    seeds = [0, 1, 2] * 3
+    venv = gym.make_vec(TEO, num_envs=9, push_schedule=[], episode_seconds=4.0)
+    agent = run_trials(venv, make_policy("ppo-teo-balance", venv), impulses, seeds, 1.0).reshape(3, 3)
+    base = run_trials(venv, make_policy("balance", venv), impulses, seeds, 1.0).reshape(3, 3)
     venv.close()
     assert agent.all(axis=1).all(), agent
     assert not base.all(axis=1).any(), base

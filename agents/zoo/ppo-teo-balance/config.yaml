@@ -5,7 +5,7 @@ residual:
   policy: balance
   policy_kwargs: {}
 config:
-  total_timesteps: 1200000
+  total_timesteps: 600000
   num_envs: 16
   vec_env: native
   policy: MlpPolicy
@@ -14,8 +14,8 @@ config:
     pushes: true
     push_impulse:
     - 10.0
-    - 70.0
-  residual_scale: 0.5
+    - 55.0
+  residual_scale: 1.0
   normalize:
     obs: true
     reward: true
@@ -28,7 +28,7 @@ config:
     seed: 10000
   checkpoint:
     freq: 50000
-    keep: 3
+    keep: 20
   learning_rate:
     schedule: linear
     start: 0.0003
@@ -44,6 +44,8 @@ config:
   max_grad_norm: 0.5
   policy_kwargs:
     net_arch:
-    - 128
-    - 128
-    log_std_init: -1.5
+    - 64
+    - 64
+    log_std_init: -1.8
+  target_kl: 0.03
+  residual_space: task
