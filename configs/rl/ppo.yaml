@@ -61,13 +61,15 @@ biped_envs/DoublePendulum-v0:
   policy_kwargs: {net_arch: [64, 64], log_std_init: -4.5}
 
 # Shipped agent ppo-teo-balance: a task-space residual on the capture-point controller (`--residual balance`,
-# residual_space: task): the policy's 4 outputs are a shift of the desired CoP of up to 5 cm (ankle strategy) and a
-# trunk lean through both hips of up to 15 deg pitch / 6 deg roll (hip strategy; BalancePolicy.act_corrected), on
+# residual_space: task): the policy's 10 outputs are a shift of the desired CoP of up to 5 cm (ankle strategy), a
+# trunk lean through both hips of up to 15 deg pitch / 6 deg roll (hip strategy) and a placement of each sole
+# relative to the pelvis of up to 10 / 6 cm and a lift of up to 5 cm (stepping; BalancePolicy.act_corrected), on
 # standing balance under random pelvis pushes of 10-55 N s from any direction (every 2-4 s, 0.1 s each; the env's
 # default ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond the ankle-only bound
 # m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) in every direction.
-# Exploration std e^-1.5 = 0.22 (1.1 cm of CoP shift, 3.3 deg / 1.3 deg of lean): white noise of that size on the
-# corrections changes balance's falls under 10-30 N s pushes by 1 of 25 episodes (0.37: by 1 of 25 as well).
+# Exploration std e^-1.8 = 0.17: white noise of std 0.1 / 0.22 / 0.37 on the ten corrections changes balance's falls
+# under 10-30 N s pushes from 8 to 9 / 10 / 14 of 25 episodes. The shipped model is the run's 550k-step checkpoint,
+# chosen on validation seeds 1000-1049 (agents/zoo/ppo-teo-balance/README.md).
 biped_envs/TEOBalance-v0:
   env_kwargs: {pushes: true, push_impulse: [10.0, 55.0]}
   total_timesteps: 600000
