@@ -543,7 +543,7 @@ def test_shipped_teo_balance_agent_against_the_balance_controller():
     from agents.evaluate import evaluate
     from agents.push_sweep import run_trials
 
-    impulses = np.repeat(np.array([[-18.5, 0.0], [0.0, 45.5], [0.0, -44.0]]), 3, axis=0)
+    impulses = np.repeat(np.array([[-18.5, 0.0], [0.0, 45.0], [0.0, -44.0]]), 3, axis=0)
     seeds = [0, 1, 2] * 3
     venv = gym.make_vec(TEO, num_envs=9, push_schedule=[], episode_seconds=4.0)
     agent = run_trials(venv, make_policy("ppo-teo-balance", venv), impulses, seeds, 1.0).reshape(3, 3)

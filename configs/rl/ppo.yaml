@@ -64,15 +64,16 @@ biped_envs/DoublePendulum-v0:
 # residual_space: task): the policy's 10 outputs are a shift of the desired CoP of up to 5 cm (ankle strategy), a
 # trunk lean through both hips of up to 15 deg pitch / 6 deg roll (hip strategy) and a placement of each sole
 # relative to the pelvis of up to 10 / 6 cm and a lift of up to 5 cm (stepping; BalancePolicy.act_corrected), on
-# standing balance under random pelvis pushes of 10-55 N s from any direction (every 2-4 s, 0.1 s each; the env's
-# default ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond the ankle-only bound
-# m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) in every direction.
+# standing balance under random pelvis pushes of 20-55 N s from any direction (every 2-4 s, 0.1 s each; the env's
+# default ZMP-stability rewards of configs/envs/teo_balance.yaml). The range starts above the ankle-only bound in -x
+# and reaches beyond it in every direction (m omega d = 31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y): pushes
+# that `balance` recovers anyway carry no learning signal (a run with 10-55 N s did less well, see the agent README).
 # Exploration std e^-1.8 = 0.17: white noise of std 0.1 / 0.22 / 0.37 on the ten corrections changes balance's falls
-# under 10-30 N s pushes from 8 to 9 / 10 / 14 of 25 episodes. The shipped model is the run's 550k-step checkpoint,
+# under 10-30 N s pushes from 8 to 9 / 10 / 14 of 25 episodes. The shipped model is the run's 650k-step checkpoint,
 # chosen on validation seeds 1000-1049 (agents/zoo/ppo-teo-balance/README.md).
 biped_envs/TEOBalance-v0:
-  env_kwargs: {pushes: true, push_impulse: [10.0, 55.0]}
-  total_timesteps: 600000
+  env_kwargs: {pushes: true, push_impulse: [20.0, 55.0]}
+  total_timesteps: 800000
   num_envs: 16
   n_steps: 256
   batch_size: 1024

@@ -5,7 +5,7 @@ residual:
   policy: balance
   policy_kwargs: {}
 config:
-  total_timesteps: 600000
+  total_timesteps: 800000
   num_envs: 16
   vec_env: native
   policy: MlpPolicy
@@ -13,7 +13,7 @@ config:
   env_kwargs:
     pushes: true
     push_impulse:
-    - 10.0
+    - 20.0
     - 55.0
   residual_scale: 1.0
   normalize:
