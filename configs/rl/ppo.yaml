@@ -60,25 +60,32 @@ biped_envs/DoublePendulum-v0:
   residual_scale: 0.3
   policy_kwargs: {net_arch: [64, 64], log_std_init: -4.5}
 
-# Shipped agent ppo-teo-balance: a residual on the capture-point ankle controller (`--residual balance`), standing
-# balance under random pelvis pushes of 10-70 N s from any direction (every 2-4 s, 0.1 s each; the env's default
-# ZMP-stability rewards of configs/envs/teo_balance.yaml). The range reaches beyond twice the ankle-only bound
-# m omega d (31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y) so that the pushes that matter dominate training.
-# residual_scale 0.5: up to 0.5 * action_scale = 0.25 rad on every servo target, room for hip and knee motion.
-# The run was stopped at 1M steps (60-minute budget); the shipped model is its 300k-step checkpoint
-# (agents/zoo/ppo-teo-balance/README.md: the curve plateaued after ~150k steps).
+# Shipped agent ppo-teo-balance: a task-space residual on the capture-point controller (`--residual balance`,
+# residual_space: task): the policy's 10 outputs are a shift of the desired CoP of up to 5 cm (ankle strategy), a
+# trunk lean through both hips of up to 15 deg pitch / 6 deg roll (hip strategy) and a placement of each sole
+# relative to the pelvis of up to 10 / 6 cm and a lift of up to 5 cm (stepping; BalancePolicy.act_corrected), on
+# standing balance under random pelvis pushes of 20-55 N s from any direction (every 2-4 s, 0.1 s each; the env's
+# default ZMP-stability rewards of configs/envs/teo_balance.yaml). The range starts above the ankle-only bound in -x
+# and reaches beyond it in every direction (m omega d = 31.8 / 14.6 / 38.0 / 37.2 N s, +x / -x / +y / -y): pushes
+# that `balance` recovers anyway carry no learning signal (a run with 10-55 N s did less well, see the agent README).
+# Exploration std e^-1.8 = 0.17: white noise of std 0.1 / 0.22 / 0.37 on the ten corrections changes balance's falls
+# under 10-30 N s pushes from 8 to 9 / 10 / 14 of 25 episodes. The shipped model is the run's 650k-step checkpoint,
+# chosen on validation seeds 1000-1049 (agents/zoo/ppo-teo-balance/README.md).
 biped_envs/TEOBalance-v0:
-  env_kwargs: {pushes: true, push_impulse: [10.0, 70.0]}
-  total_timesteps: 1200000
+  env_kwargs: {pushes: true, push_impulse: [20.0, 55.0]}
+  total_timesteps: 800000
   num_envs: 16
   n_steps: 256
   batch_size: 1024
   gamma: 0.99
+  learning_rate: {schedule: linear, start: 3.0e-4, end: 0.0}
+  target_kl: 0.03
   normalize: {gamma: 0.99}
   eval: {freq: 100000, episodes: 4, seed: 10000}
-  checkpoint: {freq: 50000, keep: 3}
-  residual_scale: 0.5
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -1.5}
+  checkpoint: {freq: 50000, keep: 20}
+  residual_space: task
+  residual_scale: 1.0
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.8}
 
 # Shipped agent residual-hoap3-walk: a task-space residual on the walking pattern generator (`--residual
 # zmp-preview`, residual_space: task): the policy's 2 outputs are a ZMP shift of up to 3 cm made by the ankles
