@@ -620,6 +620,7 @@ def _fmt(x: float) -> str:
 
 def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, residual: dict,
             targets: dict) -> list[str]:
+    window_ms = f"{m['impact_window_s'] * 1000:.0f}"
     lines = [
         f"Env `{env_id}`, policy `zmp-preview`, `servo_interpolation='{SERVO_INTERPOLATION}'` in every walk; full torso with `upper_body_motion='gait'`. Upper body "
         f"{m['upper_body_mass_kg']:.3f} kg, its CoM {m['emulator_a_m'] * 1000:.1f} mm above the waist (the "
@@ -646,28 +647,19 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "",
         "| | Fx | Fy | Fz | Mx | My | Mz |",
         "|---|---|---|---|---|---|---|",
-        "| emulator (walk replay) | " + " | ".join(_fmt(m[f"rel_rms_{c}"]) for c in PAPER_NAMES) + " |",
-        "| rigid torso (walk) | " + " | ".join(_fmt(m[f"rel_rms_rigid_{c}"]) for c in PAPER_NAMES) + " |",
-        f"| emulator (walk), touch-downs ± {m['impact_window_s'] * 1000:.0f} ms left out | " + " | ".join(
-            _fmt(m[f"rel_rms_impact_excluded_{c}"]) for c in PAPER_NAMES) + " |",
-        f"| rigid (walk), touch-downs ± {m['impact_window_s'] * 1000:.0f} ms left out | " + " | ".join(
-            _fmt(m[f"rel_rms_rigid_impact_excluded_{c}"]) for c in PAPER_NAMES) + " |",
-        "| full torso, gait amplitudes x (1 + 5e-4) (walk) | " + " | ".join(
-            _fmt(m[f"rel_rms_full_perturbed_{c}"]) for c in PAPER_NAMES) + " |",
-        "| emulator (walk), control-step means | " + " | ".join(
-            _fmt(m[f"rel_rms_step_mean_{c}"]) for c in PAPER_NAMES) + " |",
-        "| rigid (walk), control-step means | " + " | ".join(
-            _fmt(m[f"rel_rms_step_mean_rigid_{c}"]) for c in PAPER_NAMES) + " |",
-        "| emulator on the full walk's pelvis motion | " + " | ".join(
-            _fmt(m[f"rel_rms_same_base_{c}"]) for c in PAPER_NAMES) + " |",
-        "| rigid on the full walk's pelvis motion | " + " | ".join(
-            _fmt(m[f"rel_rms_same_base_rigid_{c}"]) for c in PAPER_NAMES) + " |",
-        "| emulator on the full walk's pelvis, instantaneous accelerations | " + " | ".join(
-            _fmt(m[f"rel_rms_same_base_instant_{c}"]) for c in PAPER_NAMES) + " |",
-        "| rigid on the full walk's pelvis, instantaneous accelerations | " + " | ".join(
-            _fmt(m[f"rel_rms_same_base_instant_rigid_{c}"]) for c in PAPER_NAMES) + " |",
-        "| RPPP fixed base vs target | " + " | ".join(_fmt(m[f"rel_rms_fixed_base_{c}"]) for c in PAPER_NAMES)
-        + " |",
+        *(f"| {label} | " + " | ".join(_fmt(m[f"rel_rms_{key}{c}"]) for c in PAPER_NAMES) + " |" for label, key in (
+            ("emulator (walk replay)", ""),
+            ("rigid torso (walk)", "rigid_"),
+            (f"emulator (walk), touch-downs ± {window_ms} ms left out", "impact_excluded_"),
+            (f"rigid (walk), touch-downs ± {window_ms} ms left out", "rigid_impact_excluded_"),
+            ("full torso, gait amplitudes x (1 + 5e-4) (walk)", "full_perturbed_"),
+            ("emulator (walk), control-step means", "step_mean_"),
+            ("rigid (walk), control-step means", "step_mean_rigid_"),
+            ("emulator on the full walk's pelvis motion", "same_base_"),
+            ("rigid on the full walk's pelvis motion", "same_base_rigid_"),
+            ("emulator on the full walk's pelvis, instantaneous accelerations", "same_base_instant_"),
+            ("rigid on the full walk's pelvis, instantaneous accelerations", "same_base_instant_rigid_"),
+            ("RPPP fixed base vs target", "fixed_base_"))),
         "",
         "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table); "
         "rows 3-4 the same without the samples within the window around any touch-down of either walk "

@@ -55,7 +55,7 @@ from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
 from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
-from .common import policy_settings
+from .common import check_correction, policy_settings
 
 _NONNEGATIVE = ("k_xi", "support_margin", "ankle_gain", "ankle_max_deg", "hip_gain", "hip_max_deg")
 
@@ -255,10 +255,7 @@ class BalancePolicy(BatchPolicy):
         offsets ``correction[:, 4:10]`` (right x, y, lift, left x, y, lift). A zero correction gives exactly
         :meth:`act`'s action."""
         if correction is not None:
-            correction = np.asarray(correction, dtype=np.float64)
-            if correction.shape != (obs.shape[0], len(self.CORRECTIONS)):
-                raise ValueError(f"correction has shape {correction.shape}; expected ({obs.shape[0]}, "
-                                 f"{len(self.CORRECTIONS)}) = {', '.join(self.CORRECTIONS)}")
+            correction = check_correction(correction, obs.shape[0], self.CORRECTIONS)
         return self._action(obs, self.targets(obs, correction)), state
 
     def act(self, obs: np.ndarray, state: Any, episode_start: np.ndarray) -> tuple[np.ndarray, Any]:

@@ -90,3 +90,12 @@ def policy_settings(cls: type[T], file: str, overrides: Mapping[str, Any] | None
     overrides = dict(overrides or {})
     check_kwargs(f"policy {policy!r}", overrides, {f.name for f in dataclasses.fields(cls)})
     return load_settings(cls, f"controllers/{file}", overrides, section=section)
+
+
+def check_correction(correction: Any, n: int, names: tuple[str, ...]) -> np.ndarray:
+    """A controller's task-space ``correction`` (``act_corrected``) as float64 (n, len(names)); a wrong shape is
+    an error naming the expected columns."""
+    out = np.asarray(correction, dtype=np.float64)
+    if out.shape != (n, len(names)):
+        raise ValueError(f"correction has shape {out.shape}; expected ({n}, {len(names)}) = {', '.join(names)}")
+    return out

@@ -57,6 +57,7 @@ from biped_envs.gait.preview import PreviewController
 from biped_envs.validation import check_bool, check_int, check_kwargs, check_real
 
 from ..policy import BatchPolicy
+from .common import check_correction
 
 CONFIG = "controllers/zmp_preview.yaml"
 
@@ -373,10 +374,7 @@ class ZMPPreviewPolicy(BatchPolicy):
         ankle strategy of push recovery). Zero corrections give exactly :meth:`act`'s action."""
         com_shift = self._second_stage(obs, episode_start) if self.gains["second_stage"] else None
         if correction is not None:
-            correction = np.asarray(correction, dtype=np.float64)
-            if correction.shape != (obs.shape[0], len(self.CORRECTIONS)):
-                raise ValueError(f"correction has shape {correction.shape}; expected ({obs.shape[0]}, "
-                                 f"{len(self.CORRECTIONS)}) = {', '.join(self.CORRECTIONS)}")
+            correction = check_correction(correction, obs.shape[0], self.CORRECTIONS)
         pelvis, yaw, feet, feet_yaw, q = self.pattern_pose(obs, com_shift)
         k = self.gains["deflection_compensation"]
         if k > 0.0:
