@@ -11,10 +11,10 @@ Here, with the robot's walking env (``servo_interpolation`` :data:`SERVO_INTERPO
 direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
 
 1. **Measure**: walk with ``torso="full"`` and the gait-synchronized upper-body motion
-   (``upper_body_motion="gait"``: arm swing, trunk motion); every control step the waist's 6-axis sensor gives the
-   wrench of the pelvis on the upper body at O, in the pelvis frame (:func:`biped_envs.robots.torso.waist_wrench`),
-   sampled at the control tick and, replaying the control step, at each physics step (:func:`_substep_wrenches`;
-   their mean over the step is the wrench free of the aliased control-rate ringing).
+   (``upper_body_motion="gait"``: arm swing, trunk motion); the waist's 6-axis sensor gives the wrench of the
+   pelvis on the upper body at O, in the pelvis frame (:func:`biped_envs.robots.torso.waist_wrench`), read at
+   every physics step by replaying each control step bitwise (:func:`_physics_steps`): the values the
+   simulation computed, of which the env's read-out after a control step is the last.
 2. **Couplings**: least-squares ``Mx = k1 Fz + c1`` and ``Mz = k2 Fx + c2`` with R^2 (:func:`fit_couplings`).
 3. **Inverse problem**: the measured wrench contains the pelvis' own motion carrying the upper body; the emulator
    on the same pelvis carries that part itself, so its joints must produce the rest: the paper's fixed-base
@@ -201,17 +201,19 @@ def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, 
     return out
 
 
-def _substep_wrenches(model: Any, data: Any, before: np.ndarray, after: np.ndarray, frame_skip: int,
-                      ramp_from: np.ndarray | None = None, ramped: np.ndarray | None = None) -> np.ndarray:
-    """(frame_skip, 6) waist wrench (pelvis frame, package axes) at every physics step of one control step.
+def _physics_steps(model: Any, data: Any, before: np.ndarray, after: np.ndarray, frame_skip: int,
+                   ramp_from: np.ndarray | None = None, ramped: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """The waist sensor and the state at every physics step of one control step: ``wrench`` (frame_skip, 6,
+    pelvis frame, package axes), ``qpos``, ``qvel`` (the state each ``mj_step`` started from) and ``qacc`` (its
+    forward pass's acceleration, which ``mj_step`` leaves in ``data``).
 
     The control step is replayed from the integration state ``before`` with the controls (and applied wrenches)
     of ``after`` (the state the env reached: :data:`biped_envs.sim.ROW_SPEC` carries the ctrl it stepped with),
     ``mj_step`` by ``mj_step`` as the single-row sim steps it (with ``servo_interpolation="linear"``, the ramped
-    actuators' ctrl of each physics step from ``ramp_from``, :func:`biped_envs.sim.ramped_controls`); after each ``mj_step`` the sensors and the
-    kinematics still hold the pre-integration values of that physics step.  Their mean is the waist impulse
-    over the control step divided by its duration (rectangle rule at the physics step): the wrench without the
-    aliasing of the control-rate ringing that a sample at the control tick carries.
+    actuators' ctrl of each physics step from ``ramp_from``, :func:`biped_envs.sim.ramped_controls`).  After each
+    ``mj_step`` the sensors hold the values of that step's forward pass, i.e. what the simulation computed at
+    the state it stepped from with the ctrl it stepped with: the 6-axis sensor read at the physics rate.  Its
+    last sample is what the env's ``sensordata`` holds after the control step (:mod:`biped_envs.sim`).
 
     Raises:
         RuntimeError: the replay does not end bitwise in ``after`` (the replay is not the env's step).
@@ -229,30 +231,50 @@ def _substep_wrenches(model: Any, data: Any, before: np.ndarray, after: np.ndarr
         ctrl = ramped_controls(ramp_from[None], data.ctrl[None], ramped, frame_skip)[:, 0]
     mujoco.mj_setState(model, data, before, ROW_SPEC)
     mujoco.mj_setState(model, data, controls, CONTROL_SPEC)
-    out = np.empty((frame_skip, 6))
+    out = {"wrench": np.empty((frame_skip, 6)), "qpos": np.empty((frame_skip, model.nq)),
+           "qvel": np.empty((frame_skip, model.nv)), "qacc": np.empty((frame_skip, model.nv))}
     for k in range(frame_skip):
         data.ctrl[:] = ctrl[k]
+        out["qpos"][k], out["qvel"][k] = data.qpos, data.qvel
         mujoco.mj_step(model, data)
-        out[k] = waist_wrench(model, data)
+        out["wrench"][k], out["qacc"][k] = waist_wrench(model, data), data.qacc
     end = np.empty_like(after)
     mujoco.mj_getState(model, data, end, ROW_SPEC)
     if not np.array_equal(end, after):
-        raise RuntimeError("the substep replay of a control step does not reproduce the env's step "
+        raise RuntimeError("the physics-step replay of a control step does not reproduce the env's step "
                            f"(max state difference {np.max(np.abs(end - after)):.3g})")
     return out
 
 
+def _tick_forward_wrench(model: Any, data: Any, row: np.ndarray) -> np.ndarray:
+    """The waist wrench of a forward pass at the integrated state ``row`` with the ctrl the control step ended
+    with: a (state, ctrl) pair the simulation never computes (its next forward pass already has the next ctrl,
+    its last one the state before), kept as a diagnostic of the position servos' sensitivity to it (a stiff
+    servo that follows a ramp loses ``kp qd h`` of force when its target stops for one physics step h)."""
+    import mujoco
+
+    from biped_envs.robots.torso import waist_wrench
+    from biped_envs.sim import ROW_SPEC
+
+    mujoco.mj_setState(model, data, row, ROW_SPEC)
+    mujoco.mj_forward(model, data)
+    return waist_wrench(model, data)
+
+
 def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """One ``zmp-preview`` episode; per control step the waist wrench (pelvis frame, package axes) sampled at the
-    control tick (``wrench``), at each physics step of the control step (``wrench_substeps``, (N, frame_skip, 6),
-    :func:`_substep_wrenches`) and their mean (``wrench_step_mean``), qpos, pelvis position, ZMP and its
-    reference, the feet's normal forces, the emulator's joint positions if it has them;
-    ``touch_downs``: the times a foot's normal force rises from zero (touch-downs and contact bounces)."""
+    """One ``zmp-preview`` episode.
+
+    Per physics step (:func:`_physics_steps`; M = N x frame_skip samples): ``wrench`` (M, 6; pelvis frame,
+    package axes), ``t_wrench`` (M,: the time of the state each sample was computed at), ``qpos_phys``,
+    ``qvel_phys``, ``qacc_phys``.  Per control step (N): ``t``, ``qpos`` and the pelvis position at the tick,
+    ``zmp`` and ``zmp_ref``, the feet's normal forces (the env's read-outs), the emulator's joint positions if it
+    has them, and ``wrench_tick_forward`` (:func:`_tick_forward_wrench`).  ``touch_downs``: the times a foot's
+    normal force rises from zero (touch-downs and contact bounces)."""
     import gymnasium as gym
     import mujoco
 
     from agents.policy import make_policy
-    from biped_envs.robots.torso import EMULATOR_JOINTS, waist_wrench
+    from biped_envs.robots.torso import EMULATOR_JOINTS
     from biped_envs.sim import ROW_SPEC
 
     env = gym.make(env_id, reset_noise_deg=0.0, **{"servo_interpolation": SERVO_INTERPOLATION, **env_kwargs})
@@ -263,9 +285,9 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     policy = make_policy("zmp-preview", env)
     pelvis = model.body("pelvis").id
     emu = [model.joint(j).id for j in EMULATOR_JOINTS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0]
-    keys = ("t", "wrench", "wrench_substeps", "qpos", "qvel", "qacc", "pelvis", "zmp", "zmp_ref", "q_emulator",
-            "foot_force")
+    keys = ("t", "wrench_tick_forward", "qpos", "pelvis", "zmp", "zmp_ref", "q_emulator", "foot_force")
     rec: dict[str, list] = {k: [] for k in keys}
+    steps: list[dict[str, np.ndarray]] = []
     replay = mujoco.MjData(model)
     obs, _ = env.reset(seed=0)
     start, info, terminated = True, {}, False
@@ -275,15 +297,12 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         before = sim.rows[0].copy()
         ramp_from = env.unwrapped.core.state.prev_ctrl[0].copy() if task.ramped_actuators is not None else None
         obs, _, terminated, truncated, info = env.step(action)
-        rec["wrench_substeps"].append(_substep_wrenches(model, replay, before, sim.rows[0], sim.frame_skip,
-                                                        ramp_from, task.ramped_actuators))
+        steps.append(_physics_steps(model, replay, before, sim.rows[0], sim.frame_skip, ramp_from,
+                                    task.ramped_actuators))
+        rec["wrench_tick_forward"].append(_tick_forward_wrench(model, data, sim.rows[0]))
         mujoco.mj_setState(model, data, sim.rows[0], ROW_SPEC)
-        mujoco.mj_forward(model, data)
-        mujoco.mj_rnePostConstraint(model, data)
+        mujoco.mj_kinematics(model, data)
         rec["qpos"].append(data.qpos.copy())
-        rec["qvel"].append(data.qvel.copy())
-        rec["qacc"].append(data.qacc.copy())
-        rec["wrench"].append(waist_wrench(model, data))
         rec["t"].append(data.time)
         rec["pelvis"].append(data.xpos[pelvis].copy())
         rec["zmp"].append(np.asarray(info["zmp"], float).copy())
@@ -293,12 +312,15 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         if terminated or truncated:
             break
     out: dict[str, Any] = {k: np.asarray(v) for k, v in rec.items()}
-    out["wrench_step_mean"] = out["wrench_substeps"].mean(axis=1)
+    for key, name in (("wrench", "wrench"), ("qpos", "qpos_phys"), ("qvel", "qvel_phys"), ("qacc", "qacc_phys")):
+        out[name] = np.concatenate([s[key] for s in steps])
+    h = float(model.opt.timestep)
+    out["t_wrench"] = (out["t"][:, None] - task.dt + h * np.arange(sim.frame_skip)[None, :]).ravel()
     err = out["zmp"] - out["zmp_ref"]
     loaded = out["foot_force"] > 0.0  # N, per foot
     out["touch_downs"] = out["t"][np.flatnonzero((loaded[1:] & ~loaded[:-1]).any(axis=1)) + 1]
     out.update({"fell": bool(terminated), "steps_completed": int(info["steps_completed"]),
-                "plan_steps": int(task.plan.n_steps), "dt": task.dt,
+                "plan_steps": int(task.plan.n_steps), "dt": task.dt, "frame_skip": sim.frame_skip,
                 "gait_period": 2.0 * (task.settings.single_support + task.settings.double_support),
                 "zmp_rms_mm": float(1000 * np.sqrt(np.mean(np.sum(err ** 2, axis=1)))), "task": task,
                 "first_touch_down": float(task.plan.touch_down[2]), "last_touch_down": float(task.plan.touch_down[-1])})
@@ -380,15 +402,6 @@ def _impact_excluded(t: np.ndarray, *touch_downs: np.ndarray, window: float = IM
     return keep
 
 
-def _intra_step_fraction(substeps: np.ndarray) -> np.ndarray:
-    """Per component: the share of the variance of a (N, frame_skip, 6) physics-step wrench series that lies
-    within the control steps, ``1 - var(step means) / var(all)`` (law of total variance): the part at and above
-    the control rate (its ringing), which a sample per control tick aliases."""
-    flat = substeps.reshape(-1, substeps.shape[-1])
-    total = flat.var(axis=0)
-    return 1.0 - substeps.mean(axis=1).var(axis=0) / np.where(total > 0, total, 1.0)
-
-
 def _touch_down_shift_ms(reference: np.ndarray, other: np.ndarray) -> float:
     """Mean |time| (ms) from each touch-down of ``reference`` to the nearest one of ``other``."""
     if reference.size == 0 or other.size == 0:
@@ -451,8 +464,6 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     _check_walk("torso='full'", env_id, full)
     dt = full["dt"]
     w_full = full["wrench"]
-    couplings = fit_couplings(w_full)
-    paper_full = package_to_paper(w_full)
 
     # the fixed-base target: the upper body embedded at O and animated with its recorded joints (paper section 2)
     body = _emulator_inertia(env_id)
@@ -488,29 +499,34 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
     perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **amplitudes})
     _check_walk("torso='full' (perturbed)", env_id, perturbed)
-    n = min(len(t), len(emu["t"]), len(rigid["t"]), len(perturbed["t"]))
-    paper_emu = package_to_paper(emu["wrench"][:n])
-    paper_rigid = package_to_paper(rigid["wrench"][:n])
-    rel = _rel_rms(paper_emu, paper_full[:n])
-    rel_rigid = _rel_rms(paper_rigid, paper_full[:n])
-    rel_perturbed = _rel_rms(package_to_paper(perturbed["wrench"][:n]), paper_full[:n])
-    span = paper_full[:n].max(axis=0) - paper_full[:n].min(axis=0)
-    keep = _impact_excluded(t[:n], full["touch_downs"], emu["touch_downs"])
-    keep_rigid = _impact_excluded(t[:n], full["touch_downs"], rigid["touch_downs"])
-    # the same with the control-step means of the wrench (the waist impulse per control step / dt): free of the
-    # aliased control-rate ringing that the samples at the ticks carry (_substep_wrenches)
-    mean_full = package_to_paper(full["wrench_step_mean"][:n])
-    rel_step = _rel_rms(package_to_paper(emu["wrench_step_mean"][:n]), mean_full)
-    rel_step_rigid = _rel_rms(package_to_paper(rigid["wrench_step_mean"][:n]), mean_full)
-    ringing = _intra_step_fraction(package_to_paper(full["wrench_substeps"].reshape(-1, 6)).reshape(
-        full["wrench_substeps"].shape))
-    rel_excl = np.sqrt(np.mean((paper_emu - paper_full[:n])[keep] ** 2, axis=0)) / span
-    rel_excl_rigid = np.sqrt(np.mean((paper_rigid - paper_full[:n])[keep_rigid] ** 2, axis=0)) / span
+    # the waist sensor at every physics step (M samples; walk()), the walks' common length
+    n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
+    n = n_phys // full["frame_skip"]  # control steps
+    t_w = full["t_wrench"][:n_phys]
+    paper_full = package_to_paper(w_full[:n_phys])
+    couplings = fit_couplings(w_full[:n_phys])
+    paper_emu = package_to_paper(emu["wrench"][:n_phys])
+    paper_rigid = package_to_paper(rigid["wrench"][:n_phys])
+    rel = _rel_rms(paper_emu, paper_full)
+    rel_rigid = _rel_rms(paper_rigid, paper_full)
+    rel_perturbed = _rel_rms(package_to_paper(perturbed["wrench"][:n_phys]), paper_full)
+    span = paper_full.max(axis=0) - paper_full.min(axis=0)
+    keep = _impact_excluded(t_w, full["touch_downs"], emu["touch_downs"])
+    keep_rigid = _impact_excluded(t_w, full["touch_downs"], rigid["touch_downs"])
+    rel_excl = np.sqrt(np.mean((paper_emu - paper_full)[keep] ** 2, axis=0)) / span
+    rel_excl_rigid = np.sqrt(np.mean((paper_rigid - paper_full)[keep_rigid] ** 2, axis=0)) / span
+    # the diagnostic: both walks' wrench from a forward pass at each tick's state with the ctrl it ended with
+    tick_full = package_to_paper(full["wrench_tick_forward"][:n])
+    rel_tick = _rel_rms(package_to_paper(emu["wrench_tick_forward"][:n]), tick_full)
+    residual_tick = _coupling_residuals(tick_full)
+    couplings_tick = fit_couplings(full["wrench_tick_forward"][:n])
+    # how far the tick's forward pass lies off the sensor's next physics step, against the sensor's own steps
+    next_step = package_to_paper(w_full[full["frame_skip"]:n_phys:full["frame_skip"]])
+    tick_offset = np.sqrt(np.mean((tick_full[:len(next_step)] - next_step) ** 2, axis=0)) / span
+    step_jump = np.sqrt(np.mean(np.diff(paper_full, axis=0) ** 2, axis=0)) / span
     tracking = np.sqrt(np.mean((emu["q_emulator"][:n] - sol.q[:n]) ** 2, axis=0))
     rel_fixed = _rel_rms(package_to_paper(w_fixed), package_to_paper(target))
     residual = _coupling_residuals(paper_full)
-    residual_step = _coupling_residuals(package_to_paper(full["wrench_step_mean"]))
-    couplings_step = fit_couplings(full["wrench_step_mean"])
     # the same comparison on one pelvis motion: the full walk's, both torsos moved along it (inverse dynamics)
     same_full = moving_base_wrench(model, full["qpos"], dt)
     emu_model, rigid_model = emu["task"].model, rigid["task"].model
@@ -518,14 +534,18 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         zip(EMULATOR_JOINTS, sol.q.T))), dt)
     same_rigid = moving_base_wrench(rigid_model, _transfer_qpos(model, rigid_model, full["qpos"], {}), dt)
     rel_same = _rel_rms(package_to_paper(same_emu), package_to_paper(same_full))
-    # the same with the walk's instantaneous pelvis accelerations (impacts), not their finite differences
-    state = (full["qpos"], full["qvel"], full["qacc"])
-    inst_emu = instant_base_wrench(emu_model, *_transfer_state(model, emu_model, state, {
-        j: (sol.q[:, i], sol.qd[:, i], sol.qdd[:, i]) for i, j in enumerate(EMULATOR_JOINTS)}))
+    rel_same_rigid = _rel_rms(package_to_paper(same_rigid), package_to_paper(same_full))
+    # the same with the walk's instantaneous state at every physics step (impacts included), against the sensor;
+    # the emulator's joints on its solved trajectory, interpolated to the physics steps
+    state = (full["qpos_phys"][:n_phys], full["qvel_phys"][:n_phys], full["qacc_phys"][:n_phys])
+    emu_joints = {j: tuple(np.interp(t_w, t, x[:, i]) for x in (sol.q, sol.qd, sol.qdd))
+                  for i, j in enumerate(EMULATOR_JOINTS)}
+    inst_emu = instant_base_wrench(emu_model, *_transfer_state(model, emu_model, state, emu_joints))
     inst_rigid = instant_base_wrench(rigid_model, *_transfer_state(model, rigid_model, state, {}))
+    inst_full = instant_base_wrench(model, *state)
     rel_inst = _rel_rms(package_to_paper(inst_emu), paper_full)
     rel_inst_rigid = _rel_rms(package_to_paper(inst_rigid), paper_full)
-    rel_same_rigid = _rel_rms(package_to_paper(same_rigid), package_to_paper(same_full))
+    inverse_check = float(np.max(np.abs(inst_full - w_full[:n_phys])) / np.max(span))
 
     released = {name: _released_at_start(w["task"]) for name, w in (("full", full), ("emulator", emu))}
 
@@ -565,9 +585,9 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         **{f"rel_rms_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_excl)},
         **{f"rel_rms_rigid_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_excl_rigid)},
         **{f"rel_rms_full_perturbed_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_perturbed)},
-        **{f"rel_rms_step_mean_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_step)},
-        **{f"rel_rms_step_mean_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_step_rigid)},
-        **{f"intra_step_variance_fraction_{c}": float(v) for c, v in zip(PAPER_NAMES, ringing)},
+        **{f"rel_rms_tick_forward_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_tick)},
+        **{f"tick_forward_offset_{c}": float(v) for c, v in zip(PAPER_NAMES, tick_offset)},
+        **{f"physics_step_jump_{c}": float(v) for c, v in zip(PAPER_NAMES, step_jump)},
         "impact_window_s": IMPACT_WINDOW, "impact_excluded_kept_fraction": float(keep.mean()),
         "pelvis_diff_rms_mm_full_perturbed": lower["full, perturbed"]["pelvis_diff_rms_mm"],
         "touch_down_shift_ms_emulator": lower["emulator"]["touch_down_shift_ms"],
@@ -580,8 +600,9 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         **{f"rel_rms_same_base_instant_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_inst)},
         **{f"rel_rms_same_base_instant_rigid_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_inst_rigid)},
         **{f"coupling_residual_{c}": v for c, v in residual.items()},
-        **{f"coupling_residual_step_mean_{c}": v for c, v in residual_step.items()},
-        **{f"{k}_step_mean": v for k, v in couplings_step.items()},
+        **{f"coupling_residual_tick_forward_{c}": v for c, v in residual_tick.items()},
+        **{f"{k}_tick_forward": v for k, v in couplings_tick.items()},
+        "inverse_dynamics_check": inverse_check, "physics_step_s": float(t_w[1] - t_w[0]),
         "periodicity": dict(zip(EMULATOR_JOINTS, periodic)),
         "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
         **{f"{k}_fixed_base": v for k, v in couplings_fixed.items()},
@@ -601,8 +622,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "k1_positive": bool(couplings["k1"] > 0), "k2_negative": bool(couplings["k2"] < 0),
     })
     metrics["targets"] = targets
-    figures = _figures(out, t[:n], paper_full[:n], paper_emu, package_to_paper(rigid["wrench"][:n]), sol, full,
-                       emu, rigid, couplings, n)
+    figures = _figures(out, t_w, paper_full, paper_emu, paper_rigid, sol, full, emu, rigid, couplings, n)
     body_md = _report(env_id, metrics, lower, table, couplings, residual, targets)
     results = {"experiment": "paper-torso", "robot": robot, "env": env_id,
                "env_kwargs": {k: {**v, "servo_interpolation": SERVO_INTERPOLATION} for k, v in {
@@ -635,10 +655,12 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         f"| Mz = k2 Fx | k2 = {couplings['k2']:.4f} m | {couplings['r2_k2']:.4f} | k2 < 0: "
         f"{'yes' if couplings['k2'] < 0 else 'no'} | {_fmt(residual['Mz'])} |",
         "",
-        f"On the control-step means of the walk's wrench (no aliased control-rate ringing): k1 = "
-        f"{m['k1_step_mean']:.4f} m (R² {m['r2_k1_step_mean']:.3f}, residual {_fmt(m['coupling_residual_step_mean_Mx'])}), "
-        f"k2 = {m['k2_step_mean']:.4f} m (R² {m['r2_k2_step_mean']:.3f}, residual "
-        f"{_fmt(m['coupling_residual_step_mean_Mz'])}).",
+        f"The wrench is the waist sensor at every {m['physics_step_s'] * 1000:.0f} ms physics step (the values each "
+        "step's forward pass computed). The diagnostic forward pass at each control tick (the integrated state with "
+        "the ctrl the step ended with, a pairing the simulation never computes) gives k1 = "
+        f"{m['k1_tick_forward']:.4f} m (R² {m['r2_k1_tick_forward']:.3f}, residual "
+        f"{_fmt(m['coupling_residual_tick_forward_Mx'])}), k2 = {m['k2_tick_forward']:.4f} m (R² "
+        f"{m['r2_k2_tick_forward']:.3f}, residual {_fmt(m['coupling_residual_tick_forward_Mz'])}).",
         "",
         f"On the fixed-base wrench (the upper body embedded at O, the paper's setting): k1 = {m['k1_fixed_base']:.4f} m "
         f"(R² {m['r2_k1_fixed_base']:.3f}), k2 = {m['k2_fixed_base']:.4f} m (R² {m['r2_k2_fixed_base']:.3f}).",
@@ -653,8 +675,7 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
             (f"emulator (walk), touch-downs ± {window_ms} ms left out", "impact_excluded_"),
             (f"rigid (walk), touch-downs ± {window_ms} ms left out", "rigid_impact_excluded_"),
             ("full torso, gait amplitudes x (1 + 5e-4) (walk)", "full_perturbed_"),
-            ("emulator (walk), control-step means", "step_mean_"),
-            ("rigid (walk), control-step means", "step_mean_rigid_"),
+            ("emulator vs full, both by the diagnostic forward pass at the ticks", "tick_forward_"),
             ("emulator on the full walk's pelvis motion", "same_base_"),
             ("rigid on the full walk's pelvis motion", "same_base_rigid_"),
             ("emulator on the full walk's pelvis, instantaneous accelerations", "same_base_instant_"),
@@ -664,20 +685,21 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table); "
         "rows 3-4 the same without the samples within the window around any touch-down of either walk "
         f"({_fmt(m['impact_excluded_kept_fraction'])} of the samples kept); row 5: the full torso's walk again with "
-        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. Rows 6-7: the "
-        "closed-loop walks' wrenches averaged over each control step (all physics steps of it: the waist impulse "
-        "per control step / dt) instead of sampled at the control tick; the full torso's physics-step wrench "
-        "has " + ", ".join(f"{c} {_fmt(m[f'intra_step_variance_fraction_{c}'])}" for c in PAPER_NAMES)
-        + " of its variance inside the control steps (the ringing that the position servos' targets -- legs and "
-        "the full torso's upper body -- excite at the control rate and above, "
-        + ("ramped linearly over each 10 ms control step" if SERVO_INTERPOLATION == "linear" else
-           "being constant over each 10 ms control step") + "; a sample per tick aliases it). "
-        "Rows 8-9: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
+        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. Row 6: both walks' "
+        "wrench from a forward pass at each control tick's state with the ctrl the step ended with instead of the "
+        "sensor: the position servos follow their ramped targets with a lag, and a target stopped for one "
+        "physics step h takes kp qd h off each servo's force, an error the walks carry differently: in the full walk the "
+        "forward pass at the tick is off the next physics step's sensor value by " + ", ".join(
+            f"{c} {_fmt(m[f'tick_forward_offset_{c}'])}" for c in PAPER_NAMES) + " (RMS / range), while successive "
+        "physics steps' sensor values differ by at most " + _fmt(max(m[f"physics_step_jump_{c}"] for c in PAPER_NAMES))
+        + ". "
+        "Rows 7-8: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
         "the emulator on its solved joint trajectories), so only the mechanisms differ; the pelvis' velocities "
         "and accelerations are central differences at the control step, which smooth the touch-down impacts. "
-        "Rows 10-11: the same with the full walk's instantaneous pelvis velocities and accelerations (impacts "
-        "included; against the measured wrench). Row 12: the emulator on a fixed base (the paper's setting) "
-        "against the fixed-base target.",
+        "Rows 9-10: the same with the full walk's state and acceleration at every physics step (impacts "
+        "included; against the measured wrench; the full torso's own inverse dynamics there reproduces its sensor "
+        f"to {m['inverse_dynamics_check']:.1e} of the largest range). Row 11: the emulator on a fixed base (the "
+        "paper's setting) against the fixed-base target.",
         "",
         "Composite inertia about the waist at rest, emulator vs upper body (rigid option): largest entry "
         f"difference {_fmt(m['waist_inertia_max_rel_diff'])} of the largest entry (the emulator keeps the "
@@ -738,8 +760,10 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
     return lines
 
 
-def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid: np.ndarray, sol: Any,
+def _figures(out: Path, t_wrench: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid: np.ndarray, sol: Any,
              wf: dict, we: dict, wr: dict, couplings: dict, n: int) -> list[str]:
+    """The report's PNGs: the wrenches (paper axes, at every physics step, times ``t_wrench``), the emulator's
+    joints, the couplings and the lower body (the first ``n`` control steps)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -751,9 +775,9 @@ def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid:
                                      ("wrench_moments.png", (3, 4, 5), "N m", "moments (paper Fig. 10)")):
         fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
         for ax, c in zip(axes, cols):
-            ax.plot(t, full[:, c], "k", lw=1.0, label=f"{PAPER_NAMES[c]} full torso")
-            ax.plot(t, emu[:, c], "C3--", lw=0.9, label=f"{PAPER_NAMES[c]} emulator")
-            ax.plot(t, rigid[:, c], "C0:", lw=0.8, label=f"{PAPER_NAMES[c]} rigid")
+            ax.plot(t_wrench, full[:, c], "k", lw=1.0, label=f"{PAPER_NAMES[c]} full torso")
+            ax.plot(t_wrench, emu[:, c], "C3--", lw=0.9, label=f"{PAPER_NAMES[c]} emulator")
+            ax.plot(t_wrench, rigid[:, c], "C0:", lw=0.8, label=f"{PAPER_NAMES[c]} rigid")
             ax.set_ylabel(f"{PAPER_NAMES[c]} ({unit})")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=3, loc="upper right")
@@ -764,7 +788,7 @@ def _figures(out: Path, t: np.ndarray, full: np.ndarray, emu: np.ndarray, rigid:
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for j, name in enumerate(EMULATOR_JOINTS):
         ax, scale, unit = (axes[0], 1.0, "rad") if j == 0 else (axes[1], 1000.0, "mm")
-        ax.plot(t, scale * sol.q[:n, j], lw=1, label=f"{name} ({unit}, solved)")
+        ax.plot(wf["t"][:n], scale * sol.q[:n, j], lw=1, label=f"{name} ({unit}, solved)")
         ax.plot(we["t"][:n], scale * we["q_emulator"][:n, j], "k:", lw=0.6)
     axes[0].set_ylabel("yaw q1 (rad)")
     axes[1].set_ylabel("sliders q2..q4 (mm)")

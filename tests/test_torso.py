@@ -768,22 +768,6 @@ def test_zmp_preview_walks_with_every_torso(option):
     env.close()
 
 
-def test_intra_step_variance_fraction():
-    """Law of total variance: a wrench constant within each control step has no intra-step share, one whose
-    steps all have the same mean has it all, and a sum of the two orthogonal parts splits by their variances."""
-    from agents.reproduce_torso import _intra_step_fraction
-
-    rng = np.random.default_rng(3)
-    slow = np.repeat(rng.normal(size=(40, 1, 6)), 5, axis=1)
-    fast = rng.normal(size=(40, 5, 6))
-    fast -= fast.mean(axis=1, keepdims=True)
-    assert np.allclose(_intra_step_fraction(slow), 0.0, atol=1e-12)
-    assert np.allclose(_intra_step_fraction(fast + 2.0), 1.0)
-    both = slow + 0.5 * fast
-    expected = 0.25 * fast.reshape(-1, 6).var(axis=0) / both.reshape(-1, 6).var(axis=0)
-    assert np.allclose(_intra_step_fraction(both), expected)
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("robot", ["hoap3", "teo"])
 def test_paper_torso_end_to_end(tmp_path, robot):
@@ -800,19 +784,22 @@ def test_paper_torso_end_to_end(tmp_path, robot):
     for c in ("Fx", "My", "Mz"):
         assert m[f"rel_rms_full_perturbed_{c}"] < 0.5 * m[f"rel_rms_{c}"], c
     assert max(m["emulator_tracking_rms"].values()) < 2e-3  # rad, m: the emulator follows its trajectory
-    # the control-step means (the walks' substeps replayed bitwise, else walk() raises) and their ringing share
-    for c in COMPONENTS:
-        assert math.isfinite(m[f"rel_rms_step_mean_{c}"]) and 0.0 <= m[f"intra_step_variance_fraction_{c}"] <= 1.0
-    # with the servo targets ramped (servo_interpolation="linear", the experiment's setting) the control-step means
-    # of the emulator's wrench meet the 10 % target in all six components, on both robots
+    # the wrench is the sensor at every physics step (the walks' control steps replayed bitwise, else walk() raises);
+    # inverse dynamics at the recorded states reproduces it, the tick's diagnostic forward pass does not
+    assert m["inverse_dynamics_check"] < 1e-9
+    assert max(m[f"physics_step_jump_{c}"] for c in COMPONENTS) < 0.05
+    if robot == "hoap3":  # its stiff leg servos: the tick's forward pass is far off the sensor's series
+        assert max(m[f"tick_forward_offset_{c}"] for c in COMPONENTS) > 5 * max(m[f"physics_step_jump_{c}"]
+                                                                                  for c in COMPONENTS)
     assert res["env_kwargs"]["emulator"]["servo_interpolation"] == "linear"
-    step_means = {c: m[f"rel_rms_step_mean_{c}"] for c in COMPONENTS}
-    assert all(v <= 0.10 for v in step_means.values()), step_means
     assert m["waist_inertia_max_rel_diff"] < 0.02  # the emulator's composite inertia about O: the upper body's
-    if robot == "teo":  # TEO: the closed-loop walk meets the 10 % target on the emulator's inputs
-        assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My"))
-    else:  # HOAP-3: all but Fx (its waist pitch releases what an RPPP cannot; README)
-        assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fy", "Fz", "My"))
+    # the closed-loop walk: the emulator's inputs within 10 % of the range, Mz within its coupling's residual
+    assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My")), m
+    assert m["rel_rms_Mz"] <= m["coupling_residual_Mz"]
+    if robot == "teo":
+        assert m["rel_rms_Mx"] <= m["coupling_residual_Mx"]
+    else:  # HOAP-3: Mx within its residual away from the touch-downs (README: the walks' touch-down timing)
+        assert m["rel_rms_impact_excluded_Mx"] <= m["coupling_residual_Mx"] < m["rel_rms_Mx"] < 0.05
     # the stator: the emulator releases the upper body's yaw inertia at the waist, composite unchanged
     assert m["released_inertia_emulator"][2] == pytest.approx(m["released_inertia_full"][2], rel=1e-6)
     for key in ("k1", "k2", "r2_k1", "r2_k2", "zmp_diff_rms_mm", *(f"rel_rms_{c}" for c in COMPONENTS)):
