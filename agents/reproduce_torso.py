@@ -60,6 +60,13 @@ TARGET_REL_RMS = 0.10
 #: the position-servo targets ramp over each control step instead of a 100 Hz staircase that rings the pelvis
 #: (:class:`biped_envs.tasks.walk.WalkSettings`)
 SERVO_INTERPOLATION = "linear"
+#: ``torque_scale`` (every joint's torque limit x this) of the second comparison, with the legs unsaturated.  At
+#: the robots' own limits (the comparison's walks) the ``zmp-preview`` walks drive leg servos into their limits
+#: (HOAP-3's knees, TEO's hip yaws: 7-11 % of the full torso's control steps); at x 3 no servo of either robot
+#: comes near its limit (each walk's peak force / limit is reported).
+UNSATURATED_TORQUE_SCALE = 3.0
+#: a servo counts as at its limit from this fraction of its force range on
+SATURATION_FRACTION = 1.0 - 1e-9
 #: half-width (s) of the windows around touch-downs left out by the impact-excluded comparison
 IMPACT_WINDOW = 0.05
 #: relative change of the full torso's gait-motion amplitudes in the closed-loop sensitivity walk
@@ -204,8 +211,9 @@ def _transfer_qpos(source: Any, target: Any, qpos: np.ndarray, extra: dict[str, 
 def _physics_steps(model: Any, data: Any, before: np.ndarray, after: np.ndarray, frame_skip: int,
                    ramp_from: np.ndarray | None = None, ramped: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """The waist sensor and the state at every physics step of one control step: ``wrench`` (frame_skip, 6,
-    pelvis frame, package axes), ``qpos``, ``qvel`` (the state each ``mj_step`` started from) and ``qacc`` (its
-    forward pass's acceleration, which ``mj_step`` leaves in ``data``).
+    pelvis frame, package axes), ``qpos``, ``qvel`` (the state each ``mj_step`` started from), ``qacc`` (its
+    forward pass's acceleration, which ``mj_step`` leaves in ``data``) and ``force_ratio`` (frame_skip, nu: each
+    force-limited actuator's |force| / limit, 0 for the others).
 
     The control step is replayed from the integration state ``before`` with the controls (and applied wrenches)
     of ``after`` (the state the env reached: :data:`biped_envs.sim.ROW_SPEC` carries the ctrl it stepped with),
@@ -232,12 +240,16 @@ def _physics_steps(model: Any, data: Any, before: np.ndarray, after: np.ndarray,
     mujoco.mj_setState(model, data, before, ROW_SPEC)
     mujoco.mj_setState(model, data, controls, CONTROL_SPEC)
     out = {"wrench": np.empty((frame_skip, 6)), "qpos": np.empty((frame_skip, model.nq)),
-           "qvel": np.empty((frame_skip, model.nv)), "qacc": np.empty((frame_skip, model.nv))}
+           "qvel": np.empty((frame_skip, model.nv)), "qacc": np.empty((frame_skip, model.nv)),
+           "force_ratio": np.zeros((frame_skip, model.nu))}
+    limited = model.actuator_forcelimited.astype(bool)
+    limit = np.abs(model.actuator_forcerange[limited]).max(axis=1)
     for k in range(frame_skip):
         data.ctrl[:] = ctrl[k]
         out["qpos"][k], out["qvel"][k] = data.qpos, data.qvel
         mujoco.mj_step(model, data)
         out["wrench"][k], out["qacc"][k] = waist_wrench(model, data), data.qacc
+        out["force_ratio"][k, limited] = np.abs(data.actuator_force[limited]) / limit
     end = np.empty_like(after)
     mujoco.mj_getState(model, data, end, ROW_SPEC)
     if not np.array_equal(end, after):
@@ -262,11 +274,14 @@ def _tick_forward_wrench(model: Any, data: Any, row: np.ndarray) -> np.ndarray:
 
 
 def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """One ``zmp-preview`` episode.
+    """One ``zmp-preview`` episode (``servo_interpolation`` :data:`SERVO_INTERPOLATION` unless ``env_kwargs`` say
+    otherwise).
 
     Per physics step (:func:`_physics_steps`; M = N x frame_skip samples): ``wrench`` (M, 6; pelvis frame,
     package axes), ``t_wrench`` (M,: the time of the state each sample was computed at), ``qpos_phys``,
-    ``qvel_phys``, ``qacc_phys``.  Per control step (N): ``t``, ``qpos`` and the pelvis position at the tick,
+    ``qvel_phys``, ``qacc_phys``; ``saturation``: the share of physics steps with an actuator at its force limit
+    (:data:`SATURATION_FRACTION`), the peak |force| / limit and each saturating actuator's share.  Per control
+    step (N): ``t``, ``qpos`` and the pelvis position at the tick,
     ``zmp`` and ``zmp_ref``, the feet's normal forces (the env's read-outs), the emulator's joint positions if it
     has them, and ``wrench_tick_forward`` (:func:`_tick_forward_wrench`).  ``touch_downs``: the times a foot's
     normal force rises from zero (touch-downs and contact bounces)."""
@@ -314,6 +329,12 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {k: np.asarray(v) for k, v in rec.items()}
     for key, name in (("wrench", "wrench"), ("qpos", "qpos_phys"), ("qvel", "qvel_phys"), ("qacc", "qacc_phys")):
         out[name] = np.concatenate([s[key] for s in steps])
+    ratio = np.concatenate([s["force_ratio"] for s in steps])
+    at_limit = ratio >= SATURATION_FRACTION
+    out["saturation"] = {"at_limit_fraction": float(at_limit.any(axis=1).mean()),
+                         "peak_force_ratio": float(ratio.max()),
+                         "actuators": {model.actuator(i).name: float(at_limit[:, i].mean())
+                                       for i in np.flatnonzero(at_limit.any(axis=0))}}
     h = float(model.opt.timestep)
     out["t_wrench"] = (out["t"][:, None] - task.dt + h * np.arange(sim.frame_skip)[None, :]).ravel()
     err = out["zmp"] - out["zmp_ref"]
@@ -445,11 +466,33 @@ def _periodicity(q: np.ndarray, t: np.ndarray, period: float, t0: float, t1: flo
     return (diff / np.where(span > 0, span, 1.0)).tolist()
 
 
+def _solve_emulator(full: dict[str, Any], body: Any, params: Any) -> tuple[Any, np.ndarray]:
+    """The inverse problem for the walk ``full`` (:func:`walk` with ``torso="full"``): the upper body embedded at O
+    on a fixed base and animated with its recorded joints (:func:`fixed_base_wrench`, the paper's section 2), and
+    the RPPP joint trajectories (``params``) whose CoM and vertical angular momentum follow the upper body's
+    (:func:`biped_envs.torso_wrench.rppp_inverse_momentum`; ``body``: the emulator's mass properties at rest).
+
+    Returns:
+        ``(solution, fixed-base target wrench (N, 6))``: an :class:`biped_envs.torso_wrench.InverseSolution` at
+        the walk's control steps.
+    """
+    from biped_envs.torso_wrench import InverseSolution, rppp_inverse_momentum
+
+    task, dt = full["task"], full["dt"]
+    model = task.model
+    upper = tuple(model.joint(j).name for j in range(model.njnt)
+                  if model.joint(j).name != "root" and model.joint(j).name not in task.joints)
+    target, com, lz = fixed_base_wrench(model, task.start_qpos, full["qpos"], dt, upper)
+    q = rppp_inverse_momentum(com - body.com, lz, dt, params)
+    qd = np.gradient(q, dt, axis=0)
+    return InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4)), target
+
+
 def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     """Run the experiment (module docstring) for ``robot`` (``"hoap3"`` or ``"teo"``) and write the report."""
     from biped_envs.robots.torso import EMULATOR_JOINTS
-    from biped_envs.torso_wrench import (InverseSolution, RPPPParams, fit_couplings, mechanism_wrench,
-                                         package_to_paper, reproduction_errors, rppp_inverse_momentum)
+    from biped_envs.torso_wrench import (RPPPParams, fit_couplings, mechanism_wrench, package_to_paper,
+                                         reproduction_errors)
     from biped_envs.validation import check_choice
 
     from .reproduce import _write
@@ -471,17 +514,12 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     inertia_diff = float(np.max(np.abs(body.inertia - lumped.inertia)) / np.max(np.abs(lumped.inertia)))
     task = full["task"]
     model = task.model
-    upper = tuple(model.joint(j).name for j in range(model.njnt)
-                  if model.joint(j).name != "root" and model.joint(j).name not in task.joints)
-    target, com, lz = fixed_base_wrench(model, task.start_qpos, full["qpos"], dt, upper)
-    couplings_fixed = fit_couplings(target)
     a = float(body.com[2])
     # the emulator's own parameters: masses and rest CoM as scaled, I = its turning inertia about the yaw axis
     dx, dy = float(body.com[0]), float(body.com[1])
     params = dataclasses.replace(RPPPParams.scaled(body.mass, a, (dx, dy)), inertia=_turning_inertia(env_id))
-    q = rppp_inverse_momentum(com - body.com, lz, dt, params)
-    qd = np.gradient(q, dt, axis=0)
-    sol = InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4))
+    sol, target = _solve_emulator(full, body, params)
+    couplings_fixed = fit_couplings(target)
     w_fixed = mechanism_wrench("RPPP", sol.q, sol.qd, sol.qdd, params)
     t = full["t"]
     period = full["gait_period"]
@@ -499,6 +537,24 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
     perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **amplitudes})
     _check_walk("torso='full' (perturbed)", env_id, perturbed)
+    # the same comparison with the legs unsaturated: the full walk at raised torque limits and the emulator on the
+    # trajectory solved from it
+    raised = {"torque_scale": UNSATURATED_TORQUE_SCALE}
+    say(f"[paper-torso] torque limits x {UNSATURATED_TORQUE_SCALE:g} (legs unsaturated): torso='full', the emulator")
+    unsat_full = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **raised})
+    _check_walk("torso='full' (raised torque limits)", env_id, unsat_full)
+    unsat_sol, _ = _solve_emulator(unsat_full, body, params)
+    unsat_emu = walk(env_id, {"torso": "emulator", **raised, "emulator_trajectory": {
+        "t": unsat_full["t"], "q": unsat_sol.q, "qd": unsat_sol.qd, "qdd": unsat_sol.qdd}})
+    _check_walk("torso='emulator' (raised torque limits)", env_id, unsat_emu)
+    n_unsat = min(len(unsat_full["wrench"]), len(unsat_emu["wrench"]))
+    unsat_paper_full = package_to_paper(unsat_full["wrench"][:n_unsat])
+    unsat_paper_emu = package_to_paper(unsat_emu["wrench"][:n_unsat])
+    rel_unsat = _rel_rms(unsat_paper_emu, unsat_paper_full)
+    residual_unsat = _coupling_residuals(unsat_paper_full)
+    keep_unsat = _impact_excluded(unsat_full["t_wrench"][:n_unsat], unsat_full["touch_downs"], unsat_emu["touch_downs"])
+    rel_unsat_excl = (np.sqrt(np.mean((unsat_paper_emu - unsat_paper_full)[keep_unsat] ** 2, axis=0))
+                    / (unsat_paper_full.max(axis=0) - unsat_paper_full.min(axis=0)))
     # the waist sensor at every physics step (M samples; walk()), the walks' common length
     n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
     n = n_phys // full["frame_skip"]  # control steps
@@ -549,14 +605,31 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
 
     released = {name: _released_at_start(w["task"]) for name, w in (("full", full), ("emulator", emu))}
 
-    def diff_mm(x: dict, key: str) -> float:
-        d = x[key][:n] - full[key][:n]
+    def heading_mrad(x: dict, ref: dict) -> float:
+        """|pelvis yaw difference| (mrad) at the walks' last common control step."""
+        k = min(len(x["qpos"]), len(ref["qpos"])) - 1
+        yaw = []
+        for w in (x, ref):
+            a = int(w["task"].model.jnt_qposadr[w["task"].model.joint("root").id]) + 3
+            qw, qx, qy, qz = w["qpos"][k, a:a + 4]
+            yaw.append(np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
+        return float(1000 * abs(np.angle(np.exp(1j * (yaw[0] - yaw[1])))))
+
+    def diff_mm(x: dict, ref: dict, key: str) -> float:
+        k = min(len(x[key]), len(ref[key]))
+        d = x[key][:k] - ref[key][:k]
         return float(1000 * np.sqrt(np.mean(np.sum(d ** 2, axis=1))))
 
-    lower = {name: {"zmp_rms_mm": x["zmp_rms_mm"], "zmp_diff_rms_mm": diff_mm(x, "zmp"),
-                    "pelvis_diff_rms_mm": diff_mm(x, "pelvis"), "steps_completed": x["steps_completed"],
-                    "touch_down_shift_ms": _touch_down_shift_ms(full["touch_downs"], x["touch_downs"])}
-             for name, x in (("full", full), ("full, perturbed", perturbed), ("rigid", rigid), ("emulator", emu))}
+    unsat = f"torque_scale {UNSATURATED_TORQUE_SCALE:g}"
+    lower = {name: {"zmp_rms_mm": x["zmp_rms_mm"], "zmp_diff_rms_mm": diff_mm(x, ref, "zmp"),
+                    "pelvis_diff_rms_mm": diff_mm(x, ref, "pelvis"), "steps_completed": x["steps_completed"],
+                    "touch_down_shift_ms": _touch_down_shift_ms(ref["touch_downs"], x["touch_downs"]),
+                    "heading_diff_end_mrad": heading_mrad(x, ref),
+                    "at_limit_fraction": x["saturation"]["at_limit_fraction"],
+                    "peak_force_ratio": x["saturation"]["peak_force_ratio"]}
+             for name, x, ref in (("full", full, full), ("full, perturbed", perturbed, full), ("rigid", rigid, full),
+                                  ("emulator", emu, full), (f"full, {unsat}", unsat_full, unsat_full),
+                                  (f"emulator, {unsat}", unsat_emu, unsat_full))}
 
     # negative results: RR and RPP (scaled Tables 1-2) and the RPPP on the same fixed-base target
     mech = scaled_mechanisms(body.mass, a)
@@ -588,6 +661,16 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         **{f"rel_rms_tick_forward_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_tick)},
         **{f"tick_forward_offset_{c}": float(v) for c, v in zip(PAPER_NAMES, tick_offset)},
         **{f"physics_step_jump_{c}": float(v) for c, v in zip(PAPER_NAMES, step_jump)},
+        **{f"rel_rms_unsaturated_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_unsat)},
+        **{f"rel_rms_unsaturated_impact_excluded_{c}": float(v) for c, v in zip(PAPER_NAMES, rel_unsat_excl)},
+        **{f"coupling_residual_unsaturated_{c}": v for c, v in residual_unsat.items()},
+        "zmp_diff_rms_mm_unsaturated": lower[f"emulator, {unsat}"]["zmp_diff_rms_mm"],
+        "zmp_rms_mm_full_unsaturated": unsat_full["zmp_rms_mm"],
+        "touch_down_shift_ms_unsaturated": lower[f"emulator, {unsat}"]["touch_down_shift_ms"],
+        "unsaturated_torque_scale": UNSATURATED_TORQUE_SCALE,
+        "saturation": {name: w["saturation"] for name, w in (
+            ("full", full), ("emulator", emu), ("rigid", rigid), ("full, perturbed", perturbed),
+            (f"full, {unsat}", unsat_full), (f"emulator, {unsat}", unsat_emu))},
         "impact_window_s": IMPACT_WINDOW, "impact_excluded_kept_fraction": float(keep.mean()),
         "pelvis_diff_rms_mm_full_perturbed": lower["full, perturbed"]["pelvis_diff_rms_mm"],
         "touch_down_shift_ms_emulator": lower["emulator"]["touch_down_shift_ms"],
@@ -613,9 +696,10 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "steps_completed": full["steps_completed"],
     }
     targets = {}
-    for label, prefix in (("walk", "rel_rms_"), ("same_base", "rel_rms_same_base_")):
+    for label, prefix, res in (("walk", "rel_rms_", residual), ("same_base", "rel_rms_same_base_", residual),
+                               ("unsaturated_walk", "rel_rms_unsaturated_", residual_unsat)):
         targets.update({f"{label}_{c}_le_10pct": bool(metrics[prefix + c] <= TARGET_REL_RMS) for c in INPUTS})
-        targets.update({f"{label}_{c}_within_coupling_residual": bool(metrics[prefix + c] <= residual[c])
+        targets.update({f"{label}_{c}_within_coupling_residual": bool(metrics[prefix + c] <= res[c])
                         for c in COUPLED})
     targets.update({
         "zmp_diff_below_tracking_error": bool(metrics["zmp_diff_rms_mm"] < full["zmp_rms_mm"]),
@@ -625,7 +709,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     figures = _figures(out, t_w, paper_full, paper_emu, paper_rigid, sol, full, emu, rigid, couplings, n)
     body_md = _report(env_id, metrics, lower, table, couplings, residual, targets)
     results = {"experiment": "paper-torso", "robot": robot, "env": env_id,
-               "env_kwargs": {k: {**v, "servo_interpolation": SERVO_INTERPOLATION} for k, v in {
+               "env_kwargs": {k: {"servo_interpolation": SERVO_INTERPOLATION, **v} for k, v in {
                    "full": {"torso": "full", "upper_body_motion": "gait"},
                    "emulator": {"torso": "emulator", "emulator_trajectory": "emulator_trajectory.npz"},
                    "rigid": {"torso": "rigid"}}.items()},
@@ -638,11 +722,28 @@ def _fmt(x: float) -> str:
     return f"{100 * x:.1f} %"
 
 
+def _saturation_sentence(saturation: dict[str, dict[str, Any]], raised: float) -> str:
+    """The report's account of the actuators at their force limits in each walk (:func:`walk`'s ``saturation``)."""
+    tag = f"torque_scale {raised:g}"
+    parts = []
+    for name, v in saturation.items():
+        if tag in name:
+            continue
+        top = sorted(v["actuators"].items(), key=lambda kv: -kv[1])[:2]
+        parts.append(f"{name} {_fmt(v['at_limit_fraction'])}"
+                     + (" (" + ", ".join(f"{a} {_fmt(f)}" for a, f in top) + ")" if top else ""))
+    peak = max(v["peak_force_ratio"] for k, v in saturation.items() if tag in k)
+    return ("At the robot's own limits an actuator is at its limit in this share of the physics steps: "
+            + "; ".join(parts) + f". At {tag} none is (peak force / limit {peak:.2f}).")
+
+
 def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, residual: dict,
             targets: dict) -> list[str]:
     window_ms = f"{m['impact_window_s'] * 1000:.0f}"
     lines = [
-        f"Env `{env_id}`, policy `zmp-preview`, `servo_interpolation='{SERVO_INTERPOLATION}'` in every walk; full torso with `upper_body_motion='gait'`. Upper body "
+        f"Env `{env_id}`, policy `zmp-preview`, `servo_interpolation='{SERVO_INTERPOLATION}'` in every walk, the "
+        "robot's own torque limits except in the rows and targets marked torque_scale "
+        f"{m['unsaturated_torque_scale']:g}; full torso with `upper_body_motion='gait'`. Upper body "
         f"{m['upper_body_mass_kg']:.3f} kg, its CoM {m['emulator_a_m'] * 1000:.1f} mm above the waist (the "
         "emulator's a). Paper axes: x walking, y vertical, z lateral.",
         "",
@@ -675,6 +776,8 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
             (f"emulator (walk), touch-downs ± {window_ms} ms left out", "impact_excluded_"),
             (f"rigid (walk), touch-downs ± {window_ms} ms left out", "rigid_impact_excluded_"),
             ("full torso, gait amplitudes x (1 + 5e-4) (walk)", "full_perturbed_"),
+            (f"emulator (walk), torque limits x {m['unsaturated_torque_scale']:g} (legs unsaturated)", "unsaturated_"),
+            (f"the same, touch-downs ± {window_ms} ms left out", "unsaturated_impact_excluded_"),
             ("emulator vs full, both by the diagnostic forward pass at the ticks", "tick_forward_"),
             ("emulator on the full walk's pelvis motion", "same_base_"),
             ("rigid on the full walk's pelvis motion", "same_base_rigid_"),
@@ -685,7 +788,11 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "Rows 1-2: closed-loop walks (each torso's own walk; the walks drift apart, see the lower-body table); "
         "rows 3-4 the same without the samples within the window around any touch-down of either walk "
         f"({_fmt(m['impact_excluded_kept_fraction'])} of the samples kept); row 5: the full torso's walk again with "
-        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. Row 6: both walks' "
+        "its gait-motion amplitudes changed by 0.05 %, the closed loop's own sensitivity. Rows 6-7: the full and the "
+        f"emulator walk again with every torque limit x {m['unsaturated_torque_scale']:g} (the emulator on the "
+        "trajectory solved from that full walk), against that full walk; its coupling residuals are "
+        f"Mx {_fmt(m['coupling_residual_unsaturated_Mx'])}, Mz {_fmt(m['coupling_residual_unsaturated_Mz'])}. "
+        + _saturation_sentence(m["saturation"], m["unsaturated_torque_scale"]) + " Row 8: both walks' "
         "wrench from a forward pass at each control tick's state with the ctrl the step ended with instead of the "
         "sensor: the position servos follow their ramped targets with a lag, and a target stopped for one "
         "physics step h takes kp qd h off each servo's force, an error the walks carry differently: in the full walk the "
@@ -693,12 +800,12 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
             f"{c} {_fmt(m[f'tick_forward_offset_{c}'])}" for c in PAPER_NAMES) + " (RMS / range), while successive "
         "physics steps' sensor values differ by at most " + _fmt(max(m[f"physics_step_jump_{c}"] for c in PAPER_NAMES))
         + ". "
-        "Rows 7-8: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
+        "Rows 9-10: both torsos moved kinematically along the full walk's recorded pelvis motion (inverse dynamics; "
         "the emulator on its solved joint trajectories), so only the mechanisms differ; the pelvis' velocities "
         "and accelerations are central differences at the control step, which smooth the touch-down impacts. "
-        "Rows 9-10: the same with the full walk's state and acceleration at every physics step (impacts "
+        "Rows 11-12: the same with the full walk's state and acceleration at every physics step (impacts "
         "included; against the measured wrench; the full torso's own inverse dynamics there reproduces its sensor "
-        f"to {m['inverse_dynamics_check']:.1e} of the largest range). Row 11: the emulator on a fixed base (the "
+        f"to {m['inverse_dynamics_check']:.1e} of the largest range). Row 13: the emulator on a fixed base (the "
         "paper's setting) against the fixed-base target.",
         "",
         "Composite inertia about the waist at rest, emulator vs upper body (rigid option): largest entry "
@@ -725,12 +832,16 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "## Lower body across the torso options",
         "",
         "| torso | steps | ZMP tracking RMS (mm) | ZMP diff vs full RMS (mm) | pelvis diff vs full RMS (mm) | "
-        "touch-down shift vs full (ms, mean) |",
-        "|---|---|---|---|---|---|",
+        "touch-down shift vs full (ms, mean) | heading diff vs full at the end (mrad) | physics steps with an "
+        "actuator at its limit | peak force / limit |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, v in lower.items():
         lines.append(f"| {name} | {v['steps_completed']} | {v['zmp_rms_mm']:.2f} | {v['zmp_diff_rms_mm']:.3f} | "
-                     f"{v['pelvis_diff_rms_mm']:.3f} | {v['touch_down_shift_ms']:.1f} |")
+                     f"{v['pelvis_diff_rms_mm']:.3f} | {v['touch_down_shift_ms']:.1f} | {v['heading_diff_end_mrad']:.1f} | "
+                     f"{_fmt(v['at_limit_fraction'])} | {v['peak_force_ratio']:.3f} |")
+    lines += ["", f"The rows marked torque_scale {m['unsaturated_torque_scale']:g} compare against the full walk at "
+              "those limits."]
     lines += [
         "",
         "## Which components each mechanism reproduces (paper sections 4.1-4.3)",

@@ -800,6 +800,18 @@ def test_paper_torso_end_to_end(tmp_path, robot):
         assert m["rel_rms_Mx"] <= m["coupling_residual_Mx"]
     else:  # HOAP-3: Mx within its residual away from the touch-downs (README: the walks' touch-down timing)
         assert m["rel_rms_impact_excluded_Mx"] <= m["coupling_residual_Mx"] < m["rel_rms_Mx"] < 0.05
+    # the second comparison, every torque limit x 3: no actuator at its limit in either walk, where at the robots'
+    # own limits leg servos are (HOAP-3's knees, TEO's hip yaws)
+    sat = m["saturation"]
+    raised = f"torque_scale {m['unsaturated_torque_scale']:g}"
+    assert all(sat[f"{w}, {raised}"]["peak_force_ratio"] < 0.8 for w in ("full", "emulator")), sat
+    assert sat["full"]["at_limit_fraction"] > 0.05 and sat["full"]["actuators"], sat["full"]
+    assert all(m[f"rel_rms_unsaturated_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My")), m
+    assert m["rel_rms_unsaturated_Mz"] <= m["coupling_residual_unsaturated_Mz"]
+    if robot == "hoap3":  # unsaturated, HOAP-3's emulator meets every target, Mx included
+        assert m["rel_rms_unsaturated_Mx"] <= m["coupling_residual_unsaturated_Mx"]
+    else:  # TEO unsaturated: the emulator walk's heading drifts (README), Mx above its residual, below 5 %
+        assert m["coupling_residual_unsaturated_Mx"] < m["rel_rms_unsaturated_Mx"] < 0.05
     # the stator: the emulator releases the upper body's yaw inertia at the waist, composite unchanged
     assert m["released_inertia_emulator"][2] == pytest.approx(m["released_inertia_full"][2], rel=1e-6)
     for key in ("k1", "k2", "r2_k1", "r2_k2", "zmp_diff_rms_mm", *(f"rel_rms_{c}" for c in COMPONENTS)):

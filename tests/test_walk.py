@@ -48,6 +48,8 @@ def hoap3_env():
     ({"velocity": 0.05, "step_length": 0.05}, "not both"),
     ({"stride": 0.1}, "stride"),
     ({"servo_interpolation": "cubic"}, "servo_interpolation='cubic'.*'hold', 'linear'"),
+    ({"torque_scale": 0.0}, "torque_scale=0.0 must be > 0"),
+    ({"torque_scale": "high"}, "torque_scale='high' must be a real number"),
 ])
 def test_bad_input_is_rejected_at_construction(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):
@@ -61,6 +63,15 @@ def test_servo_interpolation_in_the_config_is_checked(tmp_path):
     cfg.write_text(own.replace("servo_interpolation: hold", "servo_interpolation: spline"))
     with pytest.raises(Exception, match="servo_interpolation='spline'.*'hold', 'linear'"):
         gym.make(HOAP3, config=str(cfg))
+
+
+def test_torque_scale_kwarg_scales_every_torque_limit():
+    """The env kwarg overrides the config's torque_scale: every actuator's force range scales with it."""
+    base = gym.make(HOAP3).unwrapped.task.model
+    raised = gym.make(HOAP3, torque_scale=2.5).unwrapped.task.model
+    limited = base.actuator_forcelimited.astype(bool)
+    assert limited.any()
+    assert np.allclose(raised.actuator_forcerange[limited], 2.5 * base.actuator_forcerange[limited], rtol=1e-12)
 
 
 def test_too_straight_knees_are_rejected():

@@ -85,7 +85,7 @@ LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_r
 SERVO_INTERPOLATIONS = ("hold", "linear")
 KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
                     "preview_time", "velocity", "pushes", "push_impulse", "push_schedule",
-                    "episode_seconds", "reset_noise_deg", "servo_interpolation", "config"}) | TORSO_KWARGS
+                    "episode_seconds", "reset_noise_deg", "servo_interpolation", "torque_scale", "config"}) | TORSO_KWARGS
 
 
 # ------------------------------------------------------------------------------------------ platform
@@ -338,6 +338,8 @@ class WalkTask(Task):
                     "preview_time", "reset_noise_deg"):
             if key in kwargs:
                 overrides[key] = check_real(key, kwargs.pop(key))
+        if "torque_scale" in kwargs:
+            overrides["torque_scale"] = check_real("torque_scale", kwargs.pop("torque_scale"), low=0.0, low_open=True)
         if "servo_interpolation" in kwargs:
             overrides["servo_interpolation"] = check_choice("servo_interpolation", kwargs.pop("servo_interpolation"),
                                                             SERVO_INTERPOLATIONS)
