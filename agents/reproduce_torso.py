@@ -605,15 +605,16 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
 
     released = {name: _released_at_start(w["task"]) for name, w in (("full", full), ("emulator", emu))}
 
+    def yaw_mrad(w: dict, k: int) -> float:
+        """The pelvis yaw (mrad) of walk ``w`` at control step ``k`` (the plan walks straight: yaw 0)."""
+        a = int(w["task"].model.jnt_qposadr[w["task"].model.joint("root").id]) + 3
+        qw, qx, qy, qz = w["qpos"][k, a:a + 4]
+        return float(1000 * np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
+
     def heading_mrad(x: dict, ref: dict) -> float:
         """|pelvis yaw difference| (mrad) at the walks' last common control step."""
         k = min(len(x["qpos"]), len(ref["qpos"])) - 1
-        yaw = []
-        for w in (x, ref):
-            a = int(w["task"].model.jnt_qposadr[w["task"].model.joint("root").id]) + 3
-            qw, qx, qy, qz = w["qpos"][k, a:a + 4]
-            yaw.append(np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
-        return float(1000 * abs(np.angle(np.exp(1j * (yaw[0] - yaw[1])))))
+        return abs(yaw_mrad(x, k) - yaw_mrad(ref, k))
 
     def diff_mm(x: dict, ref: dict, key: str) -> float:
         k = min(len(x[key]), len(ref[key]))
@@ -624,7 +625,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     lower = {name: {"zmp_rms_mm": x["zmp_rms_mm"], "zmp_diff_rms_mm": diff_mm(x, ref, "zmp"),
                     "pelvis_diff_rms_mm": diff_mm(x, ref, "pelvis"), "steps_completed": x["steps_completed"],
                     "touch_down_shift_ms": _touch_down_shift_ms(ref["touch_downs"], x["touch_downs"]),
-                    "heading_diff_end_mrad": heading_mrad(x, ref),
+                    "heading_diff_end_mrad": heading_mrad(x, ref), "heading_end_mrad": yaw_mrad(x, -1),
                     "at_limit_fraction": x["saturation"]["at_limit_fraction"],
                     "peak_force_ratio": x["saturation"]["peak_force_ratio"]}
              for name, x, ref in (("full", full, full), ("full, perturbed", perturbed, full), ("rigid", rigid, full),
@@ -832,13 +833,14 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         "## Lower body across the torso options",
         "",
         "| torso | steps | ZMP tracking RMS (mm) | ZMP diff vs full RMS (mm) | pelvis diff vs full RMS (mm) | "
-        "touch-down shift vs full (ms, mean) | heading diff vs full at the end (mrad) | physics steps with an "
-        "actuator at its limit | peak force / limit |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "touch-down shift vs full (ms, mean) | heading at the end (mrad) | heading diff vs full at the end (mrad) | "
+        "physics steps with an actuator at its limit | peak force / limit |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, v in lower.items():
         lines.append(f"| {name} | {v['steps_completed']} | {v['zmp_rms_mm']:.2f} | {v['zmp_diff_rms_mm']:.3f} | "
-                     f"{v['pelvis_diff_rms_mm']:.3f} | {v['touch_down_shift_ms']:.1f} | {v['heading_diff_end_mrad']:.1f} | "
+                     f"{v['pelvis_diff_rms_mm']:.3f} | {v['touch_down_shift_ms']:.1f} | {v['heading_end_mrad']:.1f} | "
+                     f"{v['heading_diff_end_mrad']:.1f} | "
                      f"{_fmt(v['at_limit_fraction'])} | {v['peak_force_ratio']:.3f} |")
     lines += ["", f"The rows marked torque_scale {m['unsaturated_torque_scale']:g} compare against the full walk at "
               "those limits."]
