@@ -410,8 +410,13 @@ def _turning_inertia(env_id: str) -> float:
 
 def _rel_rms(model: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Per column RMS(model - target) / (max - min of target)."""
+    return _rel_rms_kept(model, target, slice(None))
+
+
+def _rel_rms_kept(model: np.ndarray, target: np.ndarray, keep: np.ndarray | slice) -> np.ndarray:
+    """Per column RMS(model - target) over the samples ``keep`` / the range of all of ``target``."""
     span = target.max(axis=0) - target.min(axis=0)
-    return np.sqrt(np.mean((model - target) ** 2, axis=0)) / np.where(span > 0, span, 1.0)
+    return np.sqrt(np.mean((model - target)[keep] ** 2, axis=0)) / np.where(span > 0, span, 1.0)
 
 
 def _impact_excluded(t: np.ndarray, *touch_downs: np.ndarray, window: float = IMPACT_WINDOW) -> np.ndarray:
@@ -488,6 +493,30 @@ def _solve_emulator(full: dict[str, Any], body: Any, params: Any) -> tuple[Any, 
     return InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4)), target
 
 
+def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, dict, np.ndarray, np.ndarray,
+                                                                         dict[str, float]]:
+    """The comparison again with every torque limit x :data:`UNSATURATED_TORQUE_SCALE`: the full walk, the emulator
+    on the trajectory solved from it (:func:`_solve_emulator`), and in paper axes the emulator's relative RMS
+    error (all samples, and without the touch-down windows) and the full walk's coupling residuals.
+
+    Returns:
+        ``(full walk, emulator walk, rel_rms (6,), rel_rms without the touch-downs (6,), residuals)``.
+    """
+    from biped_envs.torso_wrench import package_to_paper
+
+    raised = {"torque_scale": UNSATURATED_TORQUE_SCALE}
+    full = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **raised})
+    _check_walk("torso='full' (raised torque limits)", env_id, full)
+    sol, _ = _solve_emulator(full, body, params)
+    emu = walk(env_id, {"torso": "emulator", **raised,
+                        "emulator_trajectory": {"t": full["t"], "q": sol.q, "qd": sol.qd, "qdd": sol.qdd}})
+    _check_walk("torso='emulator' (raised torque limits)", env_id, emu)
+    n = min(len(full["wrench"]), len(emu["wrench"]))
+    w_full, w_emu = package_to_paper(full["wrench"][:n]), package_to_paper(emu["wrench"][:n])
+    keep = _impact_excluded(full["t_wrench"][:n], full["touch_downs"], emu["touch_downs"])
+    return full, emu, _rel_rms(w_emu, w_full), _rel_rms_kept(w_emu, w_full, keep), _coupling_residuals(w_full)
+
+
 def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     """Run the experiment (module docstring) for ``robot`` (``"hoap3"`` or ``"teo"``) and write the report."""
     from biped_envs.robots.torso import EMULATOR_JOINTS
@@ -537,24 +566,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
     perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **amplitudes})
     _check_walk("torso='full' (perturbed)", env_id, perturbed)
-    # the same comparison with the legs unsaturated: the full walk at raised torque limits and the emulator on the
-    # trajectory solved from it
-    raised = {"torque_scale": UNSATURATED_TORQUE_SCALE}
     say(f"[paper-torso] torque limits x {UNSATURATED_TORQUE_SCALE:g} (legs unsaturated): torso='full', the emulator")
-    unsat_full = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **raised})
-    _check_walk("torso='full' (raised torque limits)", env_id, unsat_full)
-    unsat_sol, _ = _solve_emulator(unsat_full, body, params)
-    unsat_emu = walk(env_id, {"torso": "emulator", **raised, "emulator_trajectory": {
-        "t": unsat_full["t"], "q": unsat_sol.q, "qd": unsat_sol.qd, "qdd": unsat_sol.qdd}})
-    _check_walk("torso='emulator' (raised torque limits)", env_id, unsat_emu)
-    n_unsat = min(len(unsat_full["wrench"]), len(unsat_emu["wrench"]))
-    unsat_paper_full = package_to_paper(unsat_full["wrench"][:n_unsat])
-    unsat_paper_emu = package_to_paper(unsat_emu["wrench"][:n_unsat])
-    rel_unsat = _rel_rms(unsat_paper_emu, unsat_paper_full)
-    residual_unsat = _coupling_residuals(unsat_paper_full)
-    keep_unsat = _impact_excluded(unsat_full["t_wrench"][:n_unsat], unsat_full["touch_downs"], unsat_emu["touch_downs"])
-    rel_unsat_excl = (np.sqrt(np.mean((unsat_paper_emu - unsat_paper_full)[keep_unsat] ** 2, axis=0))
-                    / (unsat_paper_full.max(axis=0) - unsat_paper_full.min(axis=0)))
+    unsat_full, unsat_emu, rel_unsat, rel_unsat_excl, residual_unsat = _unsaturated_comparison(env_id, body, params)
     # the waist sensor at every physics step (M samples; walk()), the walks' common length
     n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
     n = n_phys // full["frame_skip"]  # control steps
@@ -569,8 +582,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     span = paper_full.max(axis=0) - paper_full.min(axis=0)
     keep = _impact_excluded(t_w, full["touch_downs"], emu["touch_downs"])
     keep_rigid = _impact_excluded(t_w, full["touch_downs"], rigid["touch_downs"])
-    rel_excl = np.sqrt(np.mean((paper_emu - paper_full)[keep] ** 2, axis=0)) / span
-    rel_excl_rigid = np.sqrt(np.mean((paper_rigid - paper_full)[keep_rigid] ** 2, axis=0)) / span
+    rel_excl = _rel_rms_kept(paper_emu, paper_full, keep)
+    rel_excl_rigid = _rel_rms_kept(paper_rigid, paper_full, keep_rigid)
     # the diagnostic: both walks' wrench from a forward pass at each tick's state with the ctrl it ended with
     tick_full = package_to_paper(full["wrench_tick_forward"][:n])
     rel_tick = _rel_rms(package_to_paper(emu["wrench_tick_forward"][:n]), tick_full)
