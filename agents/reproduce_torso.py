@@ -493,14 +493,15 @@ def _solve_emulator(full: dict[str, Any], body: Any, params: Any) -> tuple[Any, 
     return InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4)), target
 
 
-def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, dict, np.ndarray, np.ndarray,
+def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, dict, dict, np.ndarray, np.ndarray,
                                                                          dict[str, float]]:
     """The comparison again with every torque limit x :data:`UNSATURATED_TORQUE_SCALE`: the full walk, the emulator
-    on the trajectory solved from it (:func:`_solve_emulator`), and in paper axes the emulator's relative RMS
-    error (all samples, and without the touch-down windows) and the full walk's coupling residuals.
+    on the trajectory solved from it (:func:`_solve_emulator`), the rigid torso's walk, and in paper axes the
+    emulator's relative RMS error (all samples, and without the touch-down windows) and the full walk's coupling
+    residuals.
 
     Returns:
-        ``(full walk, emulator walk, rel_rms (6,), rel_rms without the touch-downs (6,), residuals)``.
+        ``(full walk, emulator walk, rigid walk, rel_rms (6,), rel_rms without the touch-downs (6,), residuals)``.
     """
     from biped_envs.torso_wrench import package_to_paper
 
@@ -511,10 +512,13 @@ def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, 
     emu = walk(env_id, {"torso": "emulator", **raised,
                         "emulator_trajectory": {"t": full["t"], "q": sol.q, "qd": sol.qd, "qdd": sol.qdd}})
     _check_walk("torso='emulator' (raised torque limits)", env_id, emu)
+    rigid = walk(env_id, {"torso": "rigid", **raised})
+    _check_walk("torso='rigid' (raised torque limits)", env_id, rigid)
     n = min(len(full["wrench"]), len(emu["wrench"]))
     w_full, w_emu = package_to_paper(full["wrench"][:n]), package_to_paper(emu["wrench"][:n])
     keep = _impact_excluded(full["t_wrench"][:n], full["touch_downs"], emu["touch_downs"])
-    return full, emu, _rel_rms(w_emu, w_full), _rel_rms_kept(w_emu, w_full, keep), _coupling_residuals(w_full)
+    return (full, emu, rigid, _rel_rms(w_emu, w_full), _rel_rms_kept(w_emu, w_full, keep),
+            _coupling_residuals(w_full))
 
 
 def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
@@ -566,8 +570,10 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
     perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **amplitudes})
     _check_walk("torso='full' (perturbed)", env_id, perturbed)
-    say(f"[paper-torso] torque limits x {UNSATURATED_TORQUE_SCALE:g} (legs unsaturated): torso='full', the emulator")
-    unsat_full, unsat_emu, rel_unsat, rel_unsat_excl, residual_unsat = _unsaturated_comparison(env_id, body, params)
+    say(f"[paper-torso] torque limits x {UNSATURATED_TORQUE_SCALE:g} (legs unsaturated): torso='full', the "
+        "emulator, torso='rigid'")
+    unsat_full, unsat_emu, unsat_rigid, rel_unsat, rel_unsat_excl, residual_unsat = _unsaturated_comparison(
+        env_id, body, params)
     # the waist sensor at every physics step (M samples; walk()), the walks' common length
     n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
     n = n_phys // full["frame_skip"]  # control steps
@@ -643,6 +649,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
                     "peak_force_ratio": x["saturation"]["peak_force_ratio"]}
              for name, x, ref in (("full", full, full), ("full, perturbed", perturbed, full), ("rigid", rigid, full),
                                   ("emulator", emu, full), (f"full, {unsat}", unsat_full, unsat_full),
+                                  (f"rigid, {unsat}", unsat_rigid, unsat_full),
                                   (f"emulator, {unsat}", unsat_emu, unsat_full))}
 
     # negative results: RR and RPP (scaled Tables 1-2) and the RPPP on the same fixed-base target
@@ -684,7 +691,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "unsaturated_torque_scale": UNSATURATED_TORQUE_SCALE,
         "saturation": {name: w["saturation"] for name, w in (
             ("full", full), ("emulator", emu), ("rigid", rigid), ("full, perturbed", perturbed),
-            (f"full, {unsat}", unsat_full), (f"emulator, {unsat}", unsat_emu))},
+            (f"full, {unsat}", unsat_full), (f"rigid, {unsat}", unsat_rigid), (f"emulator, {unsat}", unsat_emu))},
         "impact_window_s": IMPACT_WINDOW, "impact_excluded_kept_fraction": float(keep.mean()),
         "pelvis_diff_rms_mm_full_perturbed": lower["full, perturbed"]["pelvis_diff_rms_mm"],
         "touch_down_shift_ms_emulator": lower["emulator"]["touch_down_shift_ms"],
@@ -809,7 +816,8 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         + _saturation_sentence(m["saturation"], m["unsaturated_torque_scale"]) + " Row 8: both walks' "
         "wrench from a forward pass at each control tick's state with the ctrl the step ended with instead of the "
         "sensor: the position servos follow their ramped targets with a lag, and a target stopped for one "
-        "physics step h takes kp qd h off each servo's force, an error the walks carry differently: in the full walk the "
+        "physics step h takes kp qd h off each servo's force, an error the walks carry differently: in the full walk "
+        "the "
         "forward pass at the tick is off the next physics step's sensor value by " + ", ".join(
             f"{c} {_fmt(m[f'tick_forward_offset_{c}'])}" for c in PAPER_NAMES) + " (RMS / range), while successive "
         "physics steps' sensor values differ by at most " + _fmt(max(m[f"physics_step_jump_{c}"] for c in PAPER_NAMES))
