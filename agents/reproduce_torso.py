@@ -65,6 +65,9 @@ SERVO_INTERPOLATION = "linear"
 #: (HOAP-3's knees, TEO's hip yaws: 7-11 % of the full torso's control steps); at x 3 no servo of either robot
 #: comes near its limit (each walk's peak force / limit is reported).
 UNSATURATED_TORQUE_SCALE = 3.0
+#: samples before this time (s) are left out of every wrench comparison: the reset's settling, while the servos
+#: pick up the robot's weight from their unloaded start (the report gives each component's range with and without)
+SETTLE_S = 0.25
 #: a servo counts as at its limit from this fraction of its force range on
 SATURATION_FRACTION = 1.0 - 1e-9
 #: half-width (s) of the windows around touch-downs left out by the impact-excluded comparison
@@ -515,8 +518,9 @@ def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, 
     rigid = walk(env_id, {"torso": "rigid", **raised})
     _check_walk("torso='rigid' (raised torque limits)", env_id, rigid)
     n = min(len(full["wrench"]), len(emu["wrench"]))
-    w_full, w_emu = package_to_paper(full["wrench"][:n]), package_to_paper(emu["wrench"][:n])
-    keep = _impact_excluded(full["t_wrench"][:n], full["touch_downs"], emu["touch_downs"])
+    ph = slice(int(np.searchsorted(full["t_wrench"], SETTLE_S - 1e-9)), n)
+    w_full, w_emu = package_to_paper(full["wrench"][ph]), package_to_paper(emu["wrench"][ph])
+    keep = _impact_excluded(full["t_wrench"][ph], full["touch_downs"], emu["touch_downs"])
     return (full, emu, rigid, _rel_rms(w_emu, w_full), _rel_rms_kept(w_emu, w_full, keep),
             _coupling_residuals(w_full))
 
@@ -576,27 +580,32 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         env_id, body, params)
     # the waist sensor at every physics step (M samples; walk()), the walks' common length
     n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
-    n = n_phys // full["frame_skip"]  # control steps
-    t_w = full["t_wrench"][:n_phys]
-    paper_full = package_to_paper(w_full[:n_phys])
-    couplings = fit_couplings(w_full[:n_phys])
-    paper_emu = package_to_paper(emu["wrench"][:n_phys])
-    paper_rigid = package_to_paper(rigid["wrench"][:n_phys])
+    fs = full["frame_skip"]
+    n = n_phys // fs  # control steps
+    j0 = int(np.ceil(SETTLE_S / dt - 1e-9))  # the first control step after the reset's settling
+    ph, tk = slice(j0 * fs, n_phys), slice(j0, n)  # physics-step and control-step samples compared
+    t_w = full["t_wrench"][ph]
+    paper_full = package_to_paper(w_full[ph])
+    couplings = fit_couplings(w_full[ph])
+    paper_emu = package_to_paper(emu["wrench"][ph])
+    paper_rigid = package_to_paper(rigid["wrench"][ph])
     rel = _rel_rms(paper_emu, paper_full)
     rel_rigid = _rel_rms(paper_rigid, paper_full)
-    rel_perturbed = _rel_rms(package_to_paper(perturbed["wrench"][:n_phys]), paper_full)
+    rel_perturbed = _rel_rms(package_to_paper(perturbed["wrench"][ph]), paper_full)
+    whole = package_to_paper(w_full[:n_phys])
+    range_with_settling = whole.max(axis=0) - whole.min(axis=0)
     span = paper_full.max(axis=0) - paper_full.min(axis=0)
     keep = _impact_excluded(t_w, full["touch_downs"], emu["touch_downs"])
     keep_rigid = _impact_excluded(t_w, full["touch_downs"], rigid["touch_downs"])
     rel_excl = _rel_rms_kept(paper_emu, paper_full, keep)
     rel_excl_rigid = _rel_rms_kept(paper_rigid, paper_full, keep_rigid)
     # the diagnostic: both walks' wrench from a forward pass at each tick's state with the ctrl it ended with
-    tick_full = package_to_paper(full["wrench_tick_forward"][:n])
-    rel_tick = _rel_rms(package_to_paper(emu["wrench_tick_forward"][:n]), tick_full)
+    tick_full = package_to_paper(full["wrench_tick_forward"][tk])
+    rel_tick = _rel_rms(package_to_paper(emu["wrench_tick_forward"][tk]), tick_full)
     residual_tick = _coupling_residuals(tick_full)
-    couplings_tick = fit_couplings(full["wrench_tick_forward"][:n])
+    couplings_tick = fit_couplings(full["wrench_tick_forward"][tk])
     # how far the tick's forward pass lies off the sensor's next physics step, against the sensor's own steps
-    next_step = package_to_paper(w_full[full["frame_skip"]:n_phys:full["frame_skip"]])
+    next_step = package_to_paper(w_full[(j0 + 1) * fs:n_phys:fs])
     tick_offset = np.sqrt(np.mean((tick_full[:len(next_step)] - next_step) ** 2, axis=0)) / span
     step_jump = np.sqrt(np.mean(np.diff(paper_full, axis=0) ** 2, axis=0)) / span
     tracking = np.sqrt(np.mean((emu["q_emulator"][:n] - sol.q[:n]) ** 2, axis=0))
@@ -608,11 +617,11 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     same_emu = moving_base_wrench(emu_model, _transfer_qpos(model, emu_model, full["qpos"], dict(
         zip(EMULATOR_JOINTS, sol.q.T))), dt)
     same_rigid = moving_base_wrench(rigid_model, _transfer_qpos(model, rigid_model, full["qpos"], {}), dt)
-    rel_same = _rel_rms(package_to_paper(same_emu), package_to_paper(same_full))
-    rel_same_rigid = _rel_rms(package_to_paper(same_rigid), package_to_paper(same_full))
+    rel_same = _rel_rms(package_to_paper(same_emu[j0:]), package_to_paper(same_full[j0:]))
+    rel_same_rigid = _rel_rms(package_to_paper(same_rigid[j0:]), package_to_paper(same_full[j0:]))
     # the same with the walk's instantaneous state at every physics step (impacts included), against the sensor;
     # the emulator's joints on its solved trajectory, interpolated to the physics steps
-    state = (full["qpos_phys"][:n_phys], full["qvel_phys"][:n_phys], full["qacc_phys"][:n_phys])
+    state = (full["qpos_phys"][ph], full["qvel_phys"][ph], full["qacc_phys"][ph])
     emu_joints = {j: tuple(np.interp(t_w, t, x[:, i]) for x in (sol.q, sol.qd, sol.qdd))
                   for i, j in enumerate(EMULATOR_JOINTS)}
     inst_emu = instant_base_wrench(emu_model, *_transfer_state(model, emu_model, state, emu_joints))
@@ -620,7 +629,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     inst_full = instant_base_wrench(model, *state)
     rel_inst = _rel_rms(package_to_paper(inst_emu), paper_full)
     rel_inst_rigid = _rel_rms(package_to_paper(inst_rigid), paper_full)
-    inverse_check = float(np.max(np.abs(inst_full - w_full[:n_phys])) / np.max(span))
+    inverse_check = float(np.max(np.abs(inst_full - w_full[ph])) / np.max(span))
 
     released = {name: _released_at_start(w["task"]) for name, w in (("full", full), ("emulator", emu))}
 
@@ -707,6 +716,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         **{f"coupling_residual_tick_forward_{c}": v for c, v in residual_tick.items()},
         **{f"{k}_tick_forward": v for k, v in couplings_tick.items()},
         "inverse_dynamics_check": inverse_check, "physics_step_s": float(t_w[1] - t_w[0]),
+        "settle_s": SETTLE_S, "range": dict(zip(PAPER_NAMES, span.tolist())),
+        "range_with_settling": dict(zip(PAPER_NAMES, range_with_settling.tolist())),
         "periodicity": dict(zip(EMULATOR_JOINTS, periodic)),
         "joint_span": dict(zip(EMULATOR_JOINTS, (sol.q.max(axis=0) - sol.q.min(axis=0)).tolist())),
         **{f"{k}_fixed_base": v for k, v in couplings_fixed.items()},
@@ -778,7 +789,10 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
         f"{'yes' if couplings['k2'] < 0 else 'no'} | {_fmt(residual['Mz'])} |",
         "",
         f"The wrench is the waist sensor at every {m['physics_step_s'] * 1000:.0f} ms physics step (the values each "
-        "step's forward pass computed). The diagnostic forward pass at each control tick (the integrated state with "
+        f"step's forward pass computed). Every comparison leaves out the first {m['settle_s']:g} s, the reset's "
+        "settling while the servos pick up the robot's weight from their unloaded start; the full torso's ranges "
+        "without / with it: " + ", ".join(f"{c} {m['range'][c]:.3g} / {m['range_with_settling'][c]:.3g}"
+                                         for c in PAPER_NAMES) + " (N, N m). The diagnostic forward pass at each control tick (the integrated state with "
         "the ctrl the step ended with, a pairing the simulation never computes) gives k1 = "
         f"{m['k1_tick_forward']:.4f} m (R² {m['r2_k1_tick_forward']:.3f}, residual "
         f"{_fmt(m['coupling_residual_tick_forward_Mx'])}), k2 = {m['k2_tick_forward']:.4f} m (R² "
