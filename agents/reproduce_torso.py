@@ -293,7 +293,6 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
 
     from agents.policy import make_policy
     from biped_envs.robots.torso import EMULATOR_JOINTS
-    from biped_envs.sim import ROW_SPEC
 
     env = gym.make(env_id, reset_noise_deg=0.0, **{"servo_interpolation": SERVO_INTERPOLATION, **env_kwargs})
     task = env.unwrapped.task
@@ -317,9 +316,7 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
         obs, _, terminated, truncated, info = env.step(action)
         steps.append(_physics_steps(model, replay, before, sim.rows[0], sim.frame_skip, ramp_from,
                                     task.ramped_actuators))
-        rec["wrench_tick_forward"].append(_tick_forward_wrench(model, data, sim.rows[0]))
-        mujoco.mj_setState(model, data, sim.rows[0], ROW_SPEC)
-        mujoco.mj_kinematics(model, data)
+        rec["wrench_tick_forward"].append(_tick_forward_wrench(model, data, sim.rows[0]))  # data: that state
         rec["qpos"].append(data.qpos.copy())
         rec["t"].append(data.time)
         rec["pelvis"].append(data.xpos[pelvis].copy())
@@ -496,29 +493,46 @@ def _solve_emulator(full: dict[str, Any], body: Any, params: Any) -> tuple[Any, 
     return InverseSolution(q, qd, np.gradient(qd, dt, axis=0), np.zeros(4)), target
 
 
+def _settle_start(dt: float, frame_skip: int) -> tuple[int, int]:
+    """``(control step, physics step)`` index of the first sample after :data:`SETTLE_S` (the reset's settling)."""
+    j0 = int(np.ceil(SETTLE_S / dt - 1e-9))
+    return j0, j0 * frame_skip
+
+
+def _torso_walks(env_id: str, body: Any, params: Any, label: str = "",
+                 **env_kwargs: Any) -> tuple[dict, Any, np.ndarray, dict, dict]:
+    """The three torsos' walks of one condition (``env_kwargs`` on top of each walk's): the full torso with its
+    gait motion, the emulator on the trajectory solved from that walk (:func:`_solve_emulator`) and the rigid
+    torso; each must complete its plan (``label`` names the condition in the error).
+
+    Returns:
+        ``(full walk, solution, fixed-base target wrench, emulator walk, rigid walk)``.
+    """
+    full = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **env_kwargs})
+    _check_walk(f"torso='full'{label}", env_id, full)
+    sol, target = _solve_emulator(full, body, params)
+    emu = walk(env_id, {"torso": "emulator", **env_kwargs,
+                        "emulator_trajectory": {"t": full["t"], "q": sol.q, "qd": sol.qd, "qdd": sol.qdd}})
+    _check_walk(f"torso='emulator'{label}", env_id, emu)
+    rigid = walk(env_id, {"torso": "rigid", **env_kwargs})
+    _check_walk(f"torso='rigid'{label}", env_id, rigid)
+    return full, sol, target, emu, rigid
+
+
 def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, dict, dict, np.ndarray, np.ndarray,
                                                                          dict[str, float]]:
-    """The comparison again with every torque limit x :data:`UNSATURATED_TORQUE_SCALE`: the full walk, the emulator
-    on the trajectory solved from it (:func:`_solve_emulator`), the rigid torso's walk, and in paper axes the
-    emulator's relative RMS error (all samples, and without the touch-down windows) and the full walk's coupling
-    residuals.
+    """The comparison again with every torque limit x :data:`UNSATURATED_TORQUE_SCALE` (:func:`_torso_walks`),
+    and in paper axes the emulator's relative RMS error (all samples after the settling, and without the
+    touch-down windows) and the full walk's coupling residuals.
 
     Returns:
         ``(full walk, emulator walk, rigid walk, rel_rms (6,), rel_rms without the touch-downs (6,), residuals)``.
     """
     from biped_envs.torso_wrench import package_to_paper
 
-    raised = {"torque_scale": UNSATURATED_TORQUE_SCALE}
-    full = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **raised})
-    _check_walk("torso='full' (raised torque limits)", env_id, full)
-    sol, _ = _solve_emulator(full, body, params)
-    emu = walk(env_id, {"torso": "emulator", **raised,
-                        "emulator_trajectory": {"t": full["t"], "q": sol.q, "qd": sol.qd, "qdd": sol.qdd}})
-    _check_walk("torso='emulator' (raised torque limits)", env_id, emu)
-    rigid = walk(env_id, {"torso": "rigid", **raised})
-    _check_walk("torso='rigid' (raised torque limits)", env_id, rigid)
-    n = min(len(full["wrench"]), len(emu["wrench"]))
-    ph = slice(int(np.searchsorted(full["t_wrench"], SETTLE_S - 1e-9)), n)
+    full, _, _, emu, rigid = _torso_walks(env_id, body, params, " (raised torque limits)",
+                                          torque_scale=UNSATURATED_TORQUE_SCALE)
+    ph = slice(_settle_start(full["dt"], full["frame_skip"])[1], min(len(full["wrench"]), len(emu["wrench"])))
     w_full, w_emu = package_to_paper(full["wrench"][ph]), package_to_paper(emu["wrench"][ph])
     keep = _impact_excluded(full["t_wrench"][ph], full["touch_downs"], emu["touch_downs"])
     return (full, emu, rigid, _rel_rms(w_emu, w_full), _rel_rms_kept(w_emu, w_full, keep),
@@ -539,23 +553,20 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     out.mkdir(parents=True, exist_ok=True)
     say = print if progress else (lambda *a, **k: None)
 
-    say(f"[paper-torso] {env_id}: walk with torso='full' and the gait motion of the upper body")
-    full = walk(env_id, {"torso": "full", "upper_body_motion": "gait"})
-    _check_walk("torso='full'", env_id, full)
-    dt = full["dt"]
-    w_full = full["wrench"]
-
-    # the fixed-base target: the upper body embedded at O and animated with its recorded joints (paper section 2)
     body = _emulator_inertia(env_id)
     lumped = _emulator_inertia(env_id, "rigid")
     inertia_diff = float(np.max(np.abs(body.inertia - lumped.inertia)) / np.max(np.abs(lumped.inertia)))
-    task = full["task"]
-    model = task.model
     a = float(body.com[2])
     # the emulator's own parameters: masses and rest CoM as scaled, I = its turning inertia about the yaw axis
     dx, dy = float(body.com[0]), float(body.com[1])
     params = dataclasses.replace(RPPPParams.scaled(body.mass, a, (dx, dy)), inertia=_turning_inertia(env_id))
-    sol, target = _solve_emulator(full, body, params)
+    say(f"[paper-torso] {env_id}: walk with torso='full' and the gait motion of the upper body; the fixed-base "
+        "target and the emulator's trajectories; replay with torso='emulator' on them, and torso='rigid'")
+    full, sol, target, emu, rigid = _torso_walks(env_id, body, params)
+    dt = full["dt"]
+    w_full = full["wrench"]
+    task = full["task"]
+    model = task.model
     couplings_fixed = fit_couplings(target)
     w_fixed = mechanism_wrench("RPPP", sol.q, sol.qd, sol.qdd, params)
     t = full["t"]
@@ -563,12 +574,6 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     periodic = _periodicity(sol.q, t, period, full["first_touch_down"] + period, full["last_touch_down"] - period)
     traj = {"t": t, "q": sol.q, "qd": sol.qd, "qdd": sol.qdd}
     np.savez(out / "emulator_trajectory.npz", **traj)
-
-    say("[paper-torso] replay: torso='emulator' on the solved trajectories, torso='rigid'")
-    emu = walk(env_id, {"torso": "emulator", "emulator_trajectory": traj})
-    _check_walk("torso='emulator'", env_id, emu)
-    rigid = walk(env_id, {"torso": "rigid"})
-    _check_walk("torso='rigid'", env_id, rigid)
     # the closed loop's own sensitivity: the full torso again, its gait-motion amplitudes changed by 0.05 %
     say("[paper-torso] sensitivity: torso='full' with the gait-motion amplitudes x (1 + 5e-4)")
     amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
@@ -582,8 +587,8 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
     fs = full["frame_skip"]
     n = n_phys // fs  # control steps
-    j0 = int(np.ceil(SETTLE_S / dt - 1e-9))  # the first control step after the reset's settling
-    ph, tk = slice(j0 * fs, n_phys), slice(j0, n)  # physics-step and control-step samples compared
+    j0, i0 = _settle_start(dt, fs)  # the first control / physics step after the reset's settling
+    ph, tk = slice(i0, n_phys), slice(j0, n)  # physics-step and control-step samples compared
     t_w = full["t_wrench"][ph]
     paper_full = package_to_paper(w_full[ph])
     couplings = fit_couplings(w_full[ph])

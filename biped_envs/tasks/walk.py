@@ -84,8 +84,8 @@ LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_r
 #: ``servo_interpolation``: the position-servo targets over a control step (:class:`WalkSettings`)
 SERVO_INTERPOLATIONS = ("hold", "linear")
 KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
-                    "preview_time", "velocity", "pushes", "push_impulse", "push_schedule",
-                    "episode_seconds", "reset_noise_deg", "servo_interpolation", "torque_scale", "config"}) | TORSO_KWARGS
+                    "preview_time", "velocity", "pushes", "push_impulse", "push_schedule", "episode_seconds",
+                    "reset_noise_deg", "servo_interpolation", "torque_scale", "config"}) | TORSO_KWARGS
 
 
 # ------------------------------------------------------------------------------------------ platform
@@ -339,7 +339,7 @@ class WalkTask(Task):
             if key in kwargs:
                 overrides[key] = check_real(key, kwargs.pop(key))
         if "torque_scale" in kwargs:
-            overrides["torque_scale"] = check_real("torque_scale", kwargs.pop("torque_scale"), low=0.0, low_open=True)
+            overrides["torque_scale"] = check_positive("torque_scale", kwargs.pop("torque_scale"))
         if "servo_interpolation" in kwargs:
             overrides["servo_interpolation"] = check_choice("servo_interpolation", kwargs.pop("servo_interpolation"),
                                                             SERVO_INTERPOLATIONS)
