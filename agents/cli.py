@@ -184,10 +184,12 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         raise SystemExit(f"error: experiment {args.name!r} is not known; choose one of {', '.join(EXPERIMENTS)}")
     runner = EXPERIMENTS[args.name][0]
     extra = {}
-    if args.robot is not None:
+    for flag, key in (("--robot", "robot"), ("--com-height", "com_height")):
+        if getattr(args, key) is None:
+            continue
         if args.name != "paper-torso":
-            raise SystemExit(f"error: --robot applies to paper-torso only (got experiment {args.name!r})")
-        extra["robot"] = args.robot
+            raise SystemExit(f"error: {flag} applies to paper-torso only (got experiment {args.name!r})")
+        extra[key] = getattr(args, key)
     try:
         report = runner(Path(args.out), progress=not args.quiet, **extra)
     except (RuntimeError, ValueError) as exc:
@@ -335,6 +337,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--robot", choices=("hoap3", "teo"), default=None,
                    help="paper-torso only: the walking robot (default hoap3)")
+    p.add_argument("--com-height", type=float, default=None, metavar="M",
+                   help="paper-torso only: the walks' CoM height in m (default HOAP-3 the thesis walk's, "
+                        "0.28; TEO its env's)")
     p.set_defaults(func=cmd_reproduce)
     from .rl.cli import add_rl_commands
     add_rl_commands(sub)

@@ -61,9 +61,10 @@ TARGET_REL_RMS = 0.10
 #: (:class:`biped_envs.tasks.walk.WalkSettings`)
 SERVO_INTERPOLATION = "linear"
 #: ``torque_scale`` (every joint's torque limit x this) of the second comparison, with the legs unsaturated.  At
-#: the robots' own limits (the comparison's walks) the ``zmp-preview`` walks drive leg servos into their limits
-#: (HOAP-3's knees, TEO's hip yaws: 7-11 % of the full torso's control steps); at x 3 no servo of either robot
-#: comes near its limit (each walk's peak force / limit is reported).
+#: the robots' own limits (the comparison's walks) TEO's ``zmp-preview`` walks drive its hip yaws into their
+#: limits (about a fifth of the physics steps), and so do HOAP-3's below its walking height
+#: (:func:`walk_kwargs`); at x 3 no servo of either robot comes near its limit (each walk's peak force / limit is
+#: reported).
 UNSATURATED_TORQUE_SCALE = 3.0
 #: samples before this time (s) are left out of every wrench comparison: the reset's settling, while the servos
 #: pick up the robot's weight from their unloaded start (the report gives each component's range with and without)
@@ -74,6 +75,28 @@ SATURATION_FRACTION = 1.0 - 1e-9
 IMPACT_WINDOW = 0.05
 #: relative change of the full torso's gait-motion amplitudes in the closed-loop sensitivity walk
 PERTURBATION = 5e-4
+
+
+def walk_kwargs(robot: str, com_height: float | None = None) -> dict[str, Any]:
+    """The env kwargs every walk of ``robot``'s experiment adds to its walking env's defaults.
+
+    HOAP-3 walks at the height of the package's thesis walk (``biped reproduce thesis-hoap3-walk``,
+    :func:`agents.reproduce_walk.walking_height`: the highest CoM height on a 2.5 mm grid whose pattern keeps both
+    knees bent >= 20 deg, 0.28 m), where no actuator of any torso's walk reaches its torque limit.  HOAP3Walk's
+    default 0.27 m (kept for the shipped walking agent) bends the knees more: the full torso's walk holds them at
+    their 4.5 N m peak torque (manual Table 6.5-1) in about a seventh of its physics steps, and the clipping
+    differs between the torsos.  TEO walks at its env's default.  ``com_height`` (m) replaces either choice.
+    """
+    from biped_envs.validation import check_choice, check_positive
+
+    check_choice("robot", robot, tuple(ROBOTS))
+    if com_height is not None:
+        check_positive("com_height", com_height)
+        return {"com_height": float(com_height)}
+    if robot == "hoap3":
+        from .reproduce_walk import walking_height
+        return {"com_height": walking_height()[0]}
+    return {}
 
 
 def fixed_base_wrench(model: Any, start_qpos: np.ndarray, qpos: np.ndarray, dt: float,
@@ -519,9 +542,10 @@ def _torso_walks(env_id: str, body: Any, params: Any, label: str = "",
     return full, sol, target, emu, rigid
 
 
-def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, dict, dict, np.ndarray, np.ndarray,
-                                                                         dict[str, float]]:
-    """The comparison again with every torque limit x :data:`UNSATURATED_TORQUE_SCALE` (:func:`_torso_walks`),
+def _unsaturated_comparison(env_id: str, body: Any, params: Any, **env_kwargs: Any) -> tuple[
+        dict, dict, dict, np.ndarray, np.ndarray, dict[str, float]]:
+    """The comparison again with every torque limit x :data:`UNSATURATED_TORQUE_SCALE` (:func:`_torso_walks`; on
+    ``env_kwargs``),
     and in paper axes the emulator's relative RMS error (all samples after the settling, and without the
     touch-down windows) and the full walk's coupling residuals.
 
@@ -531,7 +555,7 @@ def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, 
     from biped_envs.torso_wrench import package_to_paper
 
     full, _, _, emu, rigid = _torso_walks(env_id, body, params, " (raised torque limits)",
-                                          torque_scale=UNSATURATED_TORQUE_SCALE)
+                                          **{**env_kwargs, "torque_scale": UNSATURATED_TORQUE_SCALE})
     ph = slice(_settle_start(full["dt"], full["frame_skip"])[1], min(len(full["wrench"]), len(emu["wrench"])))
     w_full, w_emu = package_to_paper(full["wrench"][ph]), package_to_paper(emu["wrench"][ph])
     keep = _impact_excluded(full["t_wrench"][ph], full["touch_downs"], emu["touch_downs"])
@@ -539,8 +563,9 @@ def _unsaturated_comparison(env_id: str, body: Any, params: Any) -> tuple[dict, 
             _coupling_residuals(w_full))
 
 
-def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
-    """Run the experiment (module docstring) for ``robot`` (``"hoap3"`` or ``"teo"``) and write the report."""
+def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3", com_height: float | None = None) -> Path:
+    """Run the experiment (module docstring) for ``robot`` (``"hoap3"`` or ``"teo"``) and write the report; every
+    walk on :func:`walk_kwargs` (``com_height`` in m: the walks' CoM height instead of the robot's choice)."""
     from biped_envs.robots.torso import EMULATOR_JOINTS
     from biped_envs.torso_wrench import (RPPPParams, fit_couplings, mechanism_wrench, package_to_paper,
                                          reproduction_errors)
@@ -550,6 +575,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
 
     check_choice("robot", robot, tuple(ROBOTS))
     env_id = ROBOTS[robot]
+    base = walk_kwargs(robot, com_height)
     out.mkdir(parents=True, exist_ok=True)
     say = print if progress else (lambda *a, **k: None)
 
@@ -562,7 +588,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     params = dataclasses.replace(RPPPParams.scaled(body.mass, a, (dx, dy)), inertia=_turning_inertia(env_id))
     say(f"[paper-torso] {env_id}: walk with torso='full' and the gait motion of the upper body; the fixed-base "
         "target and the emulator's trajectories; replay with torso='emulator' on them, and torso='rigid'")
-    full, sol, target, emu, rigid = _torso_walks(env_id, body, params)
+    full, sol, target, emu, rigid = _torso_walks(env_id, body, params, **base)
     dt = full["dt"]
     w_full = full["wrench"]
     task = full["task"]
@@ -577,12 +603,12 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     # the closed loop's own sensitivity: the full torso again, its gait-motion amplitudes changed by 0.05 %
     say("[paper-torso] sensitivity: torso='full' with the gait-motion amplitudes x (1 + 5e-4)")
     amplitudes = {f"{k}_deg": v * (1.0 + PERTURBATION) for k, v in task.torso_options.amplitudes_deg.items()}
-    perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **amplitudes})
+    perturbed = walk(env_id, {"torso": "full", "upper_body_motion": "gait", **base, **amplitudes})
     _check_walk("torso='full' (perturbed)", env_id, perturbed)
     say(f"[paper-torso] torque limits x {UNSATURATED_TORQUE_SCALE:g} (legs unsaturated): torso='full', the "
         "emulator, torso='rigid'")
     unsat_full, unsat_emu, unsat_rigid, rel_unsat, rel_unsat_excl, residual_unsat = _unsaturated_comparison(
-        env_id, body, params)
+        env_id, body, params, **base)
     # the waist sensor at every physics step (M samples; walk()), the walks' common length
     n_phys = min(len(x["wrench"]) for x in (full, emu, rigid, perturbed))
     fs = full["frame_skip"]
@@ -730,7 +756,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
         "waist_inertia_max_rel_diff": inertia_diff,
         **{f"released_inertia_{name}": v for name, v in released.items()},
         "composite_inertia": [*np.diag(lumped.inertia).tolist(), *([lumped.mass] * 3)],
-        "steps_completed": full["steps_completed"],
+        "steps_completed": full["steps_completed"], "com_height_m": float(task.settings.com_height),
     }
     targets = {}
     for label, prefix, res in (("walk", "rel_rms_", residual), ("same_base", "rel_rms_same_base_", residual),
@@ -746,7 +772,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3") -> Path:
     figures = _figures(out, t_w, paper_full, paper_emu, paper_rigid, sol, full, emu, rigid, couplings, n)
     body_md = _report(env_id, metrics, lower, table, couplings, residual, targets)
     results = {"experiment": "paper-torso", "robot": robot, "env": env_id,
-               "env_kwargs": {k: {"servo_interpolation": SERVO_INTERPOLATION, **v} for k, v in {
+               "env_kwargs": {k: {"servo_interpolation": SERVO_INTERPOLATION, **base, **v} for k, v in {
                    "full": {"torso": "full", "upper_body_motion": "gait"},
                    "emulator": {"torso": "emulator", "emulator_trajectory": "emulator_trajectory.npz"},
                    "rigid": {"torso": "rigid"}}.items()},
@@ -780,7 +806,8 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
     lines = [
         f"Env `{env_id}`, policy `zmp-preview`, `servo_interpolation='{SERVO_INTERPOLATION}'` in every walk, the "
         "robot's own torque limits except in the rows and targets marked torque_scale "
-        f"{m['unsaturated_torque_scale']:g}; full torso with `upper_body_motion='gait'`. Upper body "
+        f"{m['unsaturated_torque_scale']:g}; full torso with `upper_body_motion='gait'`; CoM height "
+        f"{m['com_height_m']:g} m in every walk. Upper body "
         f"{m['upper_body_mass_kg']:.3f} kg, its CoM {m['emulator_a_m'] * 1000:.1f} mm above the waist (the "
         "emulator's a). Paper axes: x walking, y vertical, z lateral.",
         "",

@@ -61,6 +61,8 @@ def test_eval_results_do_not_depend_on_num_envs(tmp_path):
     (["eval", "--env-kwargs", "mass=-1", "--episodes", "1"], "mass"),
     (["bench", "--num-envs", "a,b"], "comma-separated"),
     (["reproduce", "nope"], "not known"),
+    (["reproduce", "thesis-sip", "--com-height", "0.28"], "--com-height applies to paper-torso only"),
+    (["reproduce", "paper-torso", "--com-height", "-0.1"], "com_height=-0.1"),
 ])
 def test_cli_bad_input_is_a_clear_error(argv, message, capsys):
     with pytest.raises(SystemExit, match=message):

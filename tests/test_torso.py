@@ -768,6 +768,19 @@ def test_zmp_preview_walks_with_every_torso(option):
     env.close()
 
 
+def test_paper_torso_walk_kwargs():
+    """HOAP-3's paper-torso walks run at the thesis walk's CoM height (within its knees' torque), TEO's at its
+    env's default; ``com_height`` replaces either, checked like the env's."""
+    from agents.reproduce_torso import walk_kwargs
+
+    assert walk_kwargs("hoap3") == {"com_height": 0.28}  # agents.reproduce_walk.walking_height()
+    assert walk_kwargs("teo") == {} and walk_kwargs("teo", 0.83) == {"com_height": 0.83}
+    with pytest.raises(ValueError, match="com_height=0.0"):
+        walk_kwargs("hoap3", 0.0)
+    with pytest.raises(ValueError, match="robot='nao'"):
+        walk_kwargs("nao")
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("robot", ["hoap3", "teo"])
 def test_paper_torso_end_to_end(tmp_path, robot):
@@ -796,16 +809,19 @@ def test_paper_torso_end_to_end(tmp_path, robot):
     # the closed-loop walk: the emulator's inputs within 10 % of the range, Mz within its coupling's residual
     assert all(m[f"rel_rms_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My")), m
     assert m["rel_rms_Mz"] <= m["coupling_residual_Mz"]
-    if robot == "teo":
-        assert m["rel_rms_Mx"] <= m["coupling_residual_Mx"]
-    else:  # HOAP-3: Mx within its residual away from the touch-downs (README: the walks' touch-down timing)
-        assert m["rel_rms_impact_excluded_Mx"] <= m["coupling_residual_Mx"] < m["rel_rms_Mx"] < 0.05
+    assert m["rel_rms_Mx"] <= m["coupling_residual_Mx"]
+    if robot == "hoap3":  # every target of the report, both torque-limit conditions
+        assert all(m["targets"].values()), m["targets"]
     # the second comparison, every torque limit x 3: no actuator at its limit in either walk, where at the robots'
-    # own limits leg servos are (HOAP-3's knees, TEO's hip yaws)
+    # own limits TEO's hip yaws are; HOAP-3 at its walking height (0.28 m, the thesis walk's) reaches no limit
     sat = m["saturation"]
     raised = f"torque_scale {m['unsaturated_torque_scale']:g}"
     assert all(sat[f"{w}, {raised}"]["peak_force_ratio"] < 0.8 for w in ("full", "emulator")), sat
-    assert sat["full"]["at_limit_fraction"] > 0.05 and sat["full"]["actuators"], sat["full"]
+    if robot == "hoap3":
+        assert m["com_height_m"] == 0.28 and res["env_kwargs"]["full"]["com_height"] == 0.28
+        assert all(v["at_limit_fraction"] == 0.0 for v in sat.values()), sat
+    else:
+        assert sat["full"]["at_limit_fraction"] > 0.05 and sat["full"]["actuators"], sat["full"]
     assert all(m[f"rel_rms_unsaturated_{c}"] <= 0.10 for c in ("Fx", "Fy", "Fz", "My")), m
     assert m["rel_rms_unsaturated_Mz"] <= m["coupling_residual_unsaturated_Mz"]
     if robot == "hoap3":  # unsaturated, HOAP-3's emulator meets every target, Mx included
