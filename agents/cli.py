@@ -9,7 +9,7 @@
     biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png
     biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4
     biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk
-    biped reproduce paper-torso --out out/paper-torso [--robot hoap3|teo]
+    biped reproduce paper-torso --out out/paper-torso [--robot hoap3|teo] [--com-height M]
     biped sweep sweep.yaml --backend local --workers 2 --out out/sweep
     biped sweep --resume out/sweep
 """

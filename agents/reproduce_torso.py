@@ -1,4 +1,5 @@
-"""``biped reproduce paper-torso [--robot hoap3|teo]``: the torso-emulator paper as a walking experiment.
+"""``biped reproduce paper-torso [--robot hoap3|teo] [--com-height M]``: the torso-emulator paper as a walking
+experiment.
 
 Source: B. Mohamed, F. Gravez, F. B. Ouezdou, "Emulation of the Human Torso Dynamic Effects During Walking Gait",
 IEEE RO-MAN workshop (Laboratoire de Robotique de Paris).  The paper embeds a walking manikin's 13-DOF upper body at

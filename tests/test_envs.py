@@ -31,16 +31,18 @@ from biped_envs.vector import BipedVectorEnv
 
 ALL_IDS = list(biped_envs.ENV_IDS)
 #: env-kwarg variants that change an env's spaces or dynamics (the walking envs' torso options, the ramped servo
-#: targets): (id, kwargs, slow tier); HOAP-3's torso options in the default tier, TEO's and the ramped servos in
-#: the slow one
+#: targets): (id, kwargs, slow tier); both robots' torso options in the default tier (about 1 s each), the ramped
+#: servos in the slow one
 _VARIANTS = [
     ("biped_envs/HOAP3Walk-v0", {"torso": "full", "upper_body_motion": "gait"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "rigid"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "emulator_control": "policy"}, False),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "servo_interpolation": "linear"}, True),
-    ("biped_envs/TEOWalk-v0", {"torso": "rigid"}, True),
-    ("biped_envs/TEOWalk-v0", {"torso": "emulator", "emulator_control": "policy"}, True),
+    ("biped_envs/TEOWalk-v0", {"torso": "full", "upper_body_motion": "gait"}, False),
+    ("biped_envs/TEOWalk-v0", {"torso": "rigid"}, False),
+    ("biped_envs/TEOWalk-v0", {"torso": "emulator"}, False),
+    ("biped_envs/TEOWalk-v0", {"torso": "emulator", "emulator_control": "policy"}, False),
 ]
 VARIANTS = [pytest.param(e, kw, marks=[pytest.mark.slow] if slow else [],
                          id="-".join([e.split("/")[1], *map(str, kw.values())])) for e, kw, slow in _VARIANTS]

@@ -30,6 +30,7 @@ TORSO_VARIANTS = [
     ("biped_envs/HOAP3Walk-v0", {"torso": "rigid"}),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator"}),
     ("biped_envs/HOAP3Walk-v0", {"torso": "emulator", "emulator_control": "policy"}),
+    ("biped_envs/TEOWalk-v0", {"torso": "full", "upper_body_motion": "gait"}),
     ("biped_envs/TEOWalk-v0", {"torso": "rigid"}),
     ("biped_envs/TEOWalk-v0", {"torso": "emulator"}),
     ("biped_envs/TEOWalk-v0", {"torso": "emulator", "emulator_control": "policy"}),
