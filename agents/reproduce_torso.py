@@ -699,10 +699,19 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3", com_heig
     k0 = int(round((full["first_touch_down"] + period) / dt))  # whole steady gait cycles: a periodic window
     cycles = max(1, int((full["last_touch_down"] - period - k0 * dt) // period))
     window = slice(k0, k0 + int(round(cycles * period / dt)))
-    # RR and RPP by their GSE (periodic); the RPPP's row is its first-integral solution below (the replayed one)
-    table_pkg = {m: reproduction_errors(target[window], dt, m, mech[m], centred=True)[0] for m in ("RR", "RPP")}
-    from biped_envs.torso_wrench import COMPONENTS, PAPER_COMPONENT
-    table = {m: {PAPER_COMPONENT[c][0]: v for c, v in comps.items()} for m, comps in table_pkg.items()}
+    # RR and RPP by their GSE (periodic); the RPPP's row is its first-integral solution below (the replayed one).
+    # A mechanism without a bounded periodic solution reproduces none of its inputs: its row is None, the reason
+    # in ``unsolved``
+    from biped_envs.torso_wrench import COMPONENTS, PAPER_COMPONENT, NoPeriodicSolution
+    table: dict[str, dict[str, float] | None] = {}
+    unsolved: dict[str, str] = {}
+    for m in ("RR", "RPP"):
+        try:
+            comps = reproduction_errors(target[window], dt, m, mech[m], centred=True)[0]
+        except NoPeriodicSolution as err:
+            table[m], unsolved[m] = None, str(err)
+            continue
+        table[m] = {PAPER_COMPONENT[c][0]: v for c, v in comps.items()}
     # the emulator's own row: its first-integral solution (the one replayed) over the same window
     fixed_c, target_c = (x[window] - x[window].mean(axis=0) for x in (w_fixed, target))
     err = np.sqrt(np.mean((fixed_c - target_c) ** 2, axis=0)) / np.maximum(target_c.std(axis=0), 1e-12)
@@ -758,6 +767,7 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3", com_heig
         **{f"released_inertia_{name}": v for name, v in released.items()},
         "composite_inertia": [*np.diag(lumped.inertia).tolist(), *([lumped.mass] * 3)],
         "steps_completed": full["steps_completed"], "com_height_m": float(task.settings.com_height),
+        "reproduction_unsolved": unsolved,
     }
     targets = {}
     for label, prefix, res in (("walk", "rel_rms_", residual), ("same_base", "rel_rms_same_base_", residual),
@@ -927,8 +937,10 @@ def _report(env_id: str, m: dict, lower: dict, table: dict, couplings: dict, res
     ]
     inputs = {"RR": "My, Mz", "RPP": "My, Fy, Fz", "RPPP": "My, Fx, Fy, Fz"}
     for mech, comps in table.items():
-        lines.append(f"| {mech} | {inputs[mech]} | " + " | ".join(
-            f"{comps[c]:.2f}{' ✓' if comps[c] < 0.3 else ''}" for c in PAPER_NAMES) + " |")
+        cells = (["no periodic solution"] + [""] * (len(PAPER_NAMES) - 1) if comps is None else
+                 [f"{comps[c]:.2f}{' ✓' if comps[c] < 0.3 else ''}" for c in PAPER_NAMES])
+        lines.append(f"| {mech} | {inputs[mech]} | " + " | ".join(cells) + " |")
+    lines += [""] + [f"{mech}: {why}." for mech, why in m["reproduction_unsolved"].items()]
     lines += [
         "",
         "✓: error below 0.3 of the component's std. The paper's My (vertical moment) sums both sliders' "

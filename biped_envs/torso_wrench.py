@@ -428,6 +428,14 @@ class InverseSolution(NamedTuple):
 
 
 DRIFT_MODES: tuple[str, ...] = ("periodic", "highpass", "none")
+#: the periodic iteration counts as diverged once a joint passes this (rad or m) from ``q_mean``
+DIVERGED_Q: float = 1e3
+
+
+class NoPeriodicSolution(RuntimeError):
+    """The periodic inverse iteration (``solve_inverse(drift="periodic")``) diverged: the mechanism has no bounded
+    periodic motion near ``q_mean`` that reproduces its inputs (e.g. its yaw inertia too small for the vertical
+    moment, so the required rotation runs into the nonlinear terms)."""
 
 
 def solve_inverse(
@@ -468,6 +476,10 @@ def solve_inverse(
 
     Returns:
         :class:`InverseSolution`.
+
+    Raises:
+        NoPeriodicSolution: with ``drift="periodic"``, when the iteration diverges (a joint beyond
+            :data:`DIVERGED_Q` from ``q_mean``, or a singular configuration on the way).
     """
     check_choice("mechanism", mechanism, MECHANISMS)
     check_choice("drift", drift, DRIFT_MODES)
@@ -531,8 +543,17 @@ def _solve_periodic(accel: Callable[[FloatArray, FloatArray, FloatArray], FloatA
     lhs[0] = np.eye(n)
     q = np.tile(mean, (nsamp, 1))
     qd = np.zeros((nsamp, n))
-    for _ in range(max_iter):
-        rhs = accel(q, qd, w) - q @ gq.T - qd @ gv.T
+    first = 0.0  # max |q - q_mean| of the first iterate (the linearized solution), for the error message
+    for it in range(max_iter):
+        reach = float(np.max(np.abs(q - mean)))
+        if not np.isfinite(reach) or reach > DIVERGED_Q:
+            raise NoPeriodicSolution(f"the periodic inverse iteration diverged at iteration {it} (max |q - q_mean| "
+                                     f"= {reach:.3g}, first iterate {first:.3g}): no bounded periodic solution")
+        try:
+            rhs = accel(q, qd, w) - q @ gq.T - qd @ gv.T
+        except np.linalg.LinAlgError as err:
+            raise NoPeriodicSolution(f"the periodic inverse iteration met a singular configuration at iteration "
+                                     f"{it} (max |q - q_mean| = {reach:.3g}): {err}") from err
         spec = np.fft.rfft(rhs, axis=0)
         qspec = np.linalg.solve(lhs, spec[:, :, None])[:, :, 0]
         qspec[0] = mean * nsamp
@@ -540,6 +561,8 @@ def _solve_periodic(accel: Callable[[FloatArray, FloatArray, FloatArray], FloatA
         qd = np.fft.irfft(qspec * deriv[:, None], nsamp, axis=0)
         change = float(np.max(np.abs(q_new - q)))
         q = q_new
+        if it == 0:
+            first = float(np.max(np.abs(q - mean)))
         if change < tol:
             break
     qdd_raw = accel(q, qd, w)

@@ -23,12 +23,14 @@ from biped_envs.robots.teo import (
     UPPER_BODY_OPTIONS,
     actuator_force_range,
     build_teo_model,
+    joint_speed_limit,
     standing_qpos,
+    upper_body_joints,
 )
 
 PUB = TEO_SPEC.published
 RIGHT = TEO_SPEC.feet[0]
-WHOLE_ROBOT = ("rigid", "trunk_joints")
+WHOLE_ROBOT = ("rigid", "trunk_joints", "articulated")
 
 
 def zero_pose_data(model: mujoco.MjModel) -> mujoco.MjData:
@@ -407,3 +409,38 @@ def test_ft_and_contact_sensors_agree_in_static_stance():
         np.testing.assert_allclose(tau_ft, tau_contact, atol=0.01 * fz_contact * foot.length)
         total += fz_contact
     assert total == pytest.approx(PUB["mass"] * -m.opt.gravity[2], rel=1e-3)
+
+
+def test_articulated_upper_body_is_teos_28_joints():
+    """upper_body="articulated" adds both 6-joint arms and the neck (docs/sources.md#teo-upper-body): TEO's 28
+    joints, each at its link's frame origin with the CF soft limits, EST torques 1.5 x continuous; the bodies and
+    so the mass and zero-pose CoM are those of the arms held rigid."""
+    art, trunk = build_teo_model("articulated"), build_teo_model("trunk_joints")
+    joints = TEO_LEG_JOINTS + upper_body_joints("articulated")
+    assert art.njnt - 1 == len(joints) == 28 and art.nu == 28
+    assert [art.actuator(i).name for i in range(art.nu)] == list(joints)
+    assert upper_body_joints("trunk_joints") == TEO_TRUNK_JOINTS and upper_body_joints("rigid") == ()
+    names = {"right_shoulder_pitch": "FrontalRightShoulder", "left_shoulder_roll": "SagittalLeftShoulder",
+             "right_shoulder_yaw": "AxialRightShoulder", "left_elbow": "FrontalLeftElbow",
+             "right_wrist_yaw": "AxialRightWrist", "left_wrist_pitch": "FrontalLeftWrist",
+             "neck_yaw": "AxialNeck", "neck_pitch": "FrontalNeck"}
+    assert all(TEO_JOINT_NAMES[k] == v for k, v in names.items())
+    limits = {"right_shoulder_pitch": (-98.1, 106.0), "left_shoulder_roll": (-23.9, 76.5),
+              "right_elbow": (-99.6, 98.4), "left_wrist_yaw": (-101.3, 76.4), "neck_pitch": (-10.0, 10.0)}
+    for j, deg in limits.items():
+        np.testing.assert_allclose(np.degrees(art.jnt_range[art.joint(j).id]), deg, atol=1e-9)
+    axes = {"right_shoulder_pitch": (0, 1, 0), "right_shoulder_roll": (1, 0, 0), "right_shoulder_yaw": (0, 0, 1),
+            "right_elbow": (0, 1, 0), "neck_yaw": (0, 0, 1)}
+    for j, axis in axes.items():
+        np.testing.assert_allclose(art.jnt_axis[art.joint(j).id], axis)
+    assert actuator_force_range("left_elbow") == pytest.approx(1.5 * 17.0)
+    assert actuator_force_range("neck_yaw") == pytest.approx(1.5 * 7.0)
+    assert joint_speed_limit("right_elbow") == pytest.approx(2 * math.pi * 6330 / (60 * 160))
+    a, t = zero_pose_data(art), zero_pose_data(trunk)
+    assert art.body_subtreemass[0] == pytest.approx(trunk.body_subtreemass[0], rel=1e-12)
+    np.testing.assert_allclose(a.subtree_com[0], t.subtree_com[0], atol=1e-12)
+    # the elbow l5 = 0.34692 m out and l6 = 0.32901 m below the shoulder, 0.305 m above the trunk pitch joint
+    pitch = a.xanchor[art.joint("trunk_pitch").id]
+    np.testing.assert_allclose(a.xanchor[art.joint("right_elbow").id] - pitch, (0.0, -0.34692, 0.305 - 0.32901),
+                               atol=1e-9)
+    np.testing.assert_allclose(a.xanchor[art.joint("neck_pitch").id] - pitch, (0.0, 0.0, 0.4675), atol=1e-9)

@@ -587,9 +587,13 @@ def test_walk_torso_option_errors(kwargs):
 
 
 def test_teo_walk_torso_option_errors():
-    """TEO has no arm joints in the model: its gait motion is the trunk's."""
-    with pytest.raises(ValueError, match="arm_swing_deg.*no joint"):
-        gym.make(TEO_WALK, upper_body_motion="gait", arm_swing_deg=10.0)
+    """TEO's full torso carries its arms and neck: arm swing is a gait amplitude there, as on HOAP-3."""
+    env = gym.make(TEO_WALK, upper_body_motion="gait", arm_swing_deg=10.0)
+    assert env.unwrapped.task.torso_options.amplitudes_deg == {"arm_swing": 10.0, "trunk_yaw": 8.0,
+                                                               "trunk_pitch": 2.0}
+    env.close()
+    with pytest.raises(ValueError, match="arm_swing_deg=10.0 needs upper_body_motion='gait'"):
+        gym.make(TEO_WALK, arm_swing_deg=10.0)
     with pytest.raises(ValueError, match="emulator_control='trajectory' is only allowed with torso='emulator'"):
         gym.make(TEO_WALK, torso="full", emulator_control="trajectory")
 
@@ -691,8 +695,8 @@ def test_teo_builder_torso_variants():
     waist, the emulator the upper body's mass (and the whole robot's), every variant the waist wrench sensor."""
     from biped_envs.robots.teo import build_teo_model
 
-    models = {v: build_teo_model("trunk_joints", torso=v) for v in T.TORSO_VARIANTS}
-    base = build_teo_model("trunk_joints")
+    models = {v: build_teo_model("articulated", torso=v) for v in T.TORSO_VARIANTS}
+    base = build_teo_model("articulated")
     props = {}
     for v, m in models.items():
         d = mujoco.MjData(m)
@@ -706,13 +710,31 @@ def test_teo_builder_torso_variants():
     np.testing.assert_allclose(rigid.com, full.com, atol=1e-12)
     np.testing.assert_allclose(rigid.inertia, full.inertia, atol=1e-10)
     np.testing.assert_allclose(emu.com, full.com, atol=1e-12)  # the emulator's rest CoM is the upper body's
-    assert models["rigid"].nu == 12 and models["emulator"].nu == 16 and models["full"].nu == 14
-    assert build_teo_model("trunk_joints", torso="emulator", emulator_control="policy").actuator(
+    assert models["rigid"].nu == 12 and models["emulator"].nu == 16 and models["full"].nu == 28
+    assert build_teo_model("articulated", torso="emulator", emulator_control="policy").actuator(
         "torso_yaw").name == "torso_yaw"
-    with pytest.raises(ValueError, match="upper_body='trunk_joints'"):
-        build_teo_model("rigid", torso="rigid")
+    for upper_body in ("rigid", "trunk_joints"):
+        with pytest.raises(ValueError, match="upper_body='articulated'"):
+            build_teo_model(upper_body, torso="rigid")
     with pytest.raises(ValueError, match="emulator_control='policy' is only allowed with torso='emulator'"):
-        build_teo_model("trunk_joints", emulator_control="policy")
+        build_teo_model("articulated", emulator_control="policy")
+
+
+def test_periodic_inverse_without_a_bounded_solution_raises():
+    """The RR's periodic inverse problem: a small vertical moment gives a small yaw; one that would need turns of
+    several radians (with a pitch moment coupling the links) has no bounded periodic solution, a clear error
+    instead of a singular solve or NaNs."""
+    from biped_envs.torso_wrench import NoPeriodicSolution, RRParams
+
+    t = np.arange(400) * 0.0025  # one 1 s period
+    w = np.zeros((400, 6))
+    w[:, 2] = 54.0 * GRAVITY
+    w[:, 4] = 20.0 * np.sin(4 * np.pi * t)
+    w[:, 5] = 10.0 * np.sin(2 * np.pi * t)
+    assert np.abs(solve_inverse(w, 0.0025, "RR", RRParams(), drift="periodic").q).max() < 0.1
+    w[:, 5] = 300.0 * np.sin(2 * np.pi * t)
+    with pytest.raises(NoPeriodicSolution, match="diverged.*no bounded periodic solution"):
+        solve_inverse(w, 0.0025, "RR", RRParams(), drift="periodic")
 
 
 def test_rppp_inverse_from_first_integrals():

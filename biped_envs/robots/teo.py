@@ -21,7 +21,9 @@ Estimates (EST, none of them is published; docs/sources.md#teo-actuators notes (
   stance sags by under 0.5 deg, kv near critical damping of the armature plus the link inertia (zeta ~ 0.7-1);
 * the whole published foot mass (3.1334 kg) sits above the JR3 ankle sensor (GZ places the sensor 0.113 m below the
   ankle axes); the sole plate below it is massless, so the sensor reads the full ground reaction;
-* the arms and the head are rigid (hanging, docs/sources.md#teo-upper-body) in every variant that keeps the upper body;
+* the arms and the head are rigid (hanging, docs/sources.md#teo-upper-body) in the ``"rigid"`` and ``"trunk_joints"``
+  variants; ``"articulated"`` actuates them too (6 joints per arm, neck yaw and pitch: TEO's 28 joints), with force
+  ranges 1.5 x the EST continuous torques of docs/sources.md#teo-upper-body and EST servo gains;
 * the IMU site is GZ's ``waist_imu`` position (0.05 m above the trunk-pitch joint, on the torso) but aligned with
   the torso frame (GZ's 180 deg flip about y is not adopted: the real mounting is unknown).
 
@@ -64,12 +66,15 @@ __all__ = [
     "TEO_SPEC",
     "TEO_TRUNK_EST_TORQUE",
     "TEO_TRUNK_JOINTS",
+    "TEO_ARM_JOINTS",
+    "TEO_NECK_JOINTS",
     "UPPER_BODY_OPTIONS",
     "ACTUATION_OPTIONS",
     "actuator_force_range",
     "joint_speed_limit",
     "build_teo_model",
     "standing_qpos",
+    "upper_body_joints",
 ]
 
 TEO_ASSET: Path = Path(__file__).resolve().parent.parent / "assets" / "teo.xml"
@@ -78,6 +83,22 @@ SIDES: tuple[str, ...] = ("right", "left")
 LEG_JOINT_KINDS: tuple[str, ...] = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 TEO_LEG_JOINTS: tuple[str, ...] = tuple(f"{side}_{kind}" for side in SIDES for kind in LEG_JOINT_KINDS)
 TEO_TRUNK_JOINTS: tuple[str, ...] = ("trunk_yaw", "trunk_pitch")
+ARM_JOINT_KINDS: tuple[str, ...] = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_yaw",
+                                    "wrist_pitch")
+TEO_ARM_JOINTS: tuple[str, ...] = tuple(f"{side}_{kind}" for side in SIDES for kind in ARM_JOINT_KINDS)
+TEO_NECK_JOINTS: tuple[str, ...] = ("neck_yaw", "neck_pitch")
+#: the arm and neck joints of ``upper_body="articulated"`` (docs/sources.md#teo-upper-body, CF soft limits in deg,
+#: right (left)): joint -> (the body it moves, axis, range R, range L); each joint sits at its body's frame origin.
+_ARM_NECK_JOINTS: dict[str, tuple[str, tuple[float, float, float], tuple[float, float], tuple[float, float]]] = {
+    "shoulder_pitch": ("shoulder_pitch_link", (0, 1, 0), (-98.1, 106.0), (-96.8, 113.2)),
+    "shoulder_roll": ("shoulder_roll_link", (1, 0, 0), (-75.5, 22.4), (-23.9, 76.5)),
+    "shoulder_yaw": ("upper_arm", (0, 0, 1), (-80.1, 57.0), (-51.6, 84.1)),
+    "elbow": ("forearm", (0, 1, 0), (-99.6, 98.4), (-101.1, 96.8)),
+    "wrist_yaw": ("wrist_yaw_link", (0, 0, 1), (-80.4, 99.6), (-101.3, 76.4)),
+    "wrist_pitch": ("hand", (0, 1, 0), (-115.1, 44.7), (-113.3, 61.3)),
+    "neck_yaw": ("neck_yaw_link", (0, 0, 1), (-60.0, 60.0), (-60.0, 60.0)),
+    "neck_pitch": ("head", (0, 1, 0), (-10.0, 10.0), (-10.0, 10.0)),
+}
 
 _TEO_KIND_NAMES = {
     "hip_yaw": "Axial{}Hip",
@@ -97,6 +118,15 @@ TEO_JOINT_NAMES: dict[str, str] = {
     },
     "trunk_yaw": "AxialTrunk",
     "trunk_pitch": "FrontalTrunk",
+    **{
+        f"{side}_{kind}": f"{plane}{side.capitalize()}{part}"
+        for side in SIDES
+        for kind, (plane, part) in zip(ARM_JOINT_KINDS, (("Frontal", "Shoulder"), ("Sagittal", "Shoulder"),
+                                                         ("Axial", "Shoulder"), ("Frontal", "Elbow"),
+                                                         ("Axial", "Wrist"), ("Frontal", "Wrist")))
+    },
+    "neck_yaw": "AxialNeck",
+    "neck_pitch": "FrontalNeck",
 }
 
 #: model joint name -> CAN id of its iPOS driver (docs/sources.md#teo-leg-joints "CAN id R/L").
@@ -137,6 +167,15 @@ TEO_GEAR_RATIO: dict[str, float] = {
     "ankle_roll": 160 * 1.47,
     "trunk_yaw": 160.0,
     "trunk_pitch": 160 * 3.0,
+    # arms and neck (docs/sources.md#teo-upper-body: motor / ratio)
+    "shoulder_pitch": 160.0,
+    "shoulder_roll": 160.0,
+    "shoulder_yaw": 100.0,
+    "elbow": 160.0,
+    "wrist_yaw": 100.0,
+    "wrist_pitch": 100.0,
+    "neck_yaw": 100.0,
+    "neck_pitch": 100.0,
 }
 #: DM motores-protecciones-piernas.csv design-max joint torque (N m).
 TEO_DESIGN_MAX_TORQUE: dict[str, float] = {
@@ -149,6 +188,11 @@ TEO_DESIGN_MAX_TORQUE: dict[str, float] = {
 }
 #: EST continuous torque Tnom * N of the trunk joints (docs/sources.md#teo-actuators table), N m.
 TEO_TRUNK_EST_TORQUE: dict[str, float] = {"trunk_yaw": 17.0, "trunk_pitch": 45.0}
+#: EST continuous torque of the arm and neck joints (docs/sources.md#teo-upper-body: 411815 x 160 about 17 N m,
+#: 411815 x 100 11, 400108 x 100 9, 339282 x 100 7; the neck's 339282 x 100 as the wrist pitch), N m.
+TEO_ARM_NECK_EST_TORQUE: dict[str, float] = {"shoulder_pitch": 17.0, "shoulder_roll": 17.0, "shoulder_yaw": 11.0,
+                                             "elbow": 17.0, "wrist_yaw": 9.0, "wrist_pitch": 7.0,
+                                             "neck_yaw": 7.0, "neck_pitch": 7.0}
 FORCE_RANGE_FACTOR: float = 1.5  # EST, docs/sources.md#teo-actuators note (a)
 ROTOR_INERTIA_EST: float = 1e-5  # kg m^2, EST, docs/sources.md#teo-actuators note (e)
 JOINT_DAMPING_EST: float = 1.0  # N m s / rad, EST
@@ -162,6 +206,16 @@ TEO_SERVO_GAINS: dict[str, tuple[float, float]] = {
     "ankle_roll": (1000.0, 50.0),
     "trunk_yaw": (300.0, 20.0),
     "trunk_pitch": (1000.0, 100.0),
+    # arms and neck: kp holds the hanging arm's gravity moment at a 20 deg swing (about 10 N m) within 2 deg, kv
+    # about critical damping of the armature (1e-5 N^2) plus the link inertia about the joint
+    "shoulder_pitch": (300.0, 30.0),
+    "shoulder_roll": (300.0, 30.0),
+    "shoulder_yaw": (100.0, 7.0),
+    "elbow": (200.0, 15.0),
+    "wrist_yaw": (100.0, 7.0),
+    "wrist_pitch": (100.0, 7.0),
+    "neck_yaw": (100.0, 7.0),
+    "neck_pitch": (100.0, 7.0),
 }
 
 #: nominal speed (rpm) of each joint's motor: DM docs/csv/motores-protecciones-piernas.csv (402686: 6330 rpm,
@@ -176,6 +230,15 @@ TEO_MOTOR_NOMINAL_RPM: dict[str, float] = {
     "ankle_roll": 6330.0,
     "trunk_yaw": 6330.0,
     "trunk_pitch": 3360.0,
+    # arms and neck: 411815 EST as 402686, 400108 EST as 339287, 339282 4760 rpm (DM)
+    "shoulder_pitch": 6330.0,
+    "shoulder_roll": 6330.0,
+    "shoulder_yaw": 6330.0,
+    "elbow": 6330.0,
+    "wrist_yaw": 3360.0,
+    "wrist_pitch": 4760.0,
+    "neck_yaw": 4760.0,
+    "neck_pitch": 4760.0,
 }
 #: the joint drivers' software velocity limit: CF share/robots/teo/nodes/common-ipos.ini ``maxVel 50`` (deg/s).
 TEO_SOFTWARE_MAX_SPEED: float = math.radians(50.0)
@@ -198,7 +261,7 @@ def joint_speed_limit(joint: str, source: str = "motor") -> float:
     return 2.0 * math.pi * TEO_MOTOR_NOMINAL_RPM[kind] / (60.0 * TEO_GEAR_RATIO[kind])
 
 
-UPPER_BODY_OPTIONS: tuple[str, ...] = ("rigid", "trunk_joints", "none")
+UPPER_BODY_OPTIONS: tuple[str, ...] = ("rigid", "trunk_joints", "articulated", "none")
 ACTUATION_OPTIONS: tuple[str, ...] = tuple(ACTUATION_MODES)
 
 # --- published figures (docs/sources.md#teo-structure, #teo-link-lengths, #teo-foot, #teo-inertia) -----------------------------------------------------------
@@ -280,9 +343,10 @@ def _joint_kind(joint: str) -> str:
 
 
 def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
-    """Symmetric actuator force limit (N m) of ``joint``: 1.5 x design max (trunk: 1.5 x EST continuous), EST."""
+    """Symmetric actuator force limit (N m) of ``joint``: 1.5 x design max (trunk, arms, neck: 1.5 x EST
+    continuous), EST."""
     kind = _joint_kind(joint)
-    base = TEO_DESIGN_MAX_TORQUE.get(kind, TEO_TRUNK_EST_TORQUE.get(kind))
+    base = TEO_DESIGN_MAX_TORQUE.get(kind, TEO_TRUNK_EST_TORQUE.get(kind, TEO_ARM_NECK_EST_TORQUE.get(kind)))
     if base is None:
         raise ValueError(f"unknown TEO joint {joint!r}")
     return FORCE_RANGE_FACTOR * base * torque_scale
@@ -297,16 +361,18 @@ def build_teo_model(
 
     Args:
         upper_body: ``"rigid"`` (trunk links, arms and head welded to the pelvis: the whole 55.9 kg robot),
-            ``"trunk_joints"`` (trunk yaw then pitch, actuated; arms and head rigid on the torso) or ``"none"``
-            (pelvis and legs only; the IMU site moves to the pelvis origin).
+            ``"trunk_joints"`` (trunk yaw then pitch, actuated; arms and head rigid on the torso),
+            ``"articulated"`` (also both 6-joint arms and the neck's yaw and pitch, actuated: TEO's 28 joints,
+            :func:`upper_body_joints`) or ``"none"`` (pelvis and legs only; the IMU site moves to the pelvis
+            origin).
         actuation: ``"position"`` (PD servos, gains ``TEO_SERVO_GAINS``) or ``"torque"`` (motors).  Either way the
             control is normalized to [-1, 1] (:mod:`biped_envs.robots.actuation`): a servo target maps affinely
             onto the joint's soft range, a motor torque is ``ctrl x limit``.
         torque_scale: factor (> 0) on every actuator torque limit.
         torso: None (the ``upper_body`` model as it is) or a torso variant of :mod:`biped_envs.robots.torso` on
-            the ``"trunk_joints"`` model (``upper_body`` must be that): ``"full"`` (trunk yaw and pitch
-            actuated, arms and head rigid on the torso), ``"rigid"`` (the trunk links, arms and head lumped
-            into one body at the zero trunk angles: same mass, CoM and inertia about the waist) or
+            the ``"articulated"`` model (``upper_body`` must be that): ``"full"`` (trunk, arms and neck
+            actuated), ``"rigid"`` (the trunk links, arms and head lumped into one body at the zero upper-body
+            angles: same mass, CoM and inertia about the waist) or
             ``"emulator"`` (the RPPP torso emulator sized to that upper body).  Each has the waist wrench
             sensor ``torso_force`` / ``torso_torque`` (:func:`biped_envs.robots.torso.teo_torso`).
         emulator_control: with ``torso="emulator"`` only: ``"trajectory"`` (default) or ``"policy"``
@@ -320,7 +386,7 @@ def build_teo_model(
     Raises:
         ValueError: for an unknown ``upper_body``, ``actuation``, ``torso`` or ``emulator_control`` (naming the
             parameter, the value and the allowed values), ``torso`` with an ``upper_body`` other than
-            ``"trunk_joints"``, ``emulator_control`` without ``torso="emulator"``, or a non-positive
+            ``"articulated"``, ``emulator_control`` without ``torso="emulator"``, or a non-positive
             ``torque_scale`` (TypeError if it is not a real number).
     """
     check_choice("upper_body", upper_body, UPPER_BODY_OPTIONS)
@@ -328,8 +394,8 @@ def build_teo_model(
     scale = check_positive("torque_scale", torque_scale)
     if torso is not None:
         torso_variants.check_torso_options(torso, emulator_control)
-        if upper_body != "trunk_joints":
-            raise ValueError(f"torso={torso!r} applies to upper_body='trunk_joints' (got upper_body={upper_body!r})")
+        if upper_body != "articulated":
+            raise ValueError(f"torso={torso!r} applies to upper_body='articulated' (got upper_body={upper_body!r})")
     elif emulator_control is not None:
         raise ValueError(f"emulator_control={emulator_control!r} is only allowed with torso='emulator' "
                          "(got torso=None)")
@@ -350,8 +416,36 @@ def build_teo_model(
                              [TEO_SERVO_GAINS[k][0] for k in kinds], [TEO_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
 
 
+def upper_body_joints(upper_body: str) -> tuple[str, ...]:
+    """The actuated upper-body joints of the ``upper_body`` variant (:func:`build_teo_model`), in model order."""
+    check_choice("upper_body", upper_body, UPPER_BODY_OPTIONS)
+    return {"trunk_joints": TEO_TRUNK_JOINTS,
+            "articulated": TEO_TRUNK_JOINTS + TEO_ARM_JOINTS + TEO_NECK_JOINTS}.get(upper_body, ())
+
+
+def _add_arm_neck_joints(spec: mujoco.MjSpec) -> None:
+    """The arm and neck joints of ``"articulated"`` (:data:`_ARM_NECK_JOINTS`), each with a position actuator and
+    ``_pos`` / ``_vel`` sensors like the trunk's (actuator gains and ranges: :func:`build_teo_model`)."""
+    for name in TEO_ARM_JOINTS + TEO_NECK_JOINTS:
+        kind = _joint_kind(name)
+        body, axis, right, left = _ARM_NECK_JOINTS[kind]
+        side = name[: -len(kind) - 1]
+        lo, hi = left if side == "left" else right
+        spec.body(f"{side}_{body}" if side else body).add_joint(
+            name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis), range=[math.radians(lo), math.radians(hi)],
+            limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+        spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        spec.add_sensor(name=name + "_pos", type=mujoco.mjtSensor.mjSENS_JOINTPOS, objtype=mujoco.mjtObj.mjOBJ_JOINT,
+                        objname=name)
+        spec.add_sensor(name=name + "_vel", type=mujoco.mjtSensor.mjSENS_JOINTVEL, objtype=mujoco.mjtObj.mjOBJ_JOINT,
+                        objname=name)
+
+
 def _apply_upper_body(spec: mujoco.MjSpec, upper_body: str) -> None:
     if upper_body == "trunk_joints":
+        return
+    if upper_body == "articulated":
+        _add_arm_neck_joints(spec)
         return
     if upper_body == "rigid":
         for joint in TEO_TRUNK_JOINTS:

@@ -633,7 +633,8 @@ def apply_torso(
 
 def teo_torso(spec: mujoco.MjSpec, torso: str, emulator_control: str | None = None, actuation: str = "position",
               torque_scale: float = 1.0) -> UpperBodyInertia | EmulatorDesign | None:
-    """TEO's torso variant on a spec of ``assets/teo.xml`` with its trunk joints (``upper_body="trunk_joints"``):
-    the upper body is the subtree of :data:`TEO_WAIST_BODY` (trunk yaw and pitch links, arms, head), welded at the
-    zero trunk angles (TEO's nominal stance).  See :func:`apply_torso`."""
+    """TEO's torso variant on a spec of ``assets/teo.xml`` with its upper-body joints
+    (``upper_body="articulated"``: trunk yaw and pitch, both arms, the neck): the upper body is the subtree of
+    :data:`TEO_WAIST_BODY` (trunk links, arms, head), welded at the zero upper-body angles (TEO's nominal stance,
+    arms hanging).  See :func:`apply_torso`."""
     return apply_torso(spec, torso, TEO_WAIST_BODY, None, emulator_control, actuation, torque_scale)

@@ -3,7 +3,8 @@
 One implementation over a leading batch axis serves the Gymnasium ``Env`` and the native vector
 env. Everything read comes from MuJoCo sensors (``sensordata``).
 
-Observation (float64), J = 12 leg joints (14 with ``upper_body="trunk_joints"``: + trunk yaw, pitch)::
+Observation (float64), J = 12 leg joints (14 with ``upper_body="trunk_joints"``: + trunk yaw, pitch; 28 with
+``"articulated"``: + the arms and the neck, :func:`biped_envs.robots.teo.upper_body_joints`)::
 
     [q (J), qdot (J), pelvis height (1), gravity direction in the IMU frame (3), IMU gyro (3),
      CoM - mid-feet point (3), CoM velocity (3), per-foot normal force / (m g) (2: right, left)]
@@ -58,8 +59,8 @@ from ..config import load_settings, number_table_field
 from ..pushes import check_push_impulse, check_push_schedule
 from ..robots.spec import RobotSpec
 from ..robots.servo import ServoMap
-from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, TEO_TRUNK_JOINTS, UPPER_BODY_OPTIONS, build_teo_model,
-                          joint_speed_limit, standing_qpos)
+from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, joint_speed_limit,
+                          standing_qpos, upper_body_joints)
 from ..validation import check_bool, check_choice, check_kwargs, check_positive, check_real
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
 from .settings import BaseTaskSettings
@@ -208,7 +209,7 @@ class TEOBalanceTask(Task):
 
         model = with_timestep(build_teo_model(self.upper_body, self.actuation), s.timestep)
         self.model = model
-        joints = TEO_SPEC.joints + (TEO_TRUNK_JOINTS if self.upper_body == "trunk_joints" else ())
+        joints = TEO_SPEC.joints + upper_body_joints(self.upper_body)
         self.spec: RobotSpec = TEO_SPEC
         self.joints = joints
         self.frame_skip = s.frame_skip

@@ -117,8 +117,8 @@ def _hoap3_build(torso: str, torque_scale: float, emulator_control: str | None =
 
 def _teo_build(torso: str, torque_scale: float, emulator_control: str | None = None) -> mujoco.MjModel:
     from ..robots.teo import build_teo_model
-    # TEO's "full" torso: the trunk yaw and pitch joints held by their servos (arms and head rigid on the chest)
-    return build_teo_model("trunk_joints", "position", torque_scale, torso=torso, emulator_control=emulator_control)
+    # TEO's "full" torso: the trunk, arm and neck joints held by their servos (TEO's 28 joints)
+    return build_teo_model("articulated", "position", torque_scale, torso=torso, emulator_control=emulator_control)
 
 
 def _hoap3_legs(side: str) -> LegGeometry:
@@ -153,11 +153,13 @@ def hoap3_robot() -> WalkRobot:
 
 def teo_robot() -> WalkRobot:
     from ..robots.teo import TEO_SPEC
-    # TEO's arms carry no joints in the model: its gait motion is the trunk's (yaw with the forward shoulder)
-    swing = {"trunk_yaw": (("trunk_yaw", 1.0),), "trunk_pitch": (("trunk_pitch", 1.0),)}
+    # shoulder pitch + swings the arm backward (as hip pitch the leg), as on HOAP-3; the trunk turns with the
+    # forward shoulder
+    swing = {"arm_swing": (("right_shoulder_pitch", -1.0), ("left_shoulder_pitch", 1.0)),
+             "trunk_yaw": (("trunk_yaw", 1.0),), "trunk_pitch": (("trunk_pitch", 1.0),)}
     return WalkRobot("biped_envs/TEOWalk-v0", TEO_SPEC, _teo_build, _teo_legs, _teo_standing,
                      "envs/teo_walk.yaml", upper_body_swing=swing,
-                     swing_defaults={"trunk_yaw": 8.0, "trunk_pitch": 2.0})
+                     swing_defaults={"arm_swing": 0.0, "trunk_yaw": 8.0, "trunk_pitch": 2.0})
 
 
 # ------------------------------------------------------------------------------------------ settings
