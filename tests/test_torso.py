@@ -864,7 +864,7 @@ def test_paper_torso_end_to_end(tmp_path, robot):
     assert m["zmp_diff_rms_mm"] < m["zmp_rms_mm_full"]
     assert max(m["periodicity"].values()) < 0.05
     table = res["reproduction_table"]
-    rr_good = ("My", "Mz", "Fx") if robot == "hoap3" else ("My", "Mz")  # TEO's RR: Fx error 0.48 of its std
+    rr_good = ("My", "Mz", "Fx") if robot == "hoap3" else ("My", "Mz")  # TEO's RR: Fx error 0.69 of its std
     for mech, good, bad in (("RR", rr_good, ("Fy", "Fz")), ("RPP", ("My", "Fy", "Fz"), ("Fx", "Mz")),
                             ("RPPP", ("Fx", "Fy", "Fz", "My"), ())):
         assert all(table[mech][c] < 0.3 for c in good), (mech, table[mech])
