@@ -44,12 +44,14 @@ from biped_envs.validation import check_choice, check_positive, check_real
 
 __all__ = [
     "COMPONENTS",
+    "DIVERGED_Q",
     "GRAVITY",
     "MECHANISMS",
     "MECHANISM_INPUTS",
     "PAPER_COMPONENT",
     "PAPER_TO_PACKAGE",
     "InverseSolution",
+    "NoPeriodicSolution",
     "RPPParams",
     "RPPPParams",
     "RRParams",
@@ -544,16 +546,21 @@ def _solve_periodic(accel: Callable[[FloatArray, FloatArray, FloatArray], FloatA
     q = np.tile(mean, (nsamp, 1))
     qd = np.zeros((nsamp, n))
     first = 0.0  # max |q - q_mean| of the first iterate (the linearized solution), for the error message
-    for it in range(max_iter):
+
+    def checked_accel(it: int) -> FloatArray:
+        """``accel`` at the current iterate, or :class:`NoPeriodicSolution` once it has diverged."""
         reach = float(np.max(np.abs(q - mean)))
         if not np.isfinite(reach) or reach > DIVERGED_Q:
             raise NoPeriodicSolution(f"the periodic inverse iteration diverged at iteration {it} (max |q - q_mean| "
                                      f"= {reach:.3g}, first iterate {first:.3g}): no bounded periodic solution")
         try:
-            rhs = accel(q, qd, w) - q @ gq.T - qd @ gv.T
+            return accel(q, qd, w)
         except np.linalg.LinAlgError as err:
             raise NoPeriodicSolution(f"the periodic inverse iteration met a singular configuration at iteration "
                                      f"{it} (max |q - q_mean| = {reach:.3g}): {err}") from err
+
+    for it in range(max_iter):
+        rhs = checked_accel(it) - q @ gq.T - qd @ gv.T
         spec = np.fft.rfft(rhs, axis=0)
         qspec = np.linalg.solve(lhs, spec[:, :, None])[:, :, 0]
         qspec[0] = mean * nsamp
@@ -565,7 +572,7 @@ def _solve_periodic(accel: Callable[[FloatArray, FloatArray, FloatArray], FloatA
             first = float(np.max(np.abs(q - mean)))
         if change < tol:
             break
-    qdd_raw = accel(q, qd, w)
+    qdd_raw = checked_accel(it + 1)
     bias = qdd_raw.mean(axis=0)
     return InverseSolution(q, qd, qdd_raw - bias, bias)
 

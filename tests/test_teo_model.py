@@ -441,6 +441,9 @@ def test_articulated_upper_body_is_teos_28_joints():
     np.testing.assert_allclose(a.subtree_com[0], t.subtree_com[0], atol=1e-12)
     # the elbow l5 = 0.34692 m out and l6 = 0.32901 m below the shoulder, 0.305 m above the trunk pitch joint
     pitch = a.xanchor[art.joint("trunk_pitch").id]
-    np.testing.assert_allclose(a.xanchor[art.joint("right_elbow").id] - pitch, (0.0, -0.34692, 0.305 - 0.32901),
-                               atol=1e-9)
+    anchors = {"right_shoulder_pitch": (0.0, -0.26292, 0.305), "left_shoulder_roll": (0.0, 0.34692, 0.305),
+               "right_elbow": (0.0, -0.34692, 0.305 - 0.32901), "left_wrist_yaw": (0.0, 0.34692, 0.305 - 0.54401),
+               "right_wrist_pitch": (0.0, -0.34692, 0.305 - 0.54401)}
+    for j, xyz in anchors.items():
+        np.testing.assert_allclose(a.xanchor[art.joint(j).id] - pitch, xyz, atol=1e-9, err_msg=j)
     np.testing.assert_allclose(a.xanchor[art.joint("neck_pitch").id] - pitch, (0.0, 0.0, 0.4675), atol=1e-9)

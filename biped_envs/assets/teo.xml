@@ -17,12 +17,13 @@
     (0.010 m above the sole).  The whole published foot mass (3.1334 kg, "foot + JR3") is put in the
     ankle-roll body above the sensor; the sole plate below it is a massless body `*_foot` that carries
     the sole box, so that the force sensor reads the full ground reaction (EST).
-  * The arms and the head carry no joints here: they hang rigidly from the torso (docs/sources.md#teo-upper-body).
+  * The arms and the head carry no joints here: they hang rigidly from the torso (docs/sources.md#teo-upper-body);
+    build_teo_model("articulated") adds their 14 joints, actuators and sensors at their bodies' frame origins.
 
   Drive-train parameters (armature, damping) and the actuators' gains, force and control ranges are
   set by biped_envs.robots.teo.build_teo_model from the tables in teo.py; this file only names the
   actuators and binds them to their joints.  build_teo_model also derives the upper-body variants
-  ("rigid", "trunk_joints", "none") from this one file with mujoco.MjSpec and adds the `home` key.
+  ("rigid", "trunk_joints", "articulated", "none") from this one file with mujoco.MjSpec and adds the `home` key.
 -->
 <mujoco model="teo">
   <compiler angle="degree" inertiafromgeom="false" autolimits="true"/>

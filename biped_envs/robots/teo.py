@@ -206,7 +206,7 @@ TEO_SERVO_GAINS: dict[str, tuple[float, float]] = {
     "ankle_roll": (1000.0, 50.0),
     "trunk_yaw": (300.0, 20.0),
     "trunk_pitch": (1000.0, 100.0),
-    # arms and neck: kp holds the hanging arm's gravity moment at a 20 deg swing (about 10 N m) within 2 deg, kv
+    # arms and neck: kp holds the hanging arm's gravity moment at a 20 deg swing (about 6 N m) within 1.2 deg, kv
     # about critical damping of the armature (1e-5 N^2) plus the link inertia about the joint
     "shoulder_pitch": (300.0, 30.0),
     "shoulder_roll": (300.0, 30.0),
@@ -378,7 +378,8 @@ def build_teo_model(
         emulator_control: with ``torso="emulator"`` only: ``"trajectory"`` (default) or ``"policy"``
             (:func:`biped_envs.robots.torso.emulator_torso`).
 
-    The torque limits are 1.5 x the DM design-max torques of docs/sources.md#teo-actuators (EST; :func:`actuator_force_range`),
+    The torque limits are 1.5 x the DM design-max torques of docs/sources.md#teo-actuators for the legs and 1.5 x the
+    EST continuous torques for the trunk, arms and neck (EST; :func:`actuator_force_range`),
     times ``torque_scale``.  The model has a keyframe ``home``: the nominal stance with the soles on the floor
     (for servos, ``ctrl`` holds the nominal targets).  Compiled models are cached per argument tuple: treat the
     returned model as read-only (copy it to modify it).

@@ -16,8 +16,9 @@ zmp_point_x: -0.0525
 # ... and 0.04 m towards the mid-line of the 0.14 m wide sole (0.03 m inside its inner edge; sole size from
 # roboticslab-uc3m gait-experiments stableGait): the measured ZMP of the 56 kg robot overshoots the cart-table sway
 # outward, and a narrower sway keeps the hip rolls well inside their small ranges (-14.2...12.5 deg). With zmp-preview
-# (seed 0): inset 0 walks but 0.34 % of the single-support samples reach the outer sole edge, 0.02 m one sample,
-# 0.04 m none (min margin 20 mm).
+# (seed 0, rigid arms): inset 0 walked with 0.34 % of the single-support samples on the outer sole edge, 0.04 m none
+# (min margin 20 mm); with the arms on their servos (the 28-joint model) 0.04 m keeps one lift-off sample on the edge
+# and the 5th percentile at 34 mm, inset 0 18.7 mm (README, TEO walk).
 zmp_inset: 0.04
 # CoM height of the cart-table model: TEO's nominal stance has its CoM 0.853 m above the soles.
 com_height: 0.844
