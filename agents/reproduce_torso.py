@@ -570,13 +570,11 @@ def paper_torso(out: Path, progress: bool = True, robot: str = "hoap3", com_heig
     from biped_envs.robots.torso import EMULATOR_JOINTS
     from biped_envs.torso_wrench import (RPPPParams, fit_couplings, mechanism_wrench, package_to_paper,
                                          reproduction_errors)
-    from biped_envs.validation import check_choice
 
     from .reproduce import _write
 
-    check_choice("robot", robot, tuple(ROBOTS))
+    base = walk_kwargs(robot, com_height)  # checks robot and com_height
     env_id = ROBOTS[robot]
-    base = walk_kwargs(robot, com_height)
     out.mkdir(parents=True, exist_ok=True)
     say = print if progress else (lambda *a, **k: None)
 

@@ -430,9 +430,9 @@ def _add_arm_neck_joints(spec: mujoco.MjSpec) -> None:
     for name in TEO_ARM_JOINTS + TEO_NECK_JOINTS:
         kind = _joint_kind(name)
         body, axis, right, left = _ARM_NECK_JOINTS[kind]
-        side = name[: -len(kind) - 1]
-        lo, hi = left if side == "left" else right
-        spec.body(f"{side}_{body}" if side else body).add_joint(
+        prefix = name[: -len(kind)]  # "right_", "left_" or "" (the neck)
+        lo, hi = left if prefix == "left_" else right
+        spec.body(prefix + body).add_joint(
             name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis), range=[math.radians(lo), math.radians(hi)],
             limited=mujoco.mjtLimited.mjLIMITED_TRUE)
         spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
