@@ -172,7 +172,7 @@ class BipedVectorEnv(VectorEnv):
         return state
 
     def close_extras(self, **kwargs: Any) -> None:
-        if self._renderer is not None:
+        if getattr(self, "_renderer", None) is not None:  # also after a failed construction
             self._renderer.close()
             self._renderer = None
         self.core.close()

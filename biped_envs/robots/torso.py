@@ -26,6 +26,7 @@ with the waist joint (:func:`waist_wrench` rotates any variant's reading into th
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 from dataclasses import dataclass
 from typing import Mapping
@@ -234,10 +235,50 @@ def full_torso(spec: mujoco.MjSpec, waist_body: str) -> None:
     _add_wrench_sensor(spec, body, np.array(joint.pos) if joint is not None else np.zeros(3))
 
 
-_GEOM_ATTRS = ("name", "type", "size", "material", "rgba", "contype", "conaffinity", "condim", "group", "friction",
-               "solref", "solimp", "solmix", "margin", "gap", "priority")
-_SITE_ATTRS = ("name", "type", "size", "material", "rgba", "group")
-_SENSOR_ATTRS = ("name", "type", "objtype", "objname", "reftype", "refname", "cutoff", "noise", "intprm")
+# Where an element sits is set explicitly when it moves; how the source was oriented (``alt``: euler, axis-angle,
+# ...) would otherwise override the new ``quat``.
+_PLACEMENT = frozenset({"pos", "quat", "alt", "fromto"})
+
+
+_NESTED = object()  # marks a nested spec object (default class, orientation, plugin): not copied
+
+
+def _spec_value(value: object) -> object:
+    """A detached copy of one spec attribute's value, or ``_NESTED`` for a nested spec object."""
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, (str, bool, int, float)) or hasattr(type(value), "__members__"):  # pybind11 enums
+        return value
+    if isinstance(value, mujoco.MjDoubleVec):
+        return list(value)
+    return _NESTED
+
+
+def element_attributes(element: object, skip: frozenset[str] = _PLACEMENT) -> dict[str, object]:
+    """Every settable attribute of a MuJoCo spec element (``MjsGeom``, ``MjsSite``, ``MjsSensor``, ...), read from the
+    installed MuJoCo's own bindings, so that a release adding or dropping a field cannot break a copy.
+
+    Values are detached copies.  Nested spec objects are left out: the default class (its values are already
+    applied to the element's own attributes) and the orientation alternative (``alt``, placement); an active
+    plugin cannot be copied and raises ``ValueError``.
+    """
+    attributes: dict[str, object] = {}
+    for name, prop in inspect.getmembers(type(element), lambda member: isinstance(member, property)):
+        if prop.fset is None or name in skip:
+            continue
+        value = getattr(element, name)
+        if name == "plugin" and getattr(value, "active", False):
+            raise ValueError(f"{type(element).__name__} {getattr(element, 'name', '')!r}: a plugin element "
+                             "cannot be moved")
+        copied = _spec_value(value)
+        if copied is not _NESTED:
+            attributes[name] = copied
+    return attributes
+
+
+def _set_attributes(element: object, attributes: Mapping[str, object]) -> None:
+    for key, value in attributes.items():
+        setattr(element, key, value)
 
 
 def _quat(mat: FloatArray) -> FloatArray:
@@ -269,7 +310,7 @@ def _weld_upper_body(spec: mujoco.MjSpec, waist_body: str, pose: Mapping[str, fl
     if keep_geoms:
         for g in geoms:
             src = spec.geoms[g]  # the spec lists geoms in the compiled order
-            attrs = {a: getattr(src, a) for a in _GEOM_ATTRS}
+            attrs = element_attributes(src)
             attrs["size"] = model.geom_size[g].copy()
             pos = rp.T @ (data.geom_xpos[g] - origin)
             quat = _quat(rp.T @ data.geom_xmat[g].reshape(3, 3))
@@ -277,11 +318,11 @@ def _weld_upper_body(spec: mujoco.MjSpec, waist_body: str, pose: Mapping[str, fl
     saved_sites = []
     for s in sites:
         src = spec.sites[s]
-        attrs = {a: getattr(src, a) for a in _SITE_ATTRS}
+        attrs = element_attributes(src)
         attrs["size"] = model.site_size[s].copy()
         saved_sites.append((attrs, rp.T @ (data.site_xpos[s] - origin), _quat(rp.T @ data.site_xmat[s].reshape(3, 3))))
     saved_sensors = [
-        {a: getattr(sen, a) for a in _SENSOR_ATTRS}
+        element_attributes(sen)
         for sen in spec.sensors
         if (sen.objtype == mujoco.mjtObj.mjOBJ_SITE and sen.objname in site_names)
         or (sen.reftype == mujoco.mjtObj.mjOBJ_SITE and sen.refname in site_names)
@@ -304,19 +345,14 @@ def _weld_upper_body(spec: mujoco.MjSpec, waist_body: str, pose: Mapping[str, fl
     body.quat = [1.0, 0.0, 0.0, 0.0]
     for attrs, pos, quat in saved_geoms:
         geom = body.add_geom()
-        for key, value in attrs.items():
-            setattr(geom, key, value)
-        geom.fromto = [math.nan, 0.0, 0.0, 0.0, 0.0, 0.0]
+        _set_attributes(geom, attrs)
         geom.pos, geom.quat = pos, quat
     for attrs, pos, quat in saved_sites:
         site = body.add_site()
-        for key, value in attrs.items():
-            setattr(site, key, value)
+        _set_attributes(site, attrs)
         site.pos, site.quat = pos, quat
     for attrs in saved_sensors:
-        sen = spec.add_sensor()
-        for key, value in attrs.items():
-            setattr(sen, key, value)
+        _set_attributes(spec.add_sensor(), attrs)
     return ub
 
 
