@@ -99,10 +99,12 @@ class BatchCore:
 
     def reset_info(self, rows: np.ndarray) -> dict[str, np.ndarray]:
         """The info of freshly reset rows: ZMP read-outs of their initial state, no physics error, no
-        rate-limited command; with randomization the rows' drawn values (``randomization/<name>``)."""
+        rate-limited command, no push (``push_active`` False, ``push_force`` zeros); with randomization the
+        rows' drawn values (``randomization/<name>``)."""
         zmp, valid, margin, _ = self.task.zmp(self.sim.sensordata[rows])
         info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
-                "physics_error": np.zeros(len(rows), dtype=bool), "speed_saturated": np.zeros(len(rows), dtype=bool)}
+                "physics_error": np.zeros(len(rows), dtype=bool), "speed_saturated": np.zeros(len(rows), dtype=bool),
+                "push_active": self.state.push_active[rows].copy(), "push_force": self.state.push_force[rows].copy()}
         if self.randomizer is not None:
             info.update(self.randomizer.info(rows))
         return info
@@ -179,6 +181,8 @@ class BatchCore:
             self.obs[:] = obs
         info["physics_error"] = error
         info["speed_saturated"] = saturated
+        info["push_active"] = st.push_active.copy()
+        info["push_force"] = st.push_force.copy()
         return obs, reward, terminated, truncated, info
 
     def _diverged(self, t: np.ndarray) -> np.ndarray:

@@ -4,30 +4,86 @@ A push is a constant world-frame force F = J / T on the body's CoM (``xfrc_appli
 ``duration`` T, i.e. an impulse J. The force is held over whole control steps of length dt; when T is
 not a multiple of dt, the last step of the push carries the force scaled by the fraction of that step
 inside [t0, t0 + T), so the delivered impulse is exactly J (F dt floor(T/dt) + F (T - dt floor(T/dt))).
-Random pushes (``PushSettings``): impulse uniform in ``impulse``, horizontal direction uniform in
+Random pushes (:class:`PushSettings`): impulse uniform in ``impulse``, horizontal direction uniform in
 ``directions`` (deg), the next push an ``interval`` (uniform) after the previous one ends, the first
 one an interval after reset. Schedules are ``[t, impulse_x, impulse_y]`` rows, each delivered at the
-first control step at or after t.
+first control step at or after t. On a sagittal (planar) model the lateral component is dropped.
 
-The generator itself is constant; its per-row arrays are the :class:`~biped_envs.tasks.state.PushState`
-of the batch's :class:`~biped_envs.tasks.state.EpisodeState`. Each row draws only from its own
-generator, only when it is active (a row about to be reset draws nothing), and always in the same
-order, so pushed trajectories stay bit-identical on the single-env and vector-env paths.
+The generator itself is constant; its per-row arrays are the :class:`PushState` of the batch's
+:class:`~biped_envs.tasks.state.EpisodeState`. Each row draws only from its own generator, only when
+it is active (a row about to be reset draws nothing), and always in the same order, so pushed
+trajectories stay bit-identical on the single-env and vector-env paths.
+
+What a step applied is kept in the state: ``PushState.applied`` (N, 3), the world force (N) on the body
+over the control step (zeros when none; the sum over steps of ``applied * dt`` is the delivered impulse),
+and ``PushState.active`` (N,), whether a push acts in that step. The core reports them per step as
+``info["push_force"]`` and ``info["push_active"]``.
+
+This module is a lower layer of the tasks: it imports nothing from :mod:`biped_envs.tasks`.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .tasks.settings import PushSettings
-from .tasks.state import PushState
-from .validation import check_real
+from .validation import check_positive, check_real
 
 #: slack (s) on time comparisons of control steps (times are multiples of dt, up to rounding)
 TIME_EPS = 1e-9
+
+
+@dataclass(frozen=True)
+class PushSettings:
+    """The ``push`` section of a task config: the push body, random pushes' impulse range (N s), duration
+    (s), interval between pushes (s) and direction range (deg, world frame, 0 = +x)."""
+
+    body: str = ""
+    impulse: tuple = (1.0, 2.0)
+    duration: float = 0.1
+    interval: tuple = (2.0, 4.0)
+    directions: tuple = (0.0, 360.0)
+
+    def __post_init__(self) -> None:
+        for name in ("impulse", "interval", "directions"):
+            pair = getattr(self, name)
+            if not isinstance(pair, (list, tuple)):
+                raise ValueError(f"push {name}={pair!r} must be a [low, high] pair of numbers")
+            if len(pair) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair):
+                raise ValueError(f"push {name}={pair!r} must be a [low, high] pair of numbers")
+            if not all(math.isfinite(v) for v in pair):
+                raise ValueError(f"push {name}={list(pair)!r} must be finite")
+            if pair[0] > pair[1]:
+                raise ValueError(f"push {name}={list(pair)!r} must have low <= high")
+        check_real("push impulse low", self.impulse[0], low=0.0)
+        check_real("push interval low", self.interval[0], low=0.0, low_open=True)
+        check_positive("push duration", self.duration)
+
+
+@dataclass
+class PushState:
+    """Per-row push state of N rows. Shapes: (N,), forces (N, 3); the deterministic schedules padded to
+    K entries: times (N, K) (``inf`` past ``count``), impulses (N, K, 2)."""
+
+    next: np.ndarray        # time of the next random push (s)
+    end: np.ndarray         # end time of the current push (s)
+    force: np.ndarray       # world force of the current push (N)
+    index: np.ndarray       # next schedule entry
+    times: np.ndarray       # schedule times (s)
+    impulses: np.ndarray    # schedule impulses (N s, world x, y)
+    count: np.ndarray       # schedule entries per row
+    applied: np.ndarray     # world force on the body over the current control step (N; zeros when none)
+    active: np.ndarray      # a push acts in the current control step
+
+    @classmethod
+    def empty(cls, n: int, k: int = 1) -> "PushState":
+        """The state of ``n`` rows never pushed, with room for ``k`` schedule entries each."""
+        return cls(next=np.full(n, np.inf), end=np.zeros(n), force=np.zeros((n, 3)),
+                   index=np.zeros(n, dtype=np.int64), times=np.full((n, k), np.inf), impulses=np.zeros((n, k, 2)),
+                   count=np.zeros(n, dtype=np.int64), applied=np.zeros((n, 3)), active=np.zeros(n, dtype=bool))
 
 
 def check_push_schedule(value: Any, name: str = "push_schedule") -> np.ndarray:
@@ -68,10 +124,10 @@ def check_push_impulse(value: Any) -> tuple[float, float]:
 
 class PushGenerator:
     """Pushes on body ``body`` for N rows: ``random`` pushes, or the deterministic ``schedule`` (K, 3);
-    ``dt`` is the control period (s)."""
+    ``dt`` is the control period (s); ``sagittal``: the pushes act along x only (a planar model's)."""
 
     def __init__(self, settings: PushSettings, body: int, random: bool, dt: float,
-                 schedule: np.ndarray | None = None):
+                 schedule: np.ndarray | None = None, sagittal: bool = False):
         if random and schedule is not None:
             raise ValueError("pushes=True (random pushes) and push_schedule (deterministic pushes) exclude each "
                              "other; pass one of them")
@@ -80,26 +136,22 @@ class PushGenerator:
         self.random = random
         self.dt = float(dt)
         self.schedule = schedule
+        self.sagittal = bool(sagittal)
         self.enabled = random or schedule is not None
 
     def new_state(self, n: int) -> PushState:
         """The push state of ``n`` rows, each with the generator's own schedule (if any)."""
         sched = np.zeros((0, 3)) if self.schedule is None else self.schedule
-        k = max(1, len(sched))
-        times = np.full((n, k), np.inf)
-        impulses = np.zeros((n, k, 2))
-        times[:, :len(sched)] = sched[:, 0]
-        impulses[:, :len(sched)] = sched[:, 1:]
-        return PushState(next=np.full(n, np.inf), end=np.zeros(n), force=np.zeros((n, 3)),
-                         index=np.zeros(n, dtype=np.int64), times=times, impulses=impulses,
-                         count=np.full(n, len(sched), dtype=np.int64))
+        state = PushState.empty(n, max(1, len(sched)))
+        state.times[:, :len(sched)] = sched[:, 0]
+        state.impulses[:, :len(sched)] = sched[:, 1:]
+        state.count[:] = len(sched)
+        return state
 
     @staticmethod
     def idle_state(n: int) -> PushState:
         """The push state of ``n`` rows that are never pushed."""
-        return PushState(next=np.full(n, np.inf), end=np.zeros(n), force=np.zeros((n, 3)),
-                         index=np.zeros(n, dtype=np.int64), times=np.full((n, 1), np.inf),
-                         impulses=np.zeros((n, 1, 2)), count=np.zeros(n, dtype=np.int64))
+        return PushState.empty(n)
 
     def set_schedule(self, state: PushState, rows: Any, schedule: Any) -> None:
         """Give ``rows`` (an index or a sequence) their own schedule; it applies from their next reset."""
@@ -129,11 +181,13 @@ class PushGenerator:
         state.end[row] = 0.0
         state.force[row] = 0.0
         state.index[row] = 0
+        state.applied[row] = 0.0
+        state.active[row] = False
 
     def apply(self, state: PushState, rngs: list[np.random.Generator], t: np.ndarray, xfrc: np.ndarray,
               active: np.ndarray) -> None:
-        """Advance ``state`` to the control step starting at times t and write its push forces into
-        ``xfrc`` (N, nbody, 6)."""
+        """Advance ``state`` to the control step starting at times t, record the force each row gets over it
+        (``state.applied``, ``state.active``) and write that force into ``xfrc`` (N, nbody, 6)."""
         if not self.enabled:
             return
         p = self.settings
@@ -161,4 +215,8 @@ class PushGenerator:
         # whole steps carry the full force; the last, partial one the fraction of it inside the push
         fraction = np.where(remaining >= self.dt - TIME_EPS, 1.0, np.clip(remaining / self.dt, 0.0, 1.0))
         fraction = np.where(remaining > TIME_EPS, fraction, 0.0)
-        xfrc[:, self.body, :3] = state.force * fraction[:, None]
+        np.multiply(state.force, fraction[:, None], out=state.applied)
+        if self.sagittal:
+            state.applied[:, 1] = 0.0
+        np.greater(fraction, 0.0, out=state.active)
+        xfrc[:, self.body, :3] = state.applied

@@ -143,7 +143,7 @@ class PendulumTask(Task):
             raise ConfigError(f"{config}: push.body={push_body!r} is not a body of the model; choose one of {bodies}")
         self.push_body = model.body(push_body).id
         self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled, self.dt,
-                                    self.push_schedule)
+                                    self.push_schedule, sagittal=platform.sagittal)
         #: fuse reference, observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`)
         #: (the kernel computes the five terms of kernels.PENDULUM_TERMS: with the capture-point margin or the
         #: potential-based shaping weighted, the NumPy path runs)
@@ -235,12 +235,6 @@ class PendulumTask(Task):
         state.prev_ctrl[row] = 0.0
         self.pusher.reset_row(state.push, row, rng)
         return qpos, qvel
-
-    def apply_pushes(self, state: EpisodeState, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """The pushes of :class:`~biped_envs.tasks.base.Task`, along x only on the sagittal model."""
-        super().apply_pushes(state, t, xfrc, active)
-        if self.platform.sagittal:
-            xfrc[:, self.push_body, 1] = 0.0
 
     # -------------------------------------------------------------- readouts
     def joint_state(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

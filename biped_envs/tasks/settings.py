@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 from ..config import number_table_field, section_field
+from ..pushes import PushSettings
 from ..validation import check_int, check_positive, check_real
 
 
@@ -32,30 +33,6 @@ class ReferenceSettings:
             check_positive(name, getattr(self, name))
         check_real("amplitude_deg", self.amplitude_deg)
         check_real("joint_lag", self.joint_lag, low=0.0)
-
-
-@dataclass(frozen=True)
-class PushSettings:
-    body: str = ""
-    impulse: tuple = (1.0, 2.0)
-    duration: float = 0.1
-    interval: tuple = (2.0, 4.0)
-    directions: tuple = (0.0, 360.0)
-
-    def __post_init__(self) -> None:
-        for name in ("impulse", "interval", "directions"):
-            pair = getattr(self, name)
-            if not isinstance(pair, (list, tuple)):
-                raise ValueError(f"push {name}={pair!r} must be a [low, high] pair of numbers")
-            if len(pair) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair):
-                raise ValueError(f"push {name}={pair!r} must be a [low, high] pair of numbers")
-            if not all(math.isfinite(v) for v in pair):
-                raise ValueError(f"push {name}={list(pair)!r} must be finite")
-            if pair[0] > pair[1]:
-                raise ValueError(f"push {name}={list(pair)!r} must have low <= high")
-        check_real("push impulse low", self.impulse[0], low=0.0)
-        check_real("push interval low", self.interval[0], low=0.0, low_open=True)
-        check_positive("push duration", self.duration)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,8 @@ field              shape        meaning
                                 that holds the task's nominal pose)
 ``prev_ctrl``      (N, nu)      the MuJoCo ``ctrl`` of the previous control step (the rate limit on servo
                                 targets reads it)
-``push``           PushState    push times, forces and deterministic schedules (:mod:`biped_envs.pushes`)
+``push``           PushState    push times, forces and deterministic schedules, and the force applied
+                                over the current control step (:class:`biped_envs.pushes.PushState`)
 ``reference``      Schedule     the reference set-point schedule (pendulum tasks), else ``None``
 ``potential``      (N,)         the shaping potential Phi(s) of the row's current state (tasks with
                                 potential-based shaping; zeros otherwise)
@@ -36,21 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..pushes import PushState
 from ..references import Schedule
-
-
-@dataclass
-class PushState:
-    """Per-row push state (see :mod:`biped_envs.pushes`). Shapes: (N,), force (N, 3); the
-    deterministic schedules padded to K entries: times (N, K) (``inf`` past ``count``), impulses (N, K, 2)."""
-
-    next: np.ndarray        # time of the next random push (s)
-    end: np.ndarray         # end time of the current push (s)
-    force: np.ndarray       # world force of the current push (N)
-    index: np.ndarray       # next schedule entry
-    times: np.ndarray       # schedule times (s)
-    impulses: np.ndarray    # schedule impulses (N s, world x, y)
-    count: np.ndarray       # schedule entries per row
 
 
 @dataclass
@@ -72,3 +60,14 @@ class EpisodeState:
     @property
     def num_rows(self) -> int:
         return int(self.step.shape[0])
+
+    @property
+    def push_force(self) -> np.ndarray:
+        """(N, 3) world force (N) each row's push body gets over the current control step (zeros when none):
+        ``push_force[row]`` is the arrow to draw; ``info["push_force"]`` of the step reports the same."""
+        return self.push.applied
+
+    @property
+    def push_active(self) -> np.ndarray:
+        """(N,) whether a push acts on each row in the current control step (``info["push_active"]``)."""
+        return self.push.active
