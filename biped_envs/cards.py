@@ -98,7 +98,7 @@ BLOCK_MEANINGS: dict[str, tuple[str, str]] = {
     "emulator_qd": ("rad/s, m/s", "torso-emulator joint velocities"),
 }
 
-_ROLE = re.compile(r":(?:py:)?[a-z]+:`~?([^`<]+?)(?:\s*<[^>]+>)?`")
+_ROLE = re.compile(r":(?:py:)?[a-z]+:`(~?)([^`<]+?)(?:\s*<[^>]+>)?`")
 _NUMBER = r"-?(?:\d+\.?\d*|\.\d+)(?:e[+-]?\d+)?"
 
 
@@ -153,7 +153,7 @@ def rst_to_markdown(text: str) -> str:
 
 
 def _inline(line: str) -> str:
-    line = _ROLE.sub(lambda m: f"`{m.group(1).strip()}`", line)
+    line = _ROLE.sub(lambda m: f"`{m.group(2).strip().split('.')[-1] if m.group(1) else m.group(2).strip()}`", line)
     return re.sub(r"``([^`]+)``", r"`\1`", line)
 
 
