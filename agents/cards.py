@@ -97,18 +97,6 @@ def fmt(value: Any) -> str:
     return str(value)
 
 
-def flatten(mapping: Mapping[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
-    """``{"a": {"b": 1}}`` -> ``[("a.b", 1)]`` (empty mappings kept as values)."""
-    out: list[tuple[str, Any]] = []
-    for key, value in mapping.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping) and value:
-            out += flatten(value, name + ".")
-        else:
-            out.append((name, value))
-    return out
-
-
 def _float(text: str | None) -> float | None:
     try:
         value = float(text) if text not in (None, "") else None
@@ -257,7 +245,7 @@ def training_section(agent: Agent) -> str:
              ("torch threads", str(config.get("torch_threads", "?"))), ("finished", str(status.get("time", "?")))]
     note = f"\n{status['note']}\n" if status.get("note") else ""
     return (f"```bash\n{commands}\n```\n\n(`command.txt`: one line per `biped train` invocation; a resumed run "
-            "continues the run directory.)\n\n" + table(("", ""), cost) + note)
+            "continues the run directory.)\n\n" + table(("", "value"), cost) + note)
 
 
 def env_section(agent: Agent) -> str:
@@ -279,7 +267,7 @@ def env_section(agent: Agent) -> str:
                                       f"{space} space"))
     else:
         rows.append(("residual base", "none (the policy acts alone)"))
-    return table(("", ""), rows)
+    return table(("", "value"), rows)
 
 
 def env_slug(env_id: str) -> str:
@@ -293,7 +281,7 @@ def model_card(agent: Agent, zoo: Path = ZOO, image_dir: str = "../images/agents
     """The Markdown model card of ``agent``."""
     config = agent.config
     env, algo = config.get("env", ""), str(config.get("algo", "")).upper()
-    hyper = [(f"`{k}`", f"`{fmt(v)}`") for k, v in flatten(config.get("config", {}))]
+    hyper = yaml.safe_dump(config.get("config", {}), sort_keys=False, default_flow_style=None, width=100)
     versions = agent.json("versions.json")
     readme = agent.text("README.md")
     limits = known_limits(readme)
@@ -309,8 +297,8 @@ def model_card(agent: Agent, zoo: Path = ZOO, image_dir: str = "../images/agents
          f"{agent.name}\" --episodes 10\n```\n\n"
          f"Any training run directory works the same way as `--policy sb3:agents/zoo/{agent.name}`.\n",
          "## Environment and algorithm\n\n" + env_section(agent),
-         "## Hyperparameters\n\n`config.yaml` (the resolved training configuration):\n\n"
-         + table(("key", "value"), hyper),
+         "## Hyperparameters\n\nThe resolved training configuration (`config.yaml`'s `config`; the defaults are "
+         "`configs/rl/<algo>.yaml`'s entry for the env):\n\n```yaml\n" + hyper + "```\n",
          "## Training\n\n" + training_section(agent),
          "## Results\n\n" + results_section(agent, zoo),
          f"## Learning curve\n\n![{agent.name} learning curve]({image_dir}/{agent.name}.png)\n\n"
