@@ -4,7 +4,7 @@ no warning), one card per registered env id and per shipped agent, each listed i
 from __future__ import annotations
 
 import importlib.util
-import shutil
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -64,12 +64,11 @@ def test_every_generated_card_is_in_the_nav():
         assert (DOCS / page).is_file(), f"mkdocs.yml's nav names a missing page {page}"
 
 
-@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None or shutil.which("mkdocs") is None,
+@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None,
                     reason="mkdocs is not installed (pip install -e '.[docs]')")
 def test_mkdocs_build_strict(tmp_path):
     done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
-                          cwd=ROOT, capture_output=True, text=True, env={**__import__("os").environ,
-                                                                         "NO_MKDOCS_2_WARNING": "1"})
+                          cwd=ROOT, capture_output=True, text=True, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-4000:]
     site = tmp_path / "site"
     for page in ["envs/index.html", "agents/index.html", "cli/index.html", "api/policy/index.html"]:
