@@ -4,11 +4,18 @@ Importing this package registers the environment ids with Gymnasium; it imports 
 torch nor stable-baselines3. Each id has a native ``vector_entry_point`` so
 ``gym.make_vec(id, num_envs=N)`` returns a :class:`~biped_envs.vector.BipedVectorEnv`
 stepping all N physics states in MuJoCo's native threads.
+
+Before anything imports ``mujoco``, :func:`biped_envs.gl.configure` picks a headless OpenGL platform
+(``MUJOCO_GL=egl``, else ``osmesa``) on Linux without a display where ``MUJOCO_GL`` is unset.
 """
 
 from __future__ import annotations
 
-from gymnasium.envs.registration import register, registry
+from . import gl as _gl
+
+_gl.configure()  # must run before mujoco is imported (MuJoCo reads MUJOCO_GL once, at import)
+
+from gymnasium.envs.registration import register, registry  # noqa: E402
 
 __version__ = "0.1.0"
 

@@ -21,9 +21,17 @@ def unbatch_info(info: dict[str, np.ndarray], row: int) -> dict[str, Any]:
 
 
 class BipedEnv(gym.Env):
-    """A single environment. Construction validates every kwarg (see the task's docstring)."""
+    """A single environment. Construction validates every kwarg (see the task's docstring).
 
-    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 50}
+    Metadata: the class's ``metadata["render_modes"]`` lists every mode the class implements
+    (:data:`~biped_envs.rendering.RENDER_MODES`; ``render_fps`` None: it is the task's control rate); an
+    instance's lists, in the same order, the modes that work in this process
+    (:func:`~biped_envs.rendering.available_render_modes`: ``human`` where a display exists, ``rgb_array``
+    where an offscreen OpenGL platform loads), exactly the modes its construction accepts, and its
+    ``render_fps`` is ``1 / dt``.
+    """
+
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": None}
 
     def __init__(self, task_factory: Callable[..., Task], render_mode: str | None = None,
                  width: int = 640, height: int = 480, render_camera: str | int | None = None,
@@ -31,7 +39,9 @@ class BipedEnv(gym.Env):
         """Render kwargs (see :mod:`biped_envs.rendering`): ``render_mode`` None, ``"rgb_array"`` (frames of
         ``width`` x ``height``) or ``"human"`` (MuJoCo's viewer, drawn on every reset and step; needs a
         display); ``render_camera`` a camera name or id (default ``"track"``); ``render_overlay`` draws the
-        ZMP, the support polygon and the CoM (default: on in human mode, off in rgb_array mode)."""
+        ZMP, the support polygon, the CoM and the pushes (default: on in human mode, off in rgb_array mode).
+        A mode that cannot work here (no display, no offscreen OpenGL platform) raises a one-line
+        RuntimeError."""
         self.task = task_factory(**kwargs)
         self._camera = check_render_args(self.task.model, render_mode, width, height, render_camera)
         self.core = BatchCore(self.task, 1)
@@ -40,7 +50,7 @@ class BipedEnv(gym.Env):
         self.render_mode = render_mode
         self.render_overlay = (render_mode == "human") if render_overlay is None else bool(render_overlay)
         self.metadata = dict(self.metadata, render_fps=int(round(1.0 / self.task.dt)),
-                             render_modes=available_render_modes())  # "human" only where a display exists
+                             render_modes=available_render_modes())  # what works here (see the class doc)
         self._size = (width, height)
         self._renderer: FrameRenderer | None = None
         self._viewer: HumanViewer | None = None
@@ -76,17 +86,18 @@ class BipedEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         """The current state: an RGB frame (height, width, 3) in ``rgb_array`` mode; in ``human`` mode the
         viewer window is updated (and None returned); None without a render mode."""
-        state, sensordata = self.core.sim.state[0], self.core.sim.sensordata[0]
+        sim = self.core.sim
+        state, sensordata, xfrc = sim.state[0], sim.sensordata[0], sim.xfrc[0]
         if self.render_mode == "rgb_array":
             if self._renderer is None:
                 self._renderer = FrameRenderer(self.task, *self._size, self._camera, self.render_overlay)
             self._renderer.overlay = self.render_overlay
-            return self._renderer.frame(state, sensordata)
+            return self._renderer.frame(state, sensordata, xfrc)
         if self.render_mode == "human":
             if self._viewer is None:
                 self._viewer = HumanViewer(self.task, self._camera, self.render_overlay, self.metadata["render_fps"])
             self._viewer.overlay = self.render_overlay
-            self._viewer.show(state, sensordata)
+            self._viewer.show(state, sensordata, xfrc)
         return None
 
     def __getstate__(self) -> dict[str, Any]:

@@ -22,22 +22,35 @@ Overlay (``render_overlay=True``), drawn as decor geoms added to the scene after
 * the ZMP of the task's ``zmp()`` (the centre of pressure of the ground reaction, same paper): a
   green disc with a vertical pin (visible where a foot covers it) inside the support polygon, red outside
   (signed margin < 0), absent while not valid (no load);
-* the CoM (whole model, ``MjData.subtree_com[0]``) with a blue vertical line to its ground projection.
+* the CoM (whole model, ``MjData.subtree_com[0]``) with a blue vertical line to its ground projection;
+* pushes: a magenta arrow for each body with a nonzero applied force (``xfrc_applied``, the world-frame
+  force on the body's CoM during the step just taken: the task's pushes), pointing along the force at the
+  body, its tip where the force's line through the CoM meets the body's surface. Length proportional to the force,
+  :func:`push_arrow_scale` m/N: :data:`PUSH_LENGTH_PER_WEIGHT` m for a force equal to the model's weight
+  (TEO 2.7 mm/N, HOAP-3 17 mm/N, the ankle prototype and the double pendulum in between), so that
+  each robot's usual pushes show at a readable size.
 
 The ZMP and the polygon come from the env's sensordata (the values the task scores), the geometry from
-the env's full physics state copied into a private ``MjData``; rendering never touches the simulation.
+the env's full physics state copied into a private ``MjData`` (the applied forces from the sim's
+``xfrc`` rows); rendering never touches the simulation.
+
+Offscreen quality (:class:`RenderSettings`): :data:`FULL_QUALITY` draws what the model asks for (shadows,
+reflections, 4x multisampling); :data:`FAST_QUALITY` (videos, :mod:`biped_envs.video`) turns off shadows,
+reflections and multisampling, the costs of software (CPU) OpenGL: about 10x faster per frame there.
+Where no OpenGL platform works, creating a renderer raises a one-line :class:`RuntimeError`
+(:mod:`biped_envs.gl`).
 """
 
 from __future__ import annotations
 
-import os
-import sys
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import mujoco
 import numpy as np
 
+from . import gl
 from .physics import sole_corners
 from .tasks.base import Task
 
@@ -49,11 +62,39 @@ SUPPORT_RGBA = np.array([1.0, 0.85, 0.1, 1.0], dtype=np.float32)
 ZMP_INSIDE_RGBA = np.array([0.1, 0.85, 0.2, 1.0], dtype=np.float32)
 ZMP_OUTSIDE_RGBA = np.array([0.95, 0.1, 0.1, 1.0], dtype=np.float32)
 COM_RGBA = np.array([0.15, 0.35, 1.0, 1.0], dtype=np.float32)
+PUSH_RGBA = np.array([0.95, 0.15, 0.85, 1.0], dtype=np.float32)
 FLOOR_LIFT = 0.003      # m above the sole plane, so that overlay geoms are not hidden by the floor
 EDGE_WIDTH = 0.006      # m, support-polygon edge capsule radius
 ZMP_RADIUS = 0.025      # m
 COM_RADIUS = 0.02       # m
 ZMP_PIN = 0.15          # m, height of the vertical pin on the ZMP disc
+PUSH_LENGTH_PER_WEIGHT = 1.5  # m of push arrow for a force equal to the model's weight (see push_arrow_scale)
+PUSH_MIN_FORCE = 1e-9   # N; smaller applied forces draw no arrow
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """What an offscreen renderer draws: the scene's render flags, and the offscreen buffer's multisampling
+    and shadow-map size (fixed when the GL context is made; None keeps the model's ``<visual><quality>``)."""
+
+    shadows: bool = True
+    reflections: bool = True
+    skybox: bool = True
+    haze: bool = True
+    offsamples: int | None = None
+    shadowsize: int | None = None
+
+    def flags(self) -> dict[int, bool]:
+        """``mjtRndFlag`` -> on/off for ``MjvScene.flags``."""
+        f = mujoco.mjtRndFlag
+        return {f.mjRND_SHADOW: self.shadows, f.mjRND_REFLECTION: self.reflections,
+                f.mjRND_SKYBOX: self.skybox, f.mjRND_HAZE: self.haze}
+
+
+#: the model's own look (shadows, reflections, its multisampling): ``render_mode="rgb_array"``, snapshots
+FULL_QUALITY = RenderSettings()
+#: videos: no shadows, reflections or multisampling (the costs of CPU OpenGL), sky and haze kept (cheap)
+FAST_QUALITY = RenderSettings(shadows=False, reflections=False, offsamples=0, shadowsize=0)
 
 
 def resolve_camera(model: mujoco.MjModel, camera: str | int | None) -> int:
@@ -92,6 +133,18 @@ def check_render_args(model: mujoco.MjModel, render_mode: str | None, width: int
     """
     if render_mode not in (None,) + tuple(allowed_modes):
         raise ValueError(f"render_mode={render_mode!r} is not allowed; choose None or one of {list(allowed_modes)}")
+    check_frame_size(model, width, height)
+    camera_id = resolve_camera(model, camera)
+    if render_mode == "human":
+        check_display()
+    elif render_mode == "rgb_array":
+        gl.check_offscreen()
+    return camera_id
+
+
+def check_frame_size(model: mujoco.MjModel, width: int, height: int) -> None:
+    """Raise unless ``width`` x ``height`` are integers in 1..the model's offscreen buffer
+    (``<visual><global offwidth offheight>``)."""
     limits = {"width": model.vis.global_.offwidth, "height": model.vis.global_.offheight}
     for name, value in (("width", width), ("height", height)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
@@ -99,19 +152,18 @@ def check_render_args(model: mujoco.MjModel, render_mode: str | None, width: int
         if not 1 <= value <= limits[name]:
             raise ValueError(f"{name}={value} is not allowed; choose 1 to {limits[name]} pixels "
                              f"(the model's offscreen buffer)")
-    if render_mode == "human":
-        check_display()
-    return resolve_camera(model, camera)
 
 
 def display_available() -> bool:
     """Whether a window can be opened (on Linux: DISPLAY or WAYLAND_DISPLAY is set)."""
-    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return gl.has_display()
 
 
-def available_render_modes() -> list[str]:
-    """The render modes this process can use: ``rgb_array`` always, ``human`` where a display exists."""
-    return ["rgb_array", "human"] if display_available() else ["rgb_array"]
+def available_render_modes(allowed: tuple[str, ...] = RENDER_MODES) -> list[str]:
+    """The modes of ``allowed`` (in its order) this process can render: ``human`` where a display exists,
+    ``rgb_array`` where an offscreen OpenGL platform loads (:func:`biped_envs.gl.offscreen_problem`)."""
+    works = {"human": display_available(), "rgb_array": gl.offscreen_problem() is None}
+    return [mode for mode in allowed if works[mode]]
 
 
 def check_display() -> None:
@@ -123,10 +175,11 @@ def check_display() -> None:
 
 
 def overlay_values(task: Task, data: mujoco.MjData, sensordata: np.ndarray) -> dict[str, Any]:
-    """ZMP (2,), its validity and margin, the support polygon (K, 2), its height, and the CoM (3,).
+    """ZMP (2,), its validity and margin, the support polygon (K, 2), its height, the CoM (3,) and the
+    push arrows (:func:`push_arrows`: ``push_tail``, ``push_tip``, ``push_force``, each (P, 3)).
 
     ``sensordata`` is one row (nsensordata,) of the env's sensors; ``data`` holds the same state after
-    ``mj_forward`` (for the sole poses of tasks without ``readouts``).
+    ``mj_forward`` (for the sole poses of tasks without ``readouts``) and the step's ``xfrc_applied``.
     """
     rows = np.asarray(sensordata, dtype=float)[None]
     feet = task.spec.feet
@@ -146,7 +199,32 @@ def overlay_values(task: Task, data: mujoco.MjData, sensordata: np.ndarray) -> d
         polygon = corners[0] if len(corners) == 1 else np.concatenate(corners)
     return {"zmp": np.asarray(zmp, dtype=float), "zmp_valid": valid, "zmp_margin": margin,
             "support_polygon": np.asarray(polygon, dtype=float), "floor_z": sole_z,
-            "com": data.subtree_com[0].copy()}
+            "com": data.subtree_com[0].copy(), **push_arrows(task.model, data)}
+
+
+def push_arrow_scale(model: mujoco.MjModel) -> float:
+    """Push-arrow length per force, m/N: :data:`PUSH_LENGTH_PER_WEIGHT` / (model mass x |gravity|)."""
+    gravity = float(np.linalg.norm(model.opt.gravity)) or 9.81
+    return PUSH_LENGTH_PER_WEIGHT / (float(model.body_subtreemass[0]) * gravity)
+
+
+def push_arrows(model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, np.ndarray]:
+    """One arrow per body with a nonzero applied force (``data.xfrc_applied[:, :3]``, world frame, on the
+    body's CoM): ``push_force`` (P, 3) N, and ``push_tail`` / ``push_tip`` (P, 3) m. The arrow points along
+    the force at the body: its tip where the force's line through the CoM enters the body's visible geoms
+    (:func:`_entry_point`), its length the force times :func:`push_arrow_scale`."""
+    force = data.xfrc_applied[:, :3]
+    bodies = np.flatnonzero(np.linalg.norm(force, axis=1) > PUSH_MIN_FORCE)
+    scale = push_arrow_scale(model) if bodies.size else 0.0
+    tails, tips = [], []
+    for b in bodies:
+        f = force[b]
+        tip = _entry_point(model, data, int(b), f / np.linalg.norm(f))
+        tips.append(tip)
+        tails.append(tip - scale * f)
+    shape = (len(bodies), 3)
+    return {"push_force": force[bodies].copy().reshape(shape), "push_tail": np.asarray(tails).reshape(shape),
+            "push_tip": np.asarray(tips).reshape(shape)}
 
 
 def _add_geom(scene: mujoco.MjvScene) -> mujoco.MjvGeom | None:
@@ -177,6 +255,34 @@ def _marker(scene: mujoco.MjvScene, kind: int, size: tuple[float, float, float],
     geom.category = mujoco.mjtCatBit.mjCAT_DECOR
 
 
+_RAY_TYPES = {int(t) for t in (mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                mujoco.mjtGeom.mjGEOM_ELLIPSOID, mujoco.mjtGeom.mjGEOM_CYLINDER,
+                                mujoco.mjtGeom.mjGEOM_BOX)}
+
+
+def _entry_point(model: mujoco.MjModel, data: mujoco.MjData, body: int, direction: np.ndarray) -> np.ndarray:
+    """Where the line through ``body``'s CoM along the unit ``direction``, coming from behind (-direction),
+    first meets one of the body's visible primitive geoms (groups 0-2); the CoM where it meets none."""
+    centre = data.xipos[body]
+    geoms = [g for g in np.flatnonzero((model.geom_bodyid == body) & (model.geom_group <= 2))
+             if int(model.geom_type[g]) in _RAY_TYPES]
+    far = sum(float(np.linalg.norm(data.geom_xpos[g] - centre) + model.geom_rbound[g]) for g in geoms) + 1.0
+    start = centre - far * direction
+    hits = [mujoco.mju_rayGeom(data.geom_xpos[g], data.geom_xmat[g], model.geom_size[g], start, direction,
+                               int(model.geom_type[g])) for g in geoms]
+    hits = [x for x in hits if x >= 0.0]
+    return start + min(hits) * direction if hits else centre.copy()
+
+
+def _arrow(scene: mujoco.MjvScene, width: float, tail: np.ndarray, tip: np.ndarray, rgba: np.ndarray) -> None:
+    """An arrow drawn from ``tail`` to ``tip``. MuJoCo's renderer draws an ``mjGEOM_ARROW`` over half its
+    ``size[2]`` (render_gl3.c: a cylinder of size[2]/3, a cone of size[2]/6), the connector's length:
+    the connector goes to twice the tip."""
+    tail = np.asarray(tail, dtype=float)
+    _connector(scene, mujoco.mjtGeom.mjGEOM_ARROW, width, tail, tail + 2.0 * (np.asarray(tip, dtype=float) - tail),
+               rgba)
+
+
 def draw_overlay(scene: mujoco.MjvScene, values: dict[str, Any]) -> None:
     """Append the support polygon, ZMP and CoM geoms of :func:`overlay_values` to ``scene``."""
     z = values["floor_z"] + FLOOR_LIFT
@@ -195,25 +301,64 @@ def draw_overlay(scene: mujoco.MjvScene, values: dict[str, Any]) -> None:
     _marker(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (COM_RADIUS,) * 3, com, COM_RGBA)
     _connector(scene, mujoco.mjtGeom.mjGEOM_LINE, 2.0, com, np.r_[com[:2], z], COM_RGBA)
     _marker(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (0.5 * COM_RADIUS,) * 3, np.r_[com[:2], z], COM_RGBA)
+    for tail, tip in zip(values.get("push_tail", ()), values.get("push_tip", ())):
+        width = float(np.clip(0.06 * np.linalg.norm(tip - tail), 0.006, 0.025))
+        _arrow(scene, width, tail, tip, PUSH_RGBA)
 
 
-def _load_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> None:
+def _load_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray,
+                xfrc: np.ndarray | None = None) -> None:
+    """``data`` := the full physics ``state`` after ``mj_forward``, with the applied wrenches ``xfrc``
+    (nbody, 6) (zero where None)."""
     mujoco.mj_setState(model, data, np.asarray(state, dtype=float), mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    if xfrc is None:
+        data.xfrc_applied[:] = 0.0
+    else:
+        data.xfrc_applied[:] = np.asarray(xfrc, dtype=float).reshape(model.nbody, 6)
     mujoco.mj_forward(model, data)
 
 
-class FrameRenderer:
-    """Offscreen RGB frames of a task's state (``render_mode="rgb_array"``)."""
+def offscreen_renderer(model: mujoco.MjModel, width: int, height: int,
+                       settings: RenderSettings = FULL_QUALITY) -> mujoco.Renderer:
+    """A :class:`mujoco.Renderer` drawing with ``settings``.
 
-    def __init__(self, task: Task, width: int, height: int, camera: int, overlay: bool):
+    Raises:
+        RuntimeError: one line saying what to set or install, where no OpenGL context can be made
+            (:mod:`biped_envs.gl`).
+    """
+    gl.check_offscreen()
+    quality = model.vis.quality
+    saved = (quality.offsamples, quality.shadowsize)
+    try:  # the context reads these once, when it is made; the model keeps its own values
+        if settings.offsamples is not None:
+            quality.offsamples = settings.offsamples
+        if settings.shadowsize is not None:
+            quality.shadowsize = settings.shadowsize
+        renderer = mujoco.Renderer(model, width=width, height=height)
+    except Exception as exc:  # a platform that loads but makes no context: EGL without a device, ...
+        raise gl.context_error(exc) from exc
+    finally:
+        quality.offsamples, quality.shadowsize = saved
+    for flag, on in settings.flags().items():
+        renderer.scene.flags[flag] = on
+    return renderer
+
+
+class FrameRenderer:
+    """Offscreen RGB frames of a task's state (``render_mode="rgb_array"``, videos), drawn with
+    ``settings`` (default :data:`FULL_QUALITY`)."""
+
+    def __init__(self, task: Task, width: int, height: int, camera: int, overlay: bool,
+                 settings: RenderSettings = FULL_QUALITY):
         self.task, self.camera, self.overlay = task, camera, overlay
-        self._renderer = mujoco.Renderer(task.model, width=width, height=height)
+        self._renderer = offscreen_renderer(task.model, width, height, settings)
         self._data = mujoco.MjData(task.model)
 
-    def frame(self, state: np.ndarray, sensordata: np.ndarray) -> np.ndarray:
-        """(height, width, 3) uint8 image of ``state`` (full physics state) from the chosen camera."""
+    def frame(self, state: np.ndarray, sensordata: np.ndarray, xfrc: np.ndarray | None = None) -> np.ndarray:
+        """(height, width, 3) uint8 image of ``state`` (full physics state) from the chosen camera; the
+        overlay draws the applied forces ``xfrc`` ((nbody, 6), the sim row's ``xfrc``) as push arrows."""
         model, data = self.task.model, self._data
-        _load_state(model, data, state)
+        _load_state(model, data, state, xfrc)
         self._renderer.update_scene(data, camera=self.camera)
         if self.overlay:
             draw_overlay(self._renderer.scene, overlay_values(self.task, data, sensordata))
@@ -243,12 +388,13 @@ class HumanViewer:
     def is_running(self) -> bool:
         return self._viewer is not None and self._viewer.is_running()
 
-    def show(self, state: np.ndarray, sensordata: np.ndarray) -> None:
-        """Draw ``state``; waits so that successive calls are at least one control period apart."""
+    def show(self, state: np.ndarray, sensordata: np.ndarray, xfrc: np.ndarray | None = None) -> None:
+        """Draw ``state`` (push arrows from ``xfrc``, as :meth:`FrameRenderer.frame`); waits so that
+        successive calls are at least one control period apart."""
         if not self.is_running:
             return
         with self._viewer.lock():
-            _load_state(self.task.model, self._data, state)
+            _load_state(self.task.model, self._data, state, xfrc)
             scene = self._viewer.user_scn
             scene.ngeom = 0
             if self.overlay:
