@@ -26,7 +26,7 @@ acceleration, seen as a jump of the simulation clock) terminates the row with
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -110,28 +110,20 @@ class BatchCore:
         return info
 
     def check_action(self, action: np.ndarray) -> np.ndarray:
-        """Validate a (N, nu) action batch; return it as float64 clipped to [-1, 1]. Raise on
-        wrong shape or non-finite values. One reduction decides finiteness: a sum of finite values
-        is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs. With
-        :data:`biped_envs.kernels.AVAILABLE`, float32/float64 actions are checked and clipped in one
-        compiled pass (the same values)."""
+        """Validate a (N, nu) action batch; return it as a fresh float64 array clipped to [-1, 1]. Raise on
+        wrong shape or non-finite values (:func:`clip_action`)."""
         action = np.asarray(action)
         if action.shape != (self.num_envs, self.nu):
             raise ValueError(f"action has shape {action.shape}; expected {(self.num_envs, self.nu)} "
                              f"(num_envs, action dim) in [-1, 1]")
-        kind = action.dtype.kind
-        if kind not in "fiu":
+        if action.dtype.kind not in "fiu":
             raise TypeError(f"action dtype {action.dtype} is not a real number type")
-        if kernels.AVAILABLE and kind == "f" and action.dtype.itemsize in (4, 8):
-            clipped, finite = kernels.clip_action(action)
-            if finite:
-                return clipped
-        if kind == "f" and not math.isfinite(action.sum()) and not np.isfinite(action).all():
+        clipped, finite = GUARDS.clip_action(action)
+        if not finite:
             bad = np.argwhere(~np.isfinite(action))[0]
             raise ValueError(f"action contains NaN or inf (env {bad[0]}, component {bad[1]}: "
                              f"{action[tuple(bad)]}); actions must be finite, in [-1, 1]")
-        clipped = np.minimum(action, 1.0, dtype=np.float64)   # a fresh array: callers may keep it
-        return np.maximum(clipped, -1.0, out=clipped)
+        return clipped
 
     def step(self, action: np.ndarray, active: np.ndarray | None = None) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
@@ -146,11 +138,8 @@ class BatchCore:
             sim.step(ctrl)
         else:   # servo targets interpolated from the previous step's (before prev_ctrl takes this one's)
             sim.step(ctrl, st.prev_ctrl, task.ramped_actuators)
-        if kernels.AVAILABLE:
-            t = kernels.tick(st.step, self.task.dt)
-        else:
-            st.step += 1
-            t = self.time()
+        st.step += 1
+        t = self.time()
         sensordata = sim.sensordata
         error = self._diverged(t)
         any_error = bool(error.any())
@@ -171,14 +160,10 @@ class BatchCore:
                 if key.startswith("reward/"):
                     info[key] = np.where(error, 0.0, info[key])
             terminated = terminated | error
-        if kernels.AVAILABLE and ctrl.dtype == np.float64 and terminated.dtype == np.bool_:
-            truncated = kernels.finish_step(st.step, task.max_steps, terminated, st.prev_action, action,
-                                            st.prev_ctrl, ctrl, self.obs, obs)
-        else:
-            st.prev_action[:] = action
-            st.prev_ctrl[:] = ctrl
-            truncated = (self.steps >= task.max_steps) & ~terminated
-            self.obs[:] = obs
+        st.prev_action[:] = action
+        st.prev_ctrl[:] = ctrl
+        truncated = (self.steps >= task.max_steps) & ~terminated
+        self.obs[:] = obs
         info["physics_error"] = error
         info["speed_saturated"] = saturated
         info["push_active"] = st.push_active.copy()
@@ -186,22 +171,96 @@ class BatchCore:
         return obs, reward, terminated, truncated, info
 
     def _diverged(self, t: np.ndarray) -> np.ndarray:
-        """Rows whose state or sensors are non-finite, whose clock jumped (MuJoCo's reset after a
-        bad acceleration) or whose speed exceeds :data:`MAX_JOINT_SPEED`. Finiteness is read from
-        row sums (NaN and inf propagate), with the exact test only for rows whose sum is not finite; with
-        :data:`biped_envs.kernels.AVAILABLE` the same test entry by entry in one compiled pass."""
+        """Rows whose state or sensors are non-finite, whose clock is off t (MuJoCo's reset after a bad
+        acceleration) or whose speed exceeds :data:`MAX_JOINT_SPEED` (:func:`diverged_rows`)."""
         sim = self.sim
-        state, sensordata = sim.state, sim.sensordata
-        if kernels.AVAILABLE:
-            qv = sim.qvel_slice
-            return kernels.diverged(state, sensordata, t, 0.5 * self._timestep, qv.start, qv.stop, MAX_JOINT_SPEED)
-        finite = np.isfinite(state.sum(axis=1) + sensordata.sum(axis=1))
-        if not finite.all():   # a non-finite entry, or an overflowing sum of finite ones
-            finite = np.isfinite(state).all(axis=1) & np.isfinite(sensordata).all(axis=1)
-        ok = finite & (np.abs(state[:, 0] - t) < 0.5 * self._timestep)
-        ok &= np.abs(sim.qvel()).max(axis=1) < MAX_JOINT_SPEED    # False for NaN too
-        return ~ok
+        qv = sim.qvel_slice
+        return GUARDS.diverged_rows(sim.state, sim.sensordata, t, 0.5 * self._timestep, qv.start, qv.stop,
+                                    MAX_JOINT_SPEED)
 
     def close(self) -> None:
         self.sim.close()
         self.task.close()
+
+
+# ------------------------------------------------------------------------------------------ per-step guards
+def clip_action(action: np.ndarray) -> tuple[np.ndarray, bool]:
+    """(a fresh float64 copy of the real (N, nu) ``action`` clipped to [-1, 1]: ``minimum(., 1)`` then
+    ``maximum(., -1)``, whether every entry is finite). One reduction decides finiteness: a sum of finite
+    values is finite unless it overflows, and only then (or for a real NaN/inf) the exact check runs."""
+    finite = action.dtype.kind != "f" or math.isfinite(action.sum()) or bool(np.isfinite(action).all())
+    clipped = np.minimum(action, 1.0, dtype=np.float64)
+    return np.maximum(clipped, -1.0, out=clipped), finite
+
+
+def diverged_rows(state: np.ndarray, sensordata: np.ndarray, t: np.ndarray, max_clock_error: float,
+                  qvel_start: int, qvel_stop: int, max_speed: float) -> np.ndarray:
+    """Rows (N,) whose ``state`` or ``sensordata`` hold a non-finite value, whose clock ``state[:, 0]`` is off
+    t by ``max_clock_error`` or more, or whose joint speed (``state[:, qvel_start:qvel_stop]``) reaches
+    ``max_speed`` or is NaN. Finiteness is read from row sums (NaN and inf propagate), with the exact test
+    only where a sum is not finite (a non-finite entry, or an overflowing sum of finite ones)."""
+    finite = np.isfinite(state.sum(axis=1) + sensordata.sum(axis=1))
+    if not finite.all():
+        finite = np.isfinite(state).all(axis=1) & np.isfinite(sensordata).all(axis=1)
+    ok = finite & (np.abs(state[:, 0] - t) < max_clock_error)
+    ok &= np.abs(state[:, qvel_start:qvel_stop]).max(axis=1) < max_speed    # False for NaN too
+    return ~ok
+
+
+@kernels.jit
+def _clip_compiled(action: np.ndarray) -> tuple[np.ndarray, bool]:
+    """:func:`clip_action` of a float32/float64 action in one compiled pass (the same values)."""
+    n, m = action.shape
+    out = np.empty((n, m))
+    finite = True
+    for i in range(n):
+        for j in range(m):
+            a = np.float64(action[i, j])
+            if not math.isfinite(a):
+                finite = False
+            out[i, j] = kernels.maximum(kernels.minimum(a, 1.0), -1.0)
+    return out, finite
+
+
+@kernels.jit
+def _diverged_compiled(state: np.ndarray, sensordata: np.ndarray, t: np.ndarray, max_clock_error: float,
+                       qvel_start: int, qvel_stop: int, max_speed: float) -> np.ndarray:
+    """:func:`diverged_rows` entry by entry in one compiled pass (the same rows)."""
+    n = state.shape[0]
+    out = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        bad = not abs(state[i, 0] - t[i]) < max_clock_error
+        for j in range(state.shape[1]):
+            if not math.isfinite(state[i, j]):
+                bad = True
+        for j in range(sensordata.shape[1]):
+            if not math.isfinite(sensordata[i, j]):
+                bad = True
+        for j in range(qvel_start, qvel_stop):
+            if not abs(state[i, j]) < max_speed:
+                bad = True
+        out[i] = bad
+    return out
+
+
+def _clip_action_compiled(action: np.ndarray) -> tuple[np.ndarray, bool]:
+    """:func:`clip_action`, compiled for float32/float64 actions (integer ones take the NumPy path)."""
+    if action.dtype == np.float64 or action.dtype == np.float32:
+        return _clip_compiled(action)
+    return clip_action(action)
+
+
+class Guards(NamedTuple):
+    """The per-step guards of :meth:`BatchCore.step`: the action clip and the divergence test."""
+
+    clip_action: Callable[[np.ndarray], tuple[np.ndarray, bool]]
+    diverged_rows: Callable[..., np.ndarray]
+
+
+#: the NumPy guards (the reference)
+NUMPY_GUARDS = Guards(clip_action, diverged_rows)
+#: their compiled twins: the same results in one pass each, ~4 and ~11 us less per step at N = 1 (a pendulum
+#: step with the compiled task kernel is ~110 us; measured for issue 18)
+COMPILED_GUARDS = Guards(_clip_action_compiled, _diverged_compiled)
+#: the guards the core runs: the core's one choice between compiled and NumPy code
+GUARDS: Guards = COMPILED_GUARDS if kernels.AVAILABLE else NUMPY_GUARDS

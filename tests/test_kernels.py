@@ -1,4 +1,7 @@
-"""The compiled per-step kernels (:mod:`biped_envs.kernels`) against the NumPy implementations they replace.
+"""The compiled per-step kernels against the NumPy implementations they twin: the tasks' steps
+(:mod:`biped_envs.tasks.pendulum_kernel`, :mod:`biped_envs.tasks.teo_balance_kernel`, the knee-bend reference of
+:mod:`biped_envs.tasks.teo_squat`), the core's guards (:data:`biped_envs.core.GUARDS`) and the leg IK
+(:func:`biped_envs.kernels.leg_ik`).
 
 Two envs with the same seed and actions, one stepping through the kernel, one through the tasks' NumPy
 code (the fallback without numba): observations, ZMPs, support counts and terminations must agree bit for
@@ -13,8 +16,10 @@ import numpy as np
 import pytest
 
 import biped_envs  # noqa: F401
+from biped_envs import core as core_module
 from biped_envs import kernels
-from biped_envs.core import MAX_JOINT_SPEED, BatchCore
+from biped_envs.core import COMPILED_GUARDS, MAX_JOINT_SPEED, NUMPY_GUARDS, BatchCore
+from biped_envs.tasks import pendulum, pendulum_kernel, teo_balance, teo_balance_kernel
 
 pytestmark = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not installed (the 'fast' extra)")
 
@@ -84,7 +89,7 @@ def test_diverged_kernel_equals_numpy_test(monkeypatch):
     sim.state[5, qv.start + 1] = -2 * MAX_JOINT_SPEED
     sim.sensordata[6, :2] = (1e308, 1e308)       # finite entries whose sum overflows: not diverged
     compiled = core._diverged(t)
-    monkeypatch.setattr(kernels, "AVAILABLE", False)
+    monkeypatch.setattr(core_module, "GUARDS", NUMPY_GUARDS)
     plain = core._diverged(t)
     assert plain.tolist() == [False, True, True, True, True, True, False, False]
     assert compiled.tolist() == plain.tolist()
@@ -99,17 +104,43 @@ def test_clip_action_kernel_equals_numpy_clip(dtype, monkeypatch):
     core: BatchCore = env.unwrapped.core
     action = np.random.default_rng(2).normal(scale=1.5, size=(4, core.nu)).astype(dtype)
     action[0, 0], action[1, 0] = 1.0, -1.0
+    assert core_module.GUARDS is COMPILED_GUARDS
     compiled = core.check_action(action)
     assert compiled.dtype == np.float64 and not np.shares_memory(compiled, action)
-    monkeypatch.setattr(kernels, "AVAILABLE", False)
+    monkeypatch.setattr(core_module, "GUARDS", NUMPY_GUARDS)
     plain = core.check_action(action)
     assert compiled.tobytes() == plain.tobytes()
     assert compiled.min() == -1.0 and compiled.max() == 1.0
-    monkeypatch.setattr(kernels, "AVAILABLE", True)
     action[2, 1] = np.nan
-    with pytest.raises(ValueError, match=r"NaN or inf \(env 2, component 1"):
-        core.check_action(action)
+    for guards in (COMPILED_GUARDS, NUMPY_GUARDS):
+        monkeypatch.setattr(core_module, "GUARDS", guards)
+        with pytest.raises(ValueError, match=r"NaN or inf \(env 2, component 1"):
+            core.check_action(action)
     env.close()
+
+
+def test_kernel_terms_are_the_tasks_reward_terms():
+    """The kernels' named reward terms are the tasks' (TEO: all of them, in summation order; the pendulum: the
+    terms it computes, in the tasks' order), and their named records carry every term's weight and output."""
+    assert teo_balance_kernel.TERMS == teo_balance.REWARD_TERMS
+    assert [t for t in pendulum.REWARD_ORDER if t in pendulum_kernel.TERMS] == list(pendulum_kernel.TERMS)
+    for module, out in ((teo_balance_kernel, teo_balance_kernel.OUTPUTS), (pendulum_kernel, pendulum_kernel.outputs_dtype(2))):
+        assert {f"w_{t}" for t in module.TERMS} <= set(module.CONSTANTS.names)
+        assert {f"reward_{t}" for t in module.TERMS} | set(module.READOUTS) <= set(out.names)
+
+
+def test_kernel_records_reject_missing_and_unknown_fields():
+    with pytest.raises(ValueError, match=r"missing \['torque'.*unknown \['tork'\]"):
+        pendulum_kernel.columns(force=1, tork=2, point=3, sole_pos=4, sole_x=5, sole_z=6)
+
+
+def test_squat_reference_kernel_equals_numpy_reference():
+    from biped_envs.tasks.teo_squat import knee_bend_reference, knee_bend_reference_compiled
+
+    t = np.linspace(-0.5, 9.0, 1001)
+    times = 0.2 + 1.9 * np.arange(4.0)
+    for a, b in zip(knee_bend_reference_compiled(t, 0.8, 0.025, times, 1.6), knee_bend_reference(t, 0.8, 0.025, times, 1.6)):
+        assert a.tobytes() == b.tobytes()
 
 
 def _random_rotations(rng: np.random.Generator, n: int) -> np.ndarray:
@@ -135,7 +166,9 @@ def test_leg_ik_kernel_equals_numpy_leg_ik(robot):
     ``acos`` near full stretch (the scalar :func:`leg_ik` and the NumPy batch differ by as much), while both
     return the drawn angles. A row's bits do not depend on the batch size, and an unreachable row gives the same
     error on both paths."""
-    from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_fk_batch, leg_ik_batch, teo_leg_geometry
+    from biped_envs.robots.hoap3 import hoap3_leg_geometry
+    from biped_envs.robots.leg_ik import leg_fk_batch, leg_ik_batch
+    from biped_envs.robots.teo import teo_leg_geometry
 
     make = teo_leg_geometry if robot == "teo" else hoap3_leg_geometry
     rng = np.random.default_rng(3)

@@ -40,13 +40,13 @@ import numpy as np
 from gymnasium import spaces
 
 from .. import kernels, physics, rewards
-from ..config import ConfigError
+from ..config import ConfigError, load_settings
 from ..pushes import PushGenerator, check_push_schedule
 from ..references import NEVER, Schedule, interleave_joints, random_setpoints, thesis_step_setpoints
 from ..robots.spec import RobotSpec
 from ..validation import check_bool, check_choice, check_kwargs, check_real
+from . import pendulum_kernel
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
-from ..config import load_settings
 from .settings import TaskSettings
 from .state import EpisodeState
 
@@ -144,25 +144,32 @@ class PendulumTask(Task):
         self.push_body = model.body(push_body).id
         self.pusher = PushGenerator(self.settings.push, self.push_body, self.pushes_enabled, self.dt,
                                     self.push_schedule, sagittal=platform.sagittal)
-        #: fuse reference, observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`)
-        #: (the kernel computes the five terms of kernels.PENDULUM_TERMS: with the capture-point margin or the
-        #: potential-based shaping weighted, the NumPy path runs)
+        #: fuse reference, observation and evaluation in the compiled step (:mod:`.pendulum_kernel`), which
+        #: computes the terms of ``pendulum_kernel.TERMS``: with the capture-point margin or the potential-based
+        #: shaping weighted, the NumPy path runs
         self.use_kernel = kernels.AVAILABLE and all(
-            self.weights.get(k, 0.0) == 0.0 for k in set(self.weights) - set(kernels.PENDULUM_TERMS))
-        self._no_decay = np.zeros((1, 1))
+            self.weights.get(k, 0.0) == 0.0 for k in set(self.weights) - set(pendulum_kernel.TERMS))
+        self._init_kernel_inputs()
+
+    def _init_kernel_inputs(self) -> None:
+        """The named inputs of :func:`pendulum_kernel.pendulum_step`: sensordata columns and constants."""
         scales = self.settings.reward_scales
         if self.free_foot:
             c = self._contact.start
-            cols = (c + 1, c + 4, c + 7)
+            force, torque, point = c + 1, c + 4, c + 7
         else:
-            cols = (self._plate_f.start, self._plate_t.start, 0)
-        cols += (self._sole_pos.start, self._sole_x.start, self._sole_z.start)
-        self._kernel_args = (
-            self.free_foot, np.array(cols, dtype=np.int64),
-            np.zeros(3) if self._fixed_sole is None else self._fixed_sole, float(self.min_fz),
-            0.5 * float(self.foot.length), 0.5 * float(self.foot.width), math.radians(scales["tracking_deg"]),
-            float(scales["zmp_margin"]), np.array([self.weights[k] for k in kernels.PENDULUM_TERMS], dtype=np.float64),
-            math.cos(math.radians(self.settings.foot_tip_deg)), float(physics.NO_SUPPORT_MARGIN))
+            force, torque, point = self._plate_f.start, self._plate_t.start, 0
+        self._kernel_cols = pendulum_kernel.columns(
+            force=force, torque=torque, point=point, sole_pos=self._sole_pos.start, sole_x=self._sole_x.start,
+            sole_z=self._sole_z.start)
+        self._kernel_consts = pendulum_kernel.constants(
+            free_foot=self.free_foot, fixed_sole=np.zeros(3) if self._fixed_sole is None else self._fixed_sole,
+            min_fz=self.min_fz, half_length=0.5 * float(self.foot.length), half_width=0.5 * float(self.foot.width),
+            tracking_scale=math.radians(scales["tracking_deg"]), margin_scale=scales["zmp_margin"],
+            cos_tip=math.cos(math.radians(self.settings.foot_tip_deg)), no_support=physics.NO_SUPPORT_MARGIN,
+            **{f"w_{term}": self.weights[term] for term in pendulum_kernel.TERMS})
+        self._kernel_out = pendulum_kernel.outputs_dtype(self.njoints)
+        self._no_decay = np.zeros((1, 1))
 
     # ----------------------------------------------------------------- batch
     def new_reference(self, n: int) -> Schedule:
@@ -297,40 +304,41 @@ class PendulumTask(Task):
     # ------------------------------------------------------------ evaluation
     def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """:meth:`Task.outputs`; with :attr:`use_kernel`, one pass of :func:`biped_envs.kernels.pendulum_step`
-        over the rows (same quantities as :meth:`reference`, :meth:`evaluate`, :meth:`observe`; equal to
-        them bit for bit in the observation, the ZMP and the terminations; the reward terms behind
-        ``exp``/``expm1`` and the free foot's margin (``atan2``) to within an ulp of those functions)."""
+        """:meth:`Task.outputs`; with :attr:`use_kernel`, one pass of :func:`pendulum_kernel.pendulum_step` over
+        the rows (same quantities as :meth:`reference`, :meth:`evaluate`, :meth:`observe`; equal to them bit
+        for bit in the observation, the ZMP and the terminations; the reward terms behind ``exp``/``expm1``
+        and the free foot's margin (``atan2``) to within an ulp of those functions)."""
         if not self.use_kernel:
             return super().outputs(sensordata, action, state, t)
         sched = state.reference
         if sched.transition == "filtered":
-            transition, decay = kernels.FILTERED, sched.decay(t)
+            transition, decay = pendulum_kernel.FILTERED, sched.decay(t)
         else:
-            transition, decay = kernels.MIN_JERK, self._no_decay
-        obs, f, b = kernels.pendulum_step(sensordata, action, t, self._qqd_idx, sched.r0, sched.times,
-                                          sched.deltas, transition, float(sched.rate), NEVER, decay,
-                                          *self._kernel_args)
-        nj = self.njoints
-        valid, tipping = b[:, 0], b[:, 1]
-        margin = f[:, 2]
-        info = {"zmp": f[:, 0:2], "zmp_valid": valid, "zmp_margin": margin, "tracking_error": f[:, 4:4 + nj],
-                "foot_tipping": tipping, "normal_force": f[:, 3]}
-        terminated = np.zeros(obs.shape[0], dtype=bool)
+            transition, decay = pendulum_kernel.MIN_JERK, self._no_decay
+        n, nj = sensordata.shape[0], self.njoints
+        obs = np.empty((n, 5 * nj))
+        out = np.empty(n, dtype=self._kernel_out)
+        pendulum_kernel.pendulum_step(sensordata, action, t, self._qqd_idx, sched.r0, sched.times, sched.deltas,
+                                      transition, float(sched.rate), NEVER, decay, self._kernel_cols,
+                                      self._kernel_consts, obs, out)
+        info = {name: out[name] for name in pendulum_kernel.READOUTS}
+        terminated = np.zeros(n, dtype=bool)
         if self.task == "balance":
-            absolute = obs[:, :nj] @ self.platform.to_absolute.T
-            fallen = np.any(np.abs(absolute) > math.radians(self.settings.fall_deg), axis=1)
+            fallen = self.fallen(obs[:, :nj])
             terminated |= fallen
             info["fallen"] = fallen
         if self.free_foot:
-            tipped = b[:, 2]
+            tipped = out["foot_tipped"]
             terminated |= tipped
             info["foot_tipped"] = tipped
-        base = 4 + nj
         for name in REWARD_ORDER:  # the terms the kernel leaves out have weight 0 here (use_kernel)
-            k = kernels.PENDULUM_TERMS.index(name) if name in kernels.PENDULUM_TERMS else -1
-            info[f"reward/{name}"] = f[:, base + k] if k >= 0 else np.zeros(obs.shape[0])
-        return obs, f[:, base + 5], terminated, info
+            info[f"reward/{name}"] = out[f"reward_{name}"] if name in pendulum_kernel.TERMS else np.zeros(n)
+        return obs, out["reward"], terminated, info
+
+    def fallen(self, q: np.ndarray) -> np.ndarray:
+        """Rows (N,) whose absolute link angles (from the joint angles q (N, J)) pass ``fall_deg``."""
+        absolute = q @ self.platform.to_absolute.T
+        return np.any(np.abs(absolute) > math.radians(self.settings.fall_deg), axis=1)
 
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: tuple[np.ndarray, ...],
                  state: EpisodeState) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
@@ -346,8 +354,7 @@ class PendulumTask(Task):
         info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin, "tracking_error": err,
                 "foot_tipping": margin < 0.0, "normal_force": fz}
         if self.task == "balance":
-            absolute = q @ self.platform.to_absolute.T
-            fallen = np.any(np.abs(absolute) > math.radians(self.settings.fall_deg), axis=1)
+            fallen = self.fallen(q)
             terminated |= fallen
             info["fallen"] = fallen
         if self.free_foot:

@@ -62,6 +62,7 @@ from ..robots.servo import ServoMap
 from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, joint_speed_limit,
                           standing_qpos, upper_body_joints)
 from ..validation import check_bool, check_choice, check_kwargs, check_positive, check_real
+from . import teo_balance_kernel
 from .base import Task, obs_layout_of, sensor_slice, with_timestep
 from .settings import BaseTaskSettings
 from .state import EpisodeState
@@ -280,24 +281,30 @@ class TEOBalanceTask(Task):
             self._max_dctrl = limits * self.dt / self.servo.half
         self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
         self._ctrl_gain = self.action_scale / self.servo.half if self.actuation == "position" else None
-        #: fuse observation and evaluation in the compiled kernel (:mod:`biped_envs.kernels`); needs the
+        #: fuse observation and evaluation in the compiled step (:mod:`.teo_balance_kernel`); needs the
         #: sole-frame sensors and two feet
         self.use_kernel = kernels.AVAILABLE and self._sole_sensors is not None and len(feet) == 2
-        if self._sole_sensors is not None:
-            starts = [sensors[name].start for name in ("pelvis_pos", "pelvis_quat", "imu_quat", "imu_gyro", "com",
-                                                       "com_vel")]
-            self._kernel_ix = np.concatenate([
-                self._contact_idx.ravel(), self._ft_force_idx.ravel(), self._ft_torque_idx.ravel(),
-                self._ft_pos_idx.ravel(), self._ft_quat_idx.ravel(), self._sole_pos_idx.ravel(),
-                self._sole_x_idx.ravel(), starts]).astype(np.int64)
+        if self._sole_sensors is not None and len(feet) == 2:
+            self._init_kernel_inputs(sensors)
+
+    def _init_kernel_inputs(self, sensors: dict[str, slice]) -> None:
+        """The named inputs of :func:`teo_balance_kernel.teo_step`: sensordata columns and constants."""
+        s, sc = self.settings, self.scales
         foot = TEO_SPEC.feet[0]
-        self._kernel_k = np.array([
-            self.min_fz, 0.5 * float(foot.length), 0.5 * float(foot.width), self.gravity, self.weight,
-            float(self.scales["zmp_margin"]), float(self.scales["capture_margin"]),
-            math.radians(self.scales["posture_deg"]), math.radians(self.scales["upright_deg"]),
-            s.fall_height_fraction * self.nominal_height, self._cos_fall, physics._HULL_TOL, physics._TINY,
-            physics.NO_SUPPORT_MARGIN, 1.0 if s.fall_on_contact else 0.0])
-        self._kernel_weights = np.array([self.weights[t] for t in kernels.TEO_TERMS], dtype=np.float64)
+        self._kernel_cols = teo_balance_kernel.columns(
+            contact=self._contact_idx, ft_force=self._ft_force_idx, ft_torque=self._ft_torque_idx,
+            ft_pos=self._ft_pos_idx, ft_quat=self._ft_quat_idx, sole_pos=self._sole_pos_idx, sole_x=self._sole_x_idx,
+            pelvis_pos=sensors["pelvis_pos"].start, pelvis_quat=sensors["pelvis_quat"].start,
+            imu_quat=sensors["imu_quat"].start, gyro=sensors["imu_gyro"].start, com=sensors["com"].start,
+            com_vel=sensors["com_vel"].start)
+        self._kernel_consts = teo_balance_kernel.constants(
+            min_fz=self.min_fz, half_length=0.5 * float(foot.length), half_width=0.5 * float(foot.width),
+            gravity=self.gravity, weight=self.weight, zmp_margin_scale=sc["zmp_margin"],
+            capture_margin_scale=sc["capture_margin"], posture_scale=math.radians(sc["posture_deg"]),
+            upright_scale=math.radians(sc["upright_deg"]), fall_height=s.fall_height_fraction * self.nominal_height,
+            cos_fall=self._cos_fall, hull_tol=physics._HULL_TOL, tiny=physics._TINY,
+            no_support=physics.NO_SUPPORT_MARGIN, fall_on_contact=s.fall_on_contact,
+            **{f"w_{term}": self.weights[term] for term in teo_balance_kernel.TERMS})
 
     # ------------------------------------------------------------------ actions
     @property
@@ -330,14 +337,14 @@ class TEOBalanceTask(Task):
         (``joint_speed_limit`` in the config: ``"motor"``, ``"software"``, or ``"off"``; see
         :func:`biped_envs.robots.teo.joint_speed_limit`); the flag is set where that cut any joint.
         Motors: the action is the normalized torque. With :attr:`use_kernel` the rate-limited servo case runs
-        as :func:`biped_envs.kernels.servo_controls` (the same values).
+        as :func:`teo_balance_kernel.servo_controls` (the same values).
         """
         n = action.shape[0]
         if self.actuation != "position":
             return action, np.zeros(n, dtype=bool)
         if self.use_kernel and self._max_dctrl is not None:
-            return kernels.servo_controls(action, self._nominal_ctrl, self._ctrl_gain, state.prev_ctrl, self._max_dctrl,
-                                          self.action_mode == "nominal", True)
+            return teo_balance_kernel.servo_controls(action, self._nominal_ctrl, self._ctrl_gain, state.prev_ctrl,
+                                                     self._max_dctrl, self.action_mode == "nominal", True)
         if self.action_mode == "nominal":
             ctrl = np.clip(self._nominal_ctrl + self._ctrl_gain * action, -1.0, 1.0)
         else:
@@ -445,7 +452,7 @@ class TEOBalanceTask(Task):
     def outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState, t: np.ndarray) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """:meth:`Task.outputs` with the sole frames read once for :meth:`evaluate` and :meth:`observe`; with
-        :attr:`use_kernel`, one pass of :func:`biped_envs.kernels.teo_step` over the rows (the same
+        :attr:`use_kernel`, one pass of :func:`teo_balance_kernel.teo_step` over the rows (the same
         quantities; the observation, ZMPs, polygon and flags bit for bit, the reward terms behind
         ``exp``/``expm1``/``acos`` and the margins behind the soles' ``atan2`` headings to within an ulp of
         those functions)."""
@@ -458,20 +465,16 @@ class TEOBalanceTask(Task):
 
     def _kernel_outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        """(obs, reward, terminated, info) of :meth:`outputs` from :func:`biped_envs.kernels.teo_step`."""
-        obs, f, b, count = kernels.teo_step(sensordata, action, state.prev_action, self._kernel_ix, self._q, self._qd,
-                                            self._fall_contact_cols, self.nominal_q, self._kernel_k,
-                                            self._kernel_weights)
-        n = obs.shape[0]
-        fallen = b[:, 2]
-        info = {"zmp": f[:, 0:2], "zmp_valid": b[:, 0], "zmp_margin": f[:, 2], "com": f[:, 3:6],
-                "capture_point": f[:, 6:8], "capture_point_margin": f[:, 8],
-                "support_polygon": f[:, 9:25].reshape(n, 8, 2), "support_count": count,
-                "normal_force": f[:, 25:27], "zmp_ft": f[:, 27:29], "zmp_ft_valid": b[:, 1], "pelvis_tilt": f[:, 29],
-                "fallen": fallen, "fall_contact": b[:, 3], "fall_height": b[:, 4], "fall_tilt": b[:, 5]}
-        for j, name in enumerate(kernels.TEO_TERMS):
-            info[f"reward/{name}"] = f[:, 30 + j]
-        return obs, f[:, 37], fallen.copy(), info
+        """(obs, reward, terminated, info) of :meth:`outputs` from :func:`teo_balance_kernel.teo_step`."""
+        n = sensordata.shape[0]
+        obs = np.empty((n, 2 * self.njoints + 15))
+        out = np.empty(n, dtype=teo_balance_kernel.OUTPUTS)
+        teo_balance_kernel.teo_step(sensordata, action, state.prev_action, self._q, self._qd, self._fall_contact_cols,
+                                    self.nominal_q, self._kernel_cols, self._kernel_consts, obs, out)
+        info = {name: out[name] for name in teo_balance_kernel.READOUTS}
+        for name in teo_balance_kernel.TERMS:
+            info[f"reward/{name}"] = out[f"reward_{name}"]
+        return obs, out["reward"], out["fallen"].copy(), info
 
     def observe(self, sensordata: np.ndarray, ref: Any = None,
                 frames: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:

@@ -47,7 +47,8 @@ from typing import Any, Mapping
 import numpy as np
 from gymnasium import spaces
 
-from .. import kernels, rewards
+from .. import rewards
+from ..kernels import jit, maximum, minimum
 from ..config import number_table_field, section_field
 from ..robots.squat_ik import COM_OVER_OPTIONS, LEG_KINDS, SIDES, SquatKinematics, squat_kinematics  # noqa: F401
 from ..validation import check_choice, check_int, check_kwargs, check_positive, check_real
@@ -125,6 +126,31 @@ def knee_bend_reference(t: np.ndarray, h0: float, depth: float, times: np.ndarra
     return h, hd, hdd
 
 
+@jit
+def knee_bend_reference_compiled(t: np.ndarray, h0: float, depth: float, times: np.ndarray,
+                                 transition: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`knee_bend_reference` row by row, compiled: the minimum-jerk transitions (Flash & Hogan 1985)
+    summed transition by transition in the same order (the same bits)."""
+    n = t.shape[0]
+    inv = 1.0 / transition
+    h = np.empty(n)
+    hd = np.empty(n)
+    hdd = np.empty(n)
+    for i in range(n):
+        a, b, c = h0, 0.0, 0.0
+        for k in range(times.shape[0]):
+            delta = -depth if k % 2 == 0 else depth
+            tau = minimum(maximum((t[i] - times[k]) * inv, 0.0), 1.0)
+            tau2 = tau * tau
+            inside = tau > 0.0 and tau < 1.0
+            om = 1.0 - tau
+            a = a + delta * (tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2))
+            b = b + (delta * 30.0 * tau2 * (om * om) * inv if inside else 0.0)
+            c = c + (delta * 60.0 * tau * om * (1.0 - 2.0 * tau) * inv * inv if inside else 0.0)
+        h[i], hd[i], hdd[i] = a, b, c
+    return h, hd, hdd
+
+
 @functools.lru_cache(maxsize=32)
 def reachable_depth(upper_body: str, com_over: str, margin_deg: float) -> tuple[float, str, float]:
     """Cached :meth:`SquatKinematics.reachable_depth` (m, limiting joint, its soft limit in rad)."""
@@ -180,10 +206,10 @@ class TEOSquatTask(TEOBalanceTask):
             np.ndarray, np.ndarray, np.ndarray]:
         """CoM height reference above the mid-feet point, its rate and acceleration at times t (n,)
         (the same for every row: ``state`` is not read); with ``use_kernel`` through
-        :func:`biped_envs.kernels.knee_bend_reference` (the same bits)."""
+        :func:`knee_bend_reference_compiled` (the same bits)."""
         if self.use_kernel:
-            return kernels.knee_bend_reference(np.asarray(t, dtype=np.float64), self.com_height0, self.depth,
-                                               self._times, self.squat.transition)
+            return knee_bend_reference_compiled(np.asarray(t, dtype=np.float64), self.com_height0, self.depth,
+                                                self._times, self.squat.transition)
         return knee_bend_reference(t, self.com_height0, self.depth, self._times, self.squat.transition)
 
     def com_reference(self, sensordata: np.ndarray, height: np.ndarray,
