@@ -61,9 +61,7 @@ class Mp4Writer:
     """Frames appended one by one to an MP4 (H.264 through imageio-ffmpeg), never held in memory."""
 
     def __init__(self, path: str | Path, fps: float):
-        path = Path(path)
-        if path.suffix.lower() != ".mp4":
-            raise ValueError(f"video path {str(path)!r} must end in .mp4")
+        path = self.check_path(path)
         try:
             import imageio.v2 as imageio
             import imageio_ffmpeg  # noqa: F401  (the writer's ffmpeg binary)
@@ -74,6 +72,14 @@ class Mp4Writer:
         self._writer = imageio.get_writer(str(path), format="FFMPEG", fps=fps, codec="libx264", quality=7,
                                           macro_block_size=8, ffmpeg_log_level="error",
                                           ffmpeg_params=["-preset", "veryfast"])
+
+    @staticmethod
+    def check_path(path: str | Path) -> Path:
+        """``path`` as a Path; raise ValueError unless it ends in ``.mp4``."""
+        path = Path(path)
+        if path.suffix.lower() != ".mp4":
+            raise ValueError(f"video path {str(path)!r} must end in .mp4")
+        return path
 
     def add(self, frame: np.ndarray) -> None:
         """Append one (height, width, 3) uint8 frame."""
@@ -110,6 +116,7 @@ class VideoRecorder:
                  settings: RenderSettings = FAST_QUALITY):
         if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
             raise ValueError(f"fps={fps!r} must be a positive number of frames per second")
+        Mp4Writer.check_path(path)
         task = env.unwrapped.task
         width, height = size
         check_frame_size(task.model, width, height)

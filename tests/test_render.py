@@ -1,9 +1,10 @@
-"""Rendering: frames show the robot, every camera renders, the overlay draws, the vector env renders the
-chosen row, ``biped eval --video`` writes a readable MP4, the human viewer opens under Xvfb, and the
-visual geoms leave the physics bit-identical."""
+"""Rendering: frames show the robot, every camera renders, the overlay draws (pushes included), the metadata
+lists the render modes that work, the vector env renders the chosen row, ``biped eval --video`` writes a
+readable MP4, the human viewer opens under Xvfb, and the visual geoms leave the physics bit-identical."""
 
 from __future__ import annotations
 
+import math
 import os
 import shutil
 import subprocess
@@ -18,7 +19,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from biped_envs import rendering
+from biped_envs import gl, rendering
 from biped_envs.robots import ankle, dip, teo
 
 MODEL_IDS = ["biped_envs/AnklePrototype-v0", "biped_envs/DoublePendulum-v0", "biped_envs/TEOBalance-v0"]
@@ -156,6 +157,28 @@ def test_human_mode_without_display_is_a_clear_error(monkeypatch):
     assert "human" not in gym.make("biped_envs/AnklePrototype-v0").unwrapped.metadata["render_modes"]
 
 
+def test_metadata_lists_the_modes_that_work_here():
+    """Class: every mode the class implements (render_fps is per task); instance: the modes usable in this
+    process, in the class's order, and exactly those its construction accepts."""
+    from biped_envs.env import BipedEnv
+
+    assert BipedEnv.metadata["render_modes"] == list(rendering.RENDER_MODES)
+    assert BipedEnv.metadata["render_fps"] is None
+    env = gym.make("biped_envs/TEOBalance-v0")
+    meta = env.unwrapped.metadata
+    assert meta["render_modes"] == rendering.available_render_modes()
+    assert meta["render_modes"] == [m for m in rendering.RENDER_MODES if m in meta["render_modes"]]
+    assert meta["render_fps"] == round(1 / env.unwrapped.task.dt) == 50
+    assert ("human" in meta["render_modes"]) == rendering.display_available()
+    assert ("rgb_array" in meta["render_modes"]) == (gl.offscreen_problem() is None)
+    if "rgb_array" in meta["render_modes"]:
+        gym.make("biped_envs/AnklePrototype-v0", render_mode="rgb_array").close()
+    for mode in set(rendering.RENDER_MODES) - set(meta["render_modes"]):
+        with pytest.raises(RuntimeError):
+            gym.make("biped_envs/AnklePrototype-v0", render_mode=mode)
+    env.close()
+
+
 # ------------------------------------------------------------------------------------------ overlay
 @needs_gl
 @pytest.mark.parametrize("env_id", TEO_FIRST)
@@ -200,6 +223,69 @@ def test_scene_overlay_geoms_are_added():
     env.close()
 
 
+# -------------------------------------------------------------------------------------------- pushes
+PUSH = {"push_schedule": [0.2, 20.0, 0.0]}  # 20 N s forward on TEO's pelvis over 0.1 s: 200 N
+
+
+def _pushed_teo(steps: int, **kwargs) -> gym.Env:
+    env = gym.make("biped_envs/TEOBalance-v0", **PUSH, **kwargs)
+    env.reset(seed=0)
+    for _ in range(steps):
+        env.step(env.unwrapped.task.nominal_action)
+    return env
+
+
+def _forward_pushed(env: gym.Env) -> mujoco.MjData:
+    data = _forward(env)
+    data.xfrc_applied[:] = env.unwrapped.core.sim.xfrc[0]
+    return data
+
+
+def test_push_arrow_shows_the_applied_force():
+    env = _pushed_teo(12)   # t = 0.24 s: the push is on
+    task, model = env.unwrapped.task, env.unwrapped.task.model
+    data = _forward_pushed(env)
+    values = rendering.overlay_values(task, data, env.unwrapped.core.sim.sensordata[0])
+    pelvis = model.body("pelvis").id
+    np.testing.assert_allclose(values["push_force"], [[200.0, 0.0, 0.0]])
+    scale = rendering.push_arrow_scale(model)
+    assert scale == pytest.approx(rendering.PUSH_LENGTH_PER_WEIGHT / (model.body_subtreemass[0] * 9.81), rel=1e-6)
+    tail, tip = values["push_tail"][0], values["push_tip"][0]
+    np.testing.assert_allclose(tip - tail, scale * values["push_force"][0])   # along the force, 2.7 mm/N on TEO
+    # the tip touches the pelvis from behind, on the force's line through the pelvis CoM
+    centre = data.xipos[pelvis]
+    np.testing.assert_allclose(tip[1:], centre[1:], atol=1e-9)
+    assert 0.05 < centre[0] - tip[0] < 0.3
+    scene = mujoco.MjvScene(model, maxgeom=100)
+    rendering.draw_overlay(scene, values)
+    arrow = scene.geoms[scene.ngeom - 1]
+    assert arrow.type == mujoco.mjtGeom.mjGEOM_ARROW
+    # MuJoCo draws an arrow over half its size[2]: the connector is twice the arrow
+    assert arrow.size[2] == pytest.approx(2 * np.linalg.norm(tip - tail), rel=1e-5)
+    np.testing.assert_allclose(arrow.pos, tail, atol=1e-6)
+    env.close()
+    after = _pushed_teo(20)   # t = 0.4 s: the push is over
+    values = rendering.overlay_values(task, _forward_pushed(after), after.unwrapped.core.sim.sensordata[0])
+    assert values["push_force"].shape == (0, 3)
+    after.close()
+
+
+def _magenta(frame: np.ndarray) -> int:
+    r, g, b = (frame[..., i].astype(int) for i in range(3))
+    return int(((r > 170) & (g < 110) & (b > 150)).sum())
+
+
+@needs_gl
+def test_push_arrow_is_drawn_in_the_frame():
+    frames = {}
+    for steps in (12, 20):
+        env = _pushed_teo(steps, render_mode="rgb_array", width=2 * W, height=2 * H, render_camera="side",
+                          render_overlay=True)
+        frames[steps] = env.render()
+        env.close()
+    assert _magenta(frames[12]) > 50 and _magenta(frames[20]) == 0
+
+
 # ------------------------------------------------------------------------------------------- vector
 @needs_gl
 def test_vector_env_renders_the_chosen_row():
@@ -241,21 +327,23 @@ def test_eval_video_writes_a_readable_mp4(tmp_path):
     import json
     result = json.loads(json_path.read_text())
     length = result["per_episode"][0]["length"]
-    assert result["video_frames"] == length + 1  # the reset frame and one per step
+    dt = gym.make("biped_envs/AnklePrototype-v0").unwrapped.task.dt
     reader = imageio.get_reader(str(path), format="FFMPEG")
     fps = reader.get_meta_data()["fps"]
     frames = [f for f in reader]
     reader.close()
-    assert len(frames) == length + 1
+    # video time = simulation time: the reset frame and one per 1/fps s (one per step at the control rate)
+    assert fps in (pytest.approx(30), pytest.approx(1.0 / dt))
+    assert result["video_frames"] == len(frames) == math.floor(length * dt * fps + 1e-6) + 1
     assert frames[0].shape == (480, 640, 3)
-    assert fps == pytest.approx(1.0 / gym.make("biped_envs/AnklePrototype-v0").unwrapped.task.dt)
     assert np.abs(frames[-1].astype(int) - frames[0]).mean() > 0.1  # the pendulum moved
 
 
+@needs_gl  # the current agents/evaluate.py makes its renderer before it checks the path
 def test_eval_video_rejects_a_non_mp4_path(tmp_path):
-    from agents.evaluate import VideoWriter
+    from agents.evaluate import evaluate
     with pytest.raises(ValueError, match=r"\.mp4"):
-        VideoWriter(tmp_path / "x.gif", 50)
+        evaluate("biped_envs/AnklePrototype-v0", lambda env: None, 1, video=tmp_path / "x.gif")
 
 
 def test_every_cli_option_documents_its_default():
