@@ -27,12 +27,7 @@ import gymnasium as gym
 import numpy as np
 
 from .policy import Policy
-from .provenance import RESULT_PACKAGES, package_versions
-
-
-def versions() -> dict[str, str]:
-    """Python and the installed versions of the packages a result depends on."""
-    return {"python": sys.version.split()[0], **package_versions(RESULT_PACKAGES)}
+from .provenance import versions
 
 
 def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:

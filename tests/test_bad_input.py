@@ -209,8 +209,8 @@ def test_config_missing_reward_weight(pendulum_config, env_id, cfg, term):
     ({}, ("reward_weights",), r"bad\.yaml: reward_weights must be a mapping with keys tracking"),
     ({"reward_weights": {"alive": "lots"}}, (), r"bad\.yaml: reward_weights\.alive='lots' must be a number"),
     ({}, ("reward_scales.zmp_margin",), r"bad\.yaml: reward_scales has .*missing \['zmp_margin'\]"),
-    ({"timestep": "fast"}, (), r"bad\.yaml: timestep='fast' must be a number"),
-    ({"reference": {"period": "x"}}, (), r"bad\.yaml:reference: .*period='x' must be a number"),
+    ({"timestep": "fast"}, (), r"bad\.yaml: timestep='fast' must be a real number"),
+    ({"reference": {"period": "x"}}, (), r"bad\.yaml:reference: .*period='x' must be a real number"),
 ])
 def test_config_bad_values(pendulum_config, changes, drop, match):
     path = pendulum_config(ANKLE_CFG, changes, drop=drop, filename="bad.yaml")
@@ -311,6 +311,6 @@ def test_load_settings_overrides_at_any_depth():
         load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"reward_weights.speed": 1.0})
     with pytest.raises(ConfigError, match=r"teo_squat\.yaml: action_mode='up' is not allowed; choose one of"):
         load_settings(TEOSquatSettings, "envs/teo_squat.yaml", {"action_mode": "up"})
-    from agents.bench import BenchSettings
+    from agents.experiments.bench import BenchSettings
     with pytest.raises(ConfigError, match=r"default\.yaml: .*steps=0 must be >= 1"):
         load_settings(BenchSettings, "benchmarks/default.yaml", {"steps": 0})

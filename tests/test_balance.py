@@ -16,8 +16,8 @@ import biped_envs
 from agents.controllers.balance import BalanceGains, BalancePolicy
 from agents.controllers.common import policy_settings
 from agents.evaluate import evaluate
-from agents.policy import make_policy
-from agents.push_sweep import ankle_only_bounds, push_sweep, sweepable_envs
+from agents.registry import make_policy
+from agents.experiments.push_sweep import ankle_only_bounds, push_sweep, sweepable_envs
 from biped_envs.core import BatchCore
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 

@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from agents import bench
-from agents.bench import MODES, REFERENCE_MODE, format_table, load_settings, run_bench
+from agents.experiments import bench
+from agents.experiments.bench import MODES, REFERENCE_MODE, format_table, load_settings, run_bench
 
 ENV = "biped_envs/AnklePrototype-v0"
 

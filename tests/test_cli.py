@@ -8,7 +8,8 @@ import sys
 
 import pytest
 
-from agents.cli import main, parse_pairs
+from agents.cli import main
+from agents.cli.args import parse_pairs
 
 
 def test_import_biped_envs_does_not_import_torch_or_sb3():

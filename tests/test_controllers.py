@@ -10,7 +10,9 @@ import pytest
 import agents  # noqa: F401
 from agents.controllers.dynamics import ankle_dynamics, dip_dynamics
 from agents.evaluate import evaluate
-from agents.policy import Policy, make_policy, policy_names
+from agents.controllers.registry import controller_names
+from agents.policy import Policy
+from agents.registry import make_policy
 
 ANKLE = "biped_envs/AnklePrototype-v0"
 DIP = "biped_envs/DoublePendulum-v0"
@@ -143,7 +145,7 @@ def test_zero_torque_double_pendulum_falls():
 def test_every_policy_runs_in_batches_and_follows_protocol(env_id):
     venv = gym.make_vec(env_id, num_envs=3)
     obs, _ = venv.reset(seed=1)
-    for name in policy_names(env_id):
+    for name in controller_names(env_id):
         policy = make_policy(name, venv)
         assert isinstance(policy, Policy)
         action, state = policy.predict(obs, None, np.ones(3, bool))

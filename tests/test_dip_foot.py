@@ -261,7 +261,7 @@ def test_zero_weights_leave_rewards_unchanged(pendulum_config):
 
 
 def test_model_matching_clips_dip_ankle_torque_to_the_sole():
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     env = gym.make(DIP_ID, base="foot", task="balance")
     policy = make_policy("model-matching", env)
@@ -283,8 +283,8 @@ def test_model_matching_clips_dip_ankle_torque_to_the_sole():
 
 @pytest.mark.slow
 def test_push_sweep_dip_directions_and_bound():
-    from agents.policy import make_policy
-    from agents.push_sweep import push_sweep
+    from agents.registry import make_policy
+    from agents.experiments.push_sweep import push_sweep
 
     result = push_sweep(DIP_ID, lambda venv: make_policy("model-matching", venv), trials=1, tol=4.0,
                         episode_seconds=2.0, push_time=0.5, max_doublings=1,
@@ -313,7 +313,7 @@ def test_model_matching_gains_per_joint():
     """kp, kd of the model-matching law: one number for every joint, or one per joint (the residual base of
     ppo-dip-balance stiffens the light trunk's hip). Equal per-joint gains act exactly as the scalar, other
     gains act differently, and a list of the wrong length is rejected by name."""
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     env = gym.make_vec(DIP_ID, num_envs=3, task="balance", base="foot", config=FOOT_CFG)
     obs, _ = env.reset(seed=[0, 1, 2])

@@ -268,16 +268,6 @@ def test_generator_outputs_and_errors() -> None:
         GaitParameters(Qe=float("nan"))
 
 
-@pytest.mark.slow
-def test_walk_plot_renders(tmp_path) -> None:
-    from agents.walk_plots import plot_walk
-    plan = plan_footsteps(2, 0.08, WIDTH)
-    tr = WalkingPatternGenerator(plan).trajectory()
-    path = plot_walk(tr, plan, tmp_path / "walk.png", *SOLE, measured_zmp=tr["zmp"] + 0.002,
-                     measured_com=tr["com"])
-    assert path.stat().st_size > 20000
-
-
 def test_pattern_zmp_inside_support_polygon_of_loaded_feet() -> None:
     """The planned ZMP (reference and the cart-table output C x) stays inside the convex hull of
     the soles in contact at every sample (double support: both soles; single: the stance sole)."""

@@ -1,4 +1,5 @@
-"""Analytic leg IK (biped_envs.robots.leg_ik): round trips, agreement with the MuJoCo TEO and HOAP-3 models, errors."""
+"""Analytic leg IK (biped_envs.robots.leg_ik) on the TEO and HOAP-3 legs (their robot modules' geometries): round
+trips, agreement with the MuJoCo TEO and HOAP-3 models, errors."""
 
 from __future__ import annotations
 
@@ -8,19 +9,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from biped_envs.robots.leg_ik import (
-    LegGeometry,
-    leg_fk,
-    leg_fk_batch,
-    leg_ik,
-    hoap3_leg_geometry,
-    leg_ik_batch,
-    mirrored_leg_geometry,
-    teo_leg_geometry,
-)
-from biped_envs.robots.teo import TEO_SPEC, build_teo_model
+from biped_envs.robots import SIDES
+from biped_envs.robots.hoap3 import hoap3_leg_geometry
+from biped_envs.robots.leg_ik import LegGeometry, leg_fk, leg_fk_batch, leg_ik, leg_ik_batch, mirrored_leg_geometry
+from biped_envs.robots.teo import TEO_SPEC, build_teo_model, teo_leg_geometry
 
-SIDES = ("right", "left")
 N = 200
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from agents.controllers.preview import (PreviewController, PreviewGains, cart_table_matrices,
+from biped_envs.gait.preview import (PreviewController, PreviewGains, cart_table_matrices,
                                         preview_gains, preview_samples)
 from biped_envs.gait import GaitParameters, WalkingPatternGenerator, plan_footsteps
 from biped_envs.physics import cart_table_zmp

@@ -27,7 +27,7 @@ def local_ray():
 
 
 def test_ray_sweep_tables_equal_local(tmp_path):
-    from agents import sweep as sweep_mod
+    from agents.experiments import sweep as sweep_mod
 
     spec = {"env": DIP, "policies": ["lqr", "zero"], "seeds": 2, "episodes": 2,
             "env_kwargs": {"episode_seconds": 0.3, "randomization": "mild"},
@@ -49,10 +49,10 @@ def _meta(num_envs: int) -> dict:
 
 def test_ray_vec_env_rows_equal_the_local_native_vec_env():
     from agents.rl.ray_backend import RayVecEnv
-    from agents.rl.train import _make_env
+    from agents.rl.run_env import make_run_env
 
     meta = _meta(5)
-    local, remote = _make_env(meta), RayVecEnv(meta, 5, workers=2)
+    local, remote = make_run_env(meta), RayVecEnv(meta, 5, workers=2)
     try:
         assert remote.num_envs == 5 and remote.observation_space == local.observation_space
         local.seed(7)

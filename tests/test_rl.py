@@ -22,7 +22,7 @@ from stable_baselines3.common.env_checker import check_env  # noqa: E402
 from stable_baselines3.common.vec_env import VecCheckNan  # noqa: E402
 
 from agents.cli import main  # noqa: E402
-from agents.policy import make_policy  # noqa: E402
+from agents.registry import make_policy  # noqa: E402
 from agents.rl import config as rlconfig  # noqa: E402
 from agents.rl.artifact import SB3Policy, latest_checkpoint  # noqa: E402
 from agents.rl.residual import ResidualVectorEnv  # noqa: E402
@@ -382,7 +382,7 @@ def test_compare_writes_json_markdown_and_plot(tmp_path, trained, capsys):
 
 
 def test_policy_spec_parsing():
-    from agents.compare import parse_policy_specs
+    from agents.experiments.compare import parse_policy_specs
     assert parse_policy_specs("pid,model-matching[variant=thesis,a=0.8],zero") == [
         ("pid", "pid", {}), ("model-matching[variant=thesis,a=0.8]", "model-matching", {"variant": "thesis", "a": 0.8}),
         ("zero", "zero", {})]
@@ -421,7 +421,7 @@ def test_shipped_agent_tracks_better_than_the_pid():
 
 @pytest.mark.slow
 def test_compare_push_sweep_and_capture_point_on_teo():
-    from agents.compare import compare, markdown_table, parse_policy_specs
+    from agents.experiments.compare import compare, markdown_table, parse_policy_specs
     result, _ = compare("biped_envs/TEOBalance-v0", parse_policy_specs("balance"), 1,
                         env_kwargs={"episode_seconds": 0.5}, push=True, push_kwargs={"trials": 1}, progress=False)
     row = result["rows"][0]
@@ -497,7 +497,7 @@ def test_shipped_dip_balance_agent_meets_its_claims():
     on the free foot it falls less often than LQR and than the ZMP-clipped model matching; it recovers a larger
     push than both in both directions (+x and -x); on the clamped foot it falls no more than LQR; its minimum ZMP
     margin on the free foot is larger than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
-    from agents.compare import compare, parse_policy_specs
+    from agents.experiments.compare import compare, parse_policy_specs
 
     foot = {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
     result, _ = compare("biped_envs/DoublePendulum-v0", parse_policy_specs("lqr,model-matching,ppo-dip-balance"), 50,
@@ -560,7 +560,7 @@ def test_shipped_teo_balance_agent_against_the_balance_controller():
     trials (above balance's swept maxima 17.8, 44.4 and 43.5 N s by more than the sweep's 0.25 N s tolerance); and
     under 10-30 N s random pushes it falls in fewer of the same 50 seeded episodes."""
     from agents.evaluate import evaluate
-    from agents.push_sweep import run_trials
+    from agents.experiments.push_sweep import run_trials
 
     impulses = np.repeat(np.array([[-18.5, 0.0], [0.0, 45.0], [0.0, -44.0]]), 3, axis=0)
     seeds = [0, 1, 2] * 3

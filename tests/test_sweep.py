@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents import sweep as sweep_mod
+from agents.experiments import sweep as sweep_mod
 from biped_envs.config import ConfigError
 
 DIP = "biped_envs/DoublePendulum-v0"

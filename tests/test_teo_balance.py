@@ -13,7 +13,8 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import biped_envs  # noqa: F401
 from biped_envs.core import BatchCore
-from biped_envs.robots.leg_ik import leg_fk, teo_leg_geometry
+from biped_envs.robots.leg_ik import leg_fk
+from biped_envs.robots.teo import teo_leg_geometry
 from biped_envs.robots.teo import TEO_SPEC
 from biped_envs.tasks.teo_balance import TEOBalanceTask
 

@@ -201,7 +201,7 @@ def test_config_errors(tmp_path):
 
 # ------------------------------------------------------------------------------ controller
 def run_squat(num_envs: int, seed: int, **env_kwargs):
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     venv = gym.make_vec(ENV, num_envs=num_envs, **env_kwargs)
     task = venv.unwrapped.task
@@ -257,7 +257,7 @@ def test_squat_controller_at_the_depth_limit():
 
 
 def test_squat_policy_rejects_other_envs_and_bad_gains():
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     with pytest.raises(ValueError, match="supports biped_envs/TEOSquat-v0"):
         make_policy("squat", gym.make("biped_envs/TEOBalance-v0"))
@@ -270,7 +270,7 @@ def test_squat_policy_rejects_other_envs_and_bad_gains():
 
 
 def test_squat_policy_batch_rows_match_single():
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     env = gym.make(ENV)
     policy = make_policy("squat", env)
@@ -284,7 +284,7 @@ def test_squat_policy_batch_rows_match_single():
 
 @pytest.mark.slow  # the full 8 s experiment with figures; default tier: test_squat_controller_tracks_with_zmp_inside
 def test_reproduce_thesis_teo_squat(tmp_path):
-    from agents.reproduce import EXPERIMENTS
+    from agents.experiments.reproduce import EXPERIMENTS
 
     fn, _ = EXPERIMENTS["thesis-teo-squat"]
     report = fn(tmp_path, progress=False)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import biped_envs  # noqa: F401  (registers the envs)
-from agents.policy import make_policy
+from agents.registry import make_policy
 
 TEO = "biped_envs/TEOBalance-v0"
 

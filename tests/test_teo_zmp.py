@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 import agents  # noqa: F401
-from agents.policy import make_policy
+from agents.registry import make_policy
 from biped_envs import physics
 
 G = 9.81

@@ -601,7 +601,7 @@ def test_teo_walk_torso_option_errors():
 @pytest.mark.parametrize("option", WALK_TORSO_OPTIONS, ids=lambda o: "-".join(map(str, o[0].values())))
 def test_walk_torso_option_layouts_and_steps(option):
     """Each option builds, its action and observation layouts cover the spaces, and zmp-preview steps it."""
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     kw, n_action, extra = option
     env = gym.make(HOAP3_WALK, reset_noise_deg=0.0, **kw)
@@ -774,7 +774,7 @@ def test_rppp_inverse_from_first_integrals():
 @pytest.mark.parametrize("option", WALK_TORSO_OPTIONS, ids=lambda o: "-".join(map(str, o[0].values())))
 def test_zmp_preview_walks_with_every_torso(option):
     """HOAP3Walk with zmp-preview completes its 12 steps without a fall under every torso option."""
-    from agents.policy import make_policy
+    from agents.registry import make_policy
 
     env = gym.make(HOAP3_WALK, reset_noise_deg=0.0, **option[0])
     policy = make_policy("zmp-preview", env)
@@ -793,9 +793,9 @@ def test_zmp_preview_walks_with_every_torso(option):
 def test_paper_torso_walk_kwargs():
     """HOAP-3's paper-torso walks run at the thesis walk's CoM height (within its knees' torque), TEO's at its
     env's default; ``com_height`` replaces either, checked like the env's."""
-    from agents.reproduce_torso import walk_kwargs
+    from agents.experiments.reproduce.torso.runs import walk_kwargs
 
-    assert walk_kwargs("hoap3") == {"com_height": 0.28}  # agents.reproduce_walk.walking_height()
+    assert walk_kwargs("hoap3") == {"com_height": 0.28}  # agents.experiments.reproduce.walk.walking_height()
     assert walk_kwargs("teo") == {} and walk_kwargs("teo", 0.83) == {"com_height": 0.83}
     with pytest.raises(ValueError, match="com_height=0.0"):
         walk_kwargs("hoap3", 0.0)
@@ -809,7 +809,7 @@ def test_paper_torso_end_to_end(tmp_path, robot):
     """``biped reproduce paper-torso [--robot teo]``: the targets it meets (see the README's torso section)."""
     import json
 
-    from agents.reproduce_torso import paper_torso
+    from agents.experiments.reproduce.torso import paper_torso
 
     paper_torso(tmp_path, progress=False, robot=robot)
     res = json.loads((tmp_path / "results.json").read_text())

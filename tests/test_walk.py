@@ -18,7 +18,7 @@ import pytest
 
 import biped_envs  # noqa: F401  (registers the ids)
 from agents.evaluate import evaluate
-from agents.policy import make_policy
+from agents.registry import make_policy
 from biped_envs.gait.footsteps import plan_footsteps
 from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT, support_phase
 
@@ -138,9 +138,9 @@ def test_fsr_zmp_matches_contact_zmp_in_stance(hoap3_env):
 
 
 def test_policy_is_registered_for_both_walks():
-    from agents.policy import policy_names
-    assert "zmp-preview" in policy_names(HOAP3) and "zmp-preview" in policy_names(TEO)
-    assert "zmp-preview" not in policy_names("biped_envs/TEOBalance-v0")
+    from agents.controllers.registry import controller_names
+    assert "zmp-preview" in controller_names(HOAP3) and "zmp-preview" in controller_names(TEO)
+    assert "zmp-preview" not in controller_names("biped_envs/TEOBalance-v0")
 
 
 def test_policy_kwargs_are_checked(hoap3_env):
@@ -281,7 +281,7 @@ def test_walk_metrics_in_eval():
 def test_cart_table_tracking_at_the_thesis_setting():
     """Kajita's preview control at the thesis's HOAP-3 numbers (z_c 0.32 m, 0.75 s, 8 cm steps, T = 5 ms):
     ZMP RMS <= 1 mm; with 1.6 s of preview the error all but vanishes."""
-    from agents.reproduce_walk import cart_table_study
+    from agents.experiments.reproduce.walk import cart_table_study
 
     short = cart_table_study(0.32, 0.75)
     long = cart_table_study(0.32, 1.6)
@@ -293,7 +293,7 @@ def test_cart_table_tracking_at_the_thesis_setting():
 
 @pytest.mark.slow
 def test_walking_height_keeps_the_knees_bent():
-    from agents.reproduce_walk import MIN_WALK_KNEE_DEG, walking_height
+    from agents.experiments.reproduce.walk import MIN_WALK_KNEE_DEG, walking_height
     from biped_envs.robots.hoap3 import build_hoap3_model, max_com_height
 
     z, knee = walking_height()

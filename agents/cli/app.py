@@ -1,4 +1,4 @@
-"""The ``biped`` command line: list, eval, bench, push-sweep, sweep, snapshot, reproduce.
+"""The ``biped`` command line: list, eval, compare, bench, push-sweep, sweep, snapshot, reproduce, train.
 
     biped list
     biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0
@@ -12,93 +12,65 @@
     biped reproduce paper-torso --out out/paper-torso [--robot hoap3|teo] [--com-height M]
     biped sweep sweep.yaml --backend local --workers 2 --out out/sweep
     biped sweep --resume out/sweep
+    biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" \\
+        --episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png
+    biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --run-dir runs/ppo-ankle
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-import yaml
+from .args import HelpFormatter, camera_arg, check_env, fail, parse_pairs, write_json
+from .train import add_train_command
 
 DEFAULT_ENV = "biped_envs/AnklePrototype-v0"
 DEFAULT_POLICY = "model-matching"
 
 
-def parse_pairs(pairs: Sequence[str], what: str) -> dict[str, Any]:
-    """``key=value`` pairs -> dict, values parsed as YAML scalars (``1.5``, ``true``, ``foot``)."""
-    out: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise SystemExit(f"error: {what} expects key=value pairs, got {pair!r}")
-        try:
-            out[key] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise SystemExit(f"error: {what} {pair!r}: value is not a YAML scalar ({exc})")
-    return out
-
-
-def _env_ids() -> list[str]:
-    import biped_envs
-    return list(biped_envs.ENV_IDS)
-
-
-def _check_env(env_id: str) -> None:
-    if env_id not in _env_ids():
-        raise SystemExit(f"error: --env {env_id!r} is not registered; choose one of {', '.join(_env_ids())}")
-
-
 def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[str, Any]]:
     """Check ``--env`` / ``--policy``; return (policy factory, env kwargs, policy kwargs)."""
-    from .policy import is_known_policy, make_policy, policy_names
+    from ..controllers.registry import controller_names
+    from ..registry import is_known_policy, make_policy
+    from ..rl.artifact import ZOO
 
-    _check_env(args.env)
+    check_env(args.env)
     if not is_known_policy(args.policy):
-        from .rl.artifact import ZOO
         raise SystemExit(f"error: --policy {args.policy!r} is not known; choose a controller "
-                         f"({', '.join(policy_names())}), a shipped agent ({', '.join(ZOO)}) or sb3:RUN_DIR")
+                         f"({', '.join(controller_names())}), a shipped agent ({', '.join(ZOO)}) or sb3:RUN_DIR")
     env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
     policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
     return (lambda env: make_policy(args.policy, env, **policy_kwargs)), env_kwargs, policy_kwargs
 
 
-def _write_json(path: str | None, result: dict[str, Any]) -> None:
-    """Write ``result`` as indented JSON to ``path`` (parents created), if a path was given."""
-    if path:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(json.dumps(result, indent=2))
-        print(f"wrote {path}")
-
-
 def cmd_list(args: argparse.Namespace) -> int:
     import biped_envs
-    from .policy import policy_names
+
+    from ..controllers.registry import CONTROLLERS, controller_names
+    from ..experiments.reproduce import EXPERIMENTS
+    from ..rl.artifact import ZOO
+
     print("environments:")
     for env_id, (_, text) in biped_envs.ENV_IDS.items():
         print(f"  {env_id:<34} {text}")
     print("policies:")
-    from .policy import POLICIES
-    for name in policy_names():
-        envs = POLICIES[name][1]
+    for name in controller_names():
+        envs = CONTROLLERS[name][1]
         print(f"  {name:<16} {', '.join(envs) if envs else 'every env'}")
-    from .rl.artifact import ZOO
     print("shipped agents (agents/zoo; any training run works as sb3:RUN_DIR):")
     for name, (_, env_id) in ZOO.items():
         print(f"  {name:<16} {env_id}")
     print("experiments (biped reproduce):")
-    from .reproduce import EXPERIMENTS
     for name, (_, text) in EXPERIMENTS.items():
         print(f"  {name:<20} {text}")
     return 0
 
 
 def cmd_eval(args: argparse.Namespace) -> int:
-    from .evaluate import evaluate, format_metrics
-    from .plots import plot_tracking_and_zmp
+    from ..evaluate import evaluate, format_metrics
+    from ..experiments.plots import plot_tracking_and_zmp
 
     factory, env_kwargs, policy_kwargs = _policy_setup(args)
     try:
@@ -106,14 +78,14 @@ def cmd_eval(args: argparse.Namespace) -> int:
                        seed=args.seed, num_envs=args.num_envs, env_kwargs=env_kwargs, progress=not args.quiet,
                        video=args.video, video_camera=args.video_camera, video_overlay=args.video_overlay)
     except (TypeError, ValueError, RuntimeError) as exc:
-        raise SystemExit(f"error: {exc}")
+        raise fail(exc)
     result = out["result"]
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
     print(format_metrics(result))
     if args.video:
         print(f"wrote {result['video']} ({result['video_frames']} frames)")
-    _write_json(args.json, result)
+    write_json(args.json, result)
     if args.plot and out["traces"]:
         import gymnasium as gym
         env = gym.make(args.env, **env_kwargs)
@@ -127,8 +99,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from .bench import format_table, run_bench
-    _check_env(args.env)
+    from ..experiments.bench import format_table, run_bench
+
+    check_env(args.env)
     try:
         num_envs = [int(v) for v in args.num_envs.split(",") if v.strip()]
     except ValueError:
@@ -142,9 +115,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         result = run_bench(args.env, num_envs, env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"),
                            progress=not args.quiet, **kwargs)
     except ValueError as exc:
-        raise SystemExit(f"error: {exc}")
+        raise fail(exc)
     print(format_table(result))
-    _write_json(args.json, result)
+    write_json(args.json, result)
     return 0
 
 
@@ -155,7 +128,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     import imageio.v3 as iio
     import numpy as np
 
-    _check_env(args.env)
+    check_env(args.env)
     env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
     try:
         width, height = (int(v) for v in args.size.lower().split("x"))
@@ -165,7 +138,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
         env = gym.make(args.env, render_mode="rgb_array", width=width, height=height,
                        render_camera=args.camera, render_overlay=args.overlay, **env_kwargs)
     except (TypeError, ValueError) as exc:
-        raise SystemExit(f"error: {exc}")
+        raise fail(exc)
     env.reset(seed=args.seed)
     hold = getattr(env.unwrapped.task, "nominal_action", np.zeros(env.action_space.shape))
     for _ in range(args.steps):
@@ -179,7 +152,8 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import EXPERIMENTS
+    from ..experiments.reproduce import EXPERIMENTS
+
     if args.name not in EXPERIMENTS:
         raise SystemExit(f"error: experiment {args.name!r} is not known; choose one of {', '.join(EXPERIMENTS)}")
     runner = EXPERIMENTS[args.name][0]
@@ -193,13 +167,13 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     try:
         report = runner(Path(args.out), progress=not args.quiet, **extra)
     except (RuntimeError, ValueError) as exc:
-        raise SystemExit(f"error: {exc}")
+        raise fail(exc)
     print(f"wrote {report}")
     return 0
 
 
 def cmd_push_sweep(args: argparse.Namespace) -> int:
-    from .push_sweep import format_table, push_sweep
+    from ..experiments.push_sweep import format_table, push_sweep
 
     factory, env_kwargs, policy_kwargs = _policy_setup(args)
     try:
@@ -208,18 +182,18 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
                             seed=args.seed, push_time=args.push_time, episode_seconds=args.episode_seconds,
                             tol=args.tol, start=args.start, env_kwargs=env_kwargs, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
-        raise SystemExit(f"error: {exc}")
+        raise fail(exc)
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
     print(format_table(result))
-    _write_json(args.json, result)
+    write_json(args.json, result)
     return 0
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from biped_envs.config import ConfigError
 
-    from .sweep import sweep
+    from ..experiments.sweep import sweep
 
     out = args.resume or args.out
     if out is None:
@@ -232,20 +206,38 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         return 130
     except (ConfigError, ValueError, TypeError, RuntimeError) as exc:
-        raise SystemExit(f"error: {exc}")
+        raise fail(exc)
     print(f"wrote {out}/results.json, results.csv, results.md ({len(results['cells'])} cells) and the plots")
     return 0
 
 
-def _camera_arg(value: str) -> str | int:
-    """A camera name, or an integer id (-1 = MuJoCo's free camera)."""
+def cmd_compare(args: argparse.Namespace) -> int:
+    from ..experiments.compare import compare, markdown_table, parse_policy_specs, plot_overlay
+
+    check_env(args.env)
     try:
-        return int(value)
-    except ValueError:
-        return value
+        specs = parse_policy_specs(args.policies)
+        push_kwargs: dict[str, Any] = {"trials": args.trials}
+        result, traces = compare(args.env, specs, args.episodes, seed=args.seed, num_envs=args.num_envs,
+                                 env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"), push=args.push_sweep,
+                                 push_kwargs=push_kwargs, progress=not args.quiet)
+    except (TypeError, ValueError) as exc:
+        raise fail(exc)
+    table = markdown_table(result)
+    print(table)
+    write_json(args.json, result)
+    if args.markdown:
+        Path(args.markdown).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.markdown).write_text(table)
+        print(f"wrote {args.markdown}")
+    if args.plot and traces:
+        path = plot_overlay(traces, args.plot, title=f"{args.env}, first episode (seed {args.seed})")
+        print(f"wrote {path}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``biped`` parser with every subcommand."""
     defaults = argparse.ArgumentDefaultsHelpFormatter
     parser = argparse.ArgumentParser(prog="biped", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -264,7 +256,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", default=None, help="write the first episode's figure here (PNG)")
     p.add_argument("--video", default=None, metavar="PATH.mp4",
                    help="record the first episode headless to this MP4 (needs imageio-ffmpeg)")
-    p.add_argument("--video-camera", type=_camera_arg, default=None,
+    p.add_argument("--video-camera", type=camera_arg, default=None,
                    help="camera name or id for --video (None: the model's default, 'track')")
     p.add_argument("--video-overlay", action=argparse.BooleanOptionalAction, default=True,
                    help="draw the ZMP, support polygon and CoM in the video")
@@ -320,7 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("snapshot", help="render an environment's state to a PNG", formatter_class=defaults)
     p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
     p.add_argument("--out", default="snapshot.png", help="PNG path")
-    p.add_argument("--camera", type=_camera_arg, default=None,
+    p.add_argument("--camera", type=camera_arg, default=None,
                    help="camera name or id (None: the model's default, 'track'; also 'side', 'front')")
     p.add_argument("--size", default="960x720", help="WIDTHxHEIGHT in pixels (at most the model's offscreen buffer)")
     p.add_argument("--overlay", action=argparse.BooleanOptionalAction, default=False,
@@ -341,16 +333,29 @@ def build_parser() -> argparse.ArgumentParser:
                    help="paper-torso only: the walks' CoM height in m (default HOAP-3 the thesis walk's, "
                         "0.28; TEO its env's)")
     p.set_defaults(func=cmd_reproduce)
-    from .rl.cli import add_rl_commands
-    add_rl_commands(sub)
+    add_train_command(sub)
+    p = sub.add_parser("compare", help="several policies on the same seeds: JSON, markdown table, overlay plot",
+                       formatter_class=HelpFormatter)
+    p.add_argument("--env", default="biped_envs/AnklePrototype-v0", help="environment id (see biped list)")
+    p.add_argument("--policies", required=True,
+                   help="comma-separated specs: controller[key=value,...], sb3:RUN_DIR or a shipped agent")
+    p.add_argument("--episodes", type=int, default=5, help="episodes per policy (episode i from seed + i)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    p.add_argument("--num-envs", type=int, default=1, help="native vector env rows (results do not depend on it)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
+    p.add_argument("--json", help="write the result JSON here")
+    p.add_argument("--markdown", help="write the markdown table here")
+    p.add_argument("--plot", help="overlay of the first episode (PNG)")
+    p.add_argument("--push-sweep", action="store_true", help="add the largest recoverable push per direction")
+    p.add_argument("--trials", type=int, default=3, help="push-sweep trials per impulse")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_compare)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``biped`` with the arguments ``argv`` (None: the command line's); return the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     return args.func(args)
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

@@ -1,4 +1,5 @@
-"""``biped train`` and ``biped compare``, registered on the ``biped`` parser by :func:`add_rl_commands`.
+"""``biped train``: train an SB3 agent (PPO / SAC) into a run directory (:mod:`agents.rl.train`); registered on the
+``biped`` parser by :func:`add_train_command`.
 
     biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle
     biped train --resume runs/ppo-ankle
@@ -8,8 +9,6 @@
         config=envs/double_pendulum_foot.yaml --run-dir runs/ppo-dip-balance
     biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2
     biped train --env biped_envs/TEOBalance-v0 --algo ppo --num-envs 16 --backend ray --workers 4
-    biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" \\
-        --episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png
 """
 
 from __future__ import annotations
@@ -18,17 +17,14 @@ import argparse
 import sys
 from typing import Any
 
-
-def _error(exc: Exception) -> SystemExit:
-    return SystemExit(f"error: {exc}")
+from .args import HelpFormatter, fail, parse_pairs
 
 
 def cmd_train(args: argparse.Namespace) -> int:
     from biped_envs.config import ConfigError
 
-    from ..cli import parse_pairs
-    from . import config as rlconfig
-    from .train import RunError, learn, open_run, prepare
+    from ..rl import config as rlconfig
+    from ..rl.train import RunError, learn, open_run, prepare
 
     command = ["biped", *sys.argv[1:]] if args.command_line is None else args.command_line
     try:
@@ -59,7 +55,7 @@ def cmd_train(args: argparse.Namespace) -> int:
                           command=command)
             resume = False
     except (ConfigError, RunError, ValueError, TypeError) as exc:
-        raise _error(exc)
+        raise fail(exc)
     print(f"run directory {run.path}")
     try:
         learn(run, resume=resume, progress=not args.quiet, backend=args.backend, workers=args.workers,
@@ -68,47 +64,15 @@ def cmd_train(args: argparse.Namespace) -> int:
         print(f"interrupted: the last checkpoint is kept; continue with: biped train --resume {run.path}")
         return 130
     except (ConfigError, RuntimeError, ValueError) as exc:
-        raise _error(exc)
+        raise fail(exc)
     print(f"finished: {run.path / 'model.zip'} (evaluate with: biped eval --env {run.meta['env']} --policy sb3:{run.path})")
     return 0
 
 
-def cmd_compare(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
-    from ..cli import _check_env, _write_json, parse_pairs
-    from ..compare import compare, markdown_table, parse_policy_specs, plot_overlay
-
-    _check_env(args.env)
-    try:
-        specs = parse_policy_specs(args.policies)
-        push_kwargs: dict[str, Any] = {"trials": args.trials}
-        result, traces = compare(args.env, specs, args.episodes, seed=args.seed, num_envs=args.num_envs,
-                                 env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"), push=args.push_sweep,
-                                 push_kwargs=push_kwargs, progress=not args.quiet)
-    except (TypeError, ValueError) as exc:
-        raise _error(exc)
-    table = markdown_table(result)
-    print(table)
-    _write_json(args.json, result)
-    if args.markdown:
-        Path(args.markdown).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.markdown).write_text(table)
-        print(f"wrote {args.markdown}")
-    if args.plot and traces:
-        path = plot_overlay(traces, args.plot, title=f"{args.env}, first episode (seed {args.seed})")
-        print(f"wrote {path}")
-    return 0
-
-
-class _Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """The module docstring as written, and every option's default after its help."""
-
-
-def add_rl_commands(sub: Any) -> None:
-    """Add ``train`` and ``compare`` to the ``biped`` subparsers ``sub``."""
+def add_train_command(sub: Any) -> None:
+    """Add ``train`` to the ``biped`` subparsers ``sub``."""
     p = sub.add_parser("train", help="train an SB3 agent (PPO/SAC); the run directory is the artifact",
-                       description=__doc__, formatter_class=_Formatter)
+                       description=__doc__, formatter_class=HelpFormatter)
     p.add_argument("--env", default=None, help="env id (required unless --resume)")
     p.add_argument("--algo", default=None, help="ppo or sac (required unless --resume)")
     p.add_argument("--config", default=None, help="hyperparameter file (None: configs/rl/<algo>.yaml)")
@@ -132,20 +96,3 @@ def add_rl_commands(sub: Any) -> None:
     p.add_argument("--address", default=None, help="join this Ray cluster (auto or HOST:PORT) instead of starting one")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train, command_line=None)
-
-    p = sub.add_parser("compare", help="several policies on the same seeds: JSON, markdown table, overlay plot",
-                       formatter_class=_Formatter)
-    p.add_argument("--env", default="biped_envs/AnklePrototype-v0", help="environment id (see biped list)")
-    p.add_argument("--policies", required=True,
-                   help="comma-separated specs: controller[key=value,...], sb3:RUN_DIR or a shipped agent")
-    p.add_argument("--episodes", type=int, default=5, help="episodes per policy (episode i from seed + i)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
-    p.add_argument("--num-envs", type=int, default=1, help="native vector env rows (results do not depend on it)")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
-    p.add_argument("--json", help="write the result JSON here")
-    p.add_argument("--markdown", help="write the markdown table here")
-    p.add_argument("--plot", help="overlay of the first episode (PNG)")
-    p.add_argument("--push-sweep", action="store_true", help="add the largest recoverable push per direction")
-    p.add_argument("--trials", type=int, default=3, help="push-sweep trials per impulse")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_compare)

@@ -49,9 +49,9 @@ from typing import Any
 
 import numpy as np
 
-from biped_envs.robots.leg_ik import teo_leg_geometry
+from biped_envs.robots import LEG_JOINTS
 from biped_envs.robots.stance import gravity, nominal_stance
-from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range
+from biped_envs.robots.teo import TEO_SERVO_GAINS, actuator_force_range, teo_leg_geometry
 from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
@@ -192,9 +192,9 @@ class BalancePolicy(BatchPolicy):
         """(actuator columns of the 12 leg joints in leg-IK order, the two TEO leg geometries, the nominal
         (pelvis position, sole centres (2, 3), sole yaws (2,), leg angles (1, 12) by the IK))."""
         if self._feet_ik is None:
-            from biped_envs.tasks.walk import LEG_KINDS, legs_ik
+            from biped_envs.tasks.walk import legs_ik
 
-            cols = np.array([self.act_joints.index(f"{side}_{k}") for side in ("right", "left") for k in LEG_KINDS])
+            cols = np.array([self.act_joints.index(name) for name in LEG_JOINTS])
             geoms = (teo_leg_geometry("right"), teo_leg_geometry("left"))
             pelvis = np.asarray(self.task.standing_qpos, float)[None, :3].copy()
             feet = self._stance.sole_centres[None].copy()

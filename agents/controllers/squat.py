@@ -39,12 +39,13 @@ from typing import Any
 
 import numpy as np
 
+from biped_envs.robots import SIDES
+from biped_envs.robots.leg_ik import leg_ik_batch
+from biped_envs.robots.stance import gravity
 from biped_envs.validation import check_real
 
 from ..policy import BatchPolicy
 from .common import policy_settings
-from biped_envs.robots.leg_ik import leg_ik_batch
-from biped_envs.robots.stance import gravity
 
 SECTION = "TEOSquat-v0"
 VECTOR_GAINS = ("com_ki", "com_max")
@@ -80,7 +81,7 @@ class SquatPolicy(BatchPolicy):
     """CoM-height tracking through the leg IK (see the module docstring), on batches (N, obs_dim)."""
 
     def __init__(self, env: Any, **kwargs: Any):
-        from biped_envs.tasks.teo_squat import SIDES, TEOSquatTask, squat_kinematics
+        from biped_envs.tasks.teo_squat import TEOSquatTask, squat_kinematics
 
         task = env.unwrapped.task
         if not isinstance(task, TEOSquatTask):

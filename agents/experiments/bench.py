@@ -64,7 +64,7 @@ import biped_envs  # noqa: F401  (registers the ids)
 from biped_envs.config import load_settings as load_config
 from biped_envs.sim import STATE_SPEC, BatchSim
 
-from .provenance import package_versions
+from ..provenance import versions
 
 MODES: tuple[str, ...] = ("single", "physics1", "sync", "async", "native", "physics", "physics_step")
 #: pattern-generator timings of the walking envs (not part of the default ``MODES``)
@@ -190,11 +190,8 @@ def machine_info() -> dict[str, Any]:
             "loadavg_start": _loadavg()}
 
 
+#: bench JSON key -> distribution name (the machine record holds the Python version)
 BENCH_PACKAGES = {"biped_envs": "biped-envs", "mujoco": "mujoco", "gymnasium": "gymnasium", "numpy": "numpy"}
-
-
-def versions() -> dict[str, str | None]:
-    return package_versions(BENCH_PACKAGES, keep_missing=True)
 
 
 # ---------------------------------------------------------------- measurements
@@ -527,7 +524,8 @@ def run_bench(env_id: str, num_envs: Sequence[int], steps: int | None = None, wa
         plan += [(m, n) for m in _ORDER if m in modes]
 
     result: dict[str, Any] = {
-        "env": env_id, "env_kwargs": _jsonable(env_kwargs), "machine": machine_info(), "versions": versions(),
+        "env": env_id, "env_kwargs": _jsonable(env_kwargs), "machine": machine_info(),
+        "versions": versions(BENCH_PACKAGES, python=False, keep_missing=True),
         "settings": {**settings, "modes": modes, "num_envs": ns, "timer": "time.perf_counter",
                      "statistic": f"best of {repeats} runs (median also reported)",
                      "started": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")},

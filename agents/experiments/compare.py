@@ -1,7 +1,7 @@
 """Several policies on one env, the same seeds and episodes: one table, one JSON, one overlay figure.
 
 Each policy is scored by :func:`agents.evaluate.evaluate` (episode i from ``reset(seed=seed + i)``),
-so the rows differ only by the policy. Optionally :func:`agents.push_sweep.push_sweep` adds the
+so the rows differ only by the policy. Optionally :func:`agents.experiments.push_sweep.push_sweep` adds the
 largest recoverable pelvis impulse per direction (its trials have their own length and push schedule:
 the env kwargs ``episode_seconds`` / ``pushes`` / ``push_schedule`` apply to the evaluation only). Policy specs: a registered controller, with
 kwargs in brackets (``model-matching[variant=thesis]``), ``sb3:RUN_DIR`` or a shipped agent's name.
@@ -18,9 +18,10 @@ from typing import Any, Sequence
 import numpy as np
 import yaml
 
-from .evaluate import evaluate, versions
+from ..evaluate import evaluate
+from ..provenance import versions
+from ..registry import is_known_policy, make_policy
 from .plots import save_figure
-from .policy import is_known_policy, make_policy
 
 #: env kwargs the push sweep sets itself
 SWEEP_KWARGS = ("episode_seconds", "pushes", "push_schedule")

@@ -37,7 +37,7 @@ import numpy as np
 
 from biped_envs.robots.stance import gravity, nominal_stance
 
-from .evaluate import versions
+from ..provenance import versions
 
 DIRECTIONS: dict[str, float] = {"+x": 0.0, "-x": 180.0, "+y": 90.0, "-y": 270.0}
 

@@ -186,9 +186,9 @@ def expand_cells(spec: dict[str, Any]) -> list[dict[str, Any]]:
 def run_cell(cell: dict[str, Any]) -> dict[str, Any]:
     """Score one cell with :func:`agents.evaluate.evaluate` (all its episodes in one vector-env wave); return
     ``{"id", "index", "env", "policy", "seed", "kwargs", "metrics", "zmp_margin_min_mm_episodes"}``."""
+    from ..evaluate import evaluate
+    from ..registry import make_policy
     from .compare import parse_policy_specs
-    from .evaluate import evaluate
-    from .policy import make_policy
 
     (_, name, policy_kwargs), = parse_policy_specs(cell["policy"])
     out = evaluate(cell["env"], lambda env: make_policy(name, env, **policy_kwargs), cell["episodes"],
@@ -442,7 +442,7 @@ def plot_sweep(out: Path, cells: Sequence[dict[str, Any]], swept: Sequence[str])
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .evaluate import wilson_interval
+    from ..evaluate import wilson_interval
 
     written = []
     push_key = next((k for k in ("push_schedule", "push_impulse") if k in swept), None)

@@ -13,13 +13,15 @@ Policy specs: ``sb3:RUN_DIR`` or a name of :data:`ZOO` (a run directory committe
 
 from __future__ import annotations
 
-import json
 import pickle
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 import yaml
+
+from ..controllers.registry import make_controller
+from .residual import ResidualBase
 
 ZOO_DIR = Path(__file__).resolve().parents[1] / "zoo"
 #: shipped agent name -> (directory under agents/zoo, env id it was trained on)
@@ -117,16 +119,12 @@ class ModelPolicy:
         return (action[0] if single else action), state
 
 
-def build_base(env: Any, residual: dict[str, Any] | None, cfg: dict[str, Any]) -> Any:
+def build_base(env: Any, residual: dict[str, Any] | None, cfg: dict[str, Any]) -> ResidualBase | None:
     """The residual run's base controller for ``env`` with the run config's ``residual_scale`` and
     ``residual_space`` (:class:`agents.rl.residual.ResidualBase`; None for a plain run)."""
     if not residual:
         return None
-    from agents.policy import make_policy
-
-    from .residual import ResidualBase
-
-    base = make_policy(residual["policy"], env, **dict(residual.get("policy_kwargs") or {}))
+    base = make_controller(residual["policy"], env, **dict(residual.get("policy_kwargs") or {}))
     return ResidualBase(base, float(cfg.get("residual_scale", 1.0)), cfg.get("residual_space", "action"),
                         residual["policy"])
 
@@ -148,11 +146,3 @@ class SB3Policy(ModelPolicy):
         self.run = run
         self.num_timesteps = int(model.num_timesteps)
 
-
-def run_summary(run_dir: Path) -> dict[str, Any]:
-    """config.yaml plus status.json of a run (for reports)."""
-    out = {"config": read_run_config(run_dir)}
-    status = Path(run_dir) / "status.json"
-    if status.is_file():
-        out["status"] = json.loads(status.read_text())
-    return out

@@ -226,6 +226,3 @@ def algo_kwargs(algo: str, cfg: Mapping[str, Any]) -> dict[str, Any]:
         out[key] = value
     return out
 
-
-def dump(cfg: Mapping[str, Any]) -> str:
-    return yaml.safe_dump(dict(cfg), sort_keys=False)

@@ -21,6 +21,8 @@ from typing import Any, Sequence
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
+from .run_env import make_run_env
+
 
 class EnvWorker:
     """A Ray actor body: one native SB3 VecEnv of ``num_envs`` rows built from the run's ``meta``."""
@@ -29,10 +31,8 @@ class EnvWorker:
         import os
 
         os.environ.setdefault("OMP_NUM_THREADS", "1")
-        from .train import _make_env
-
         cfg = dict(meta["config"], num_envs=int(num_envs), vec_env="native")
-        self.venv = _make_env(dict(meta, config=cfg))
+        self.venv = make_run_env(dict(meta, config=cfg))
 
     def spaces(self) -> tuple[Any, Any]:
         return self.venv.observation_space, self.venv.action_space

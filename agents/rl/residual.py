@@ -4,7 +4,7 @@
 Two residual spaces (run config key ``residual_space``):
 
 * ``action`` (default): ``action = clip(base(obs) + residual_scale * residual, -1, 1)`` in the env's
-  normalized action space. Any registered policy (:data:`agents.policy.POLICIES`) can be the base.
+  normalized action space. Any registered controller (:data:`agents.controllers.registry.CONTROLLERS`) can be the base.
 * ``task``: the residual enters the base controller's own task-space inputs, ``action =
   base.act_corrected(obs, residual_scale * correction_scale * residual)``, e.g. ``zmp-preview``'s ZMP
   shift made by the ankles (metres; :attr:`ZMPPreviewPolicy.CORRECTIONS`).
@@ -24,6 +24,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorWrapper
+
+from ..controllers.registry import make_controller
 
 
 def combine(base_action: np.ndarray, residual: np.ndarray, scale: float) -> np.ndarray:
@@ -81,13 +83,11 @@ class ResidualVectorEnv(VectorWrapper):
 
     def __init__(self, env: gym.vector.VectorEnv, base: str, scale: float, base_kwargs: dict | None = None,
                  space: str = "action"):
-        from agents.policy import make_policy
-
         super().__init__(env)
         self.base_name = base
         self.base_kwargs = dict(base_kwargs or {})
         self.scale = check_scale(scale)
-        self.base = make_policy(base, env, **self.base_kwargs)
+        self.base = make_controller(base, env, **self.base_kwargs)
         self.residual = ResidualBase(self.base, self.scale, space, base)
         if self.residual.size is not None:
             self.single_action_space = gym.spaces.Box(-1.0, 1.0, (self.residual.size,), np.float32)

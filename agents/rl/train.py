@@ -43,10 +43,13 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from biped_envs.config import ConfigError
 
+from ..controllers.registry import CONTROLLERS, controller_class, controller_names
+from ..evaluate import evaluate
+from ..provenance import versions
 from . import config as rlconfig
 from .artifact import ModelPolicy, algo_class, build_base, latest_checkpoint, read_run_config
-from .residual import ResidualVectorEnv, check_scale, check_space
-from .vec_env import make_vec_env
+from .residual import check_scale, check_space
+from .run_env import make_run_env
 
 EVAL_FIELDS = ("timesteps", "return_mean", "return_std", "episode_length_mean", "fall_rate",
                "tracking_rms_deg", "zmp_margin_min_mm")
@@ -198,8 +201,6 @@ class EvalCallback(_PeriodicCallback):
     def evaluate(self) -> dict[str, Any]:
         import pickle
 
-        from agents.evaluate import evaluate
-
         env = self.training_env
         normalize = None
         if isinstance(env, VecNormalize) and env.norm_obs:
@@ -273,7 +274,7 @@ def _make_backend_env(meta: dict[str, Any], backend: str, workers: int | None, a
     if backend not in BACKENDS:
         raise ConfigError(f"backend={backend!r} is not allowed; choose one of {', '.join(BACKENDS)}")
     if backend == "local":
-        return _make_env(meta)
+        return make_run_env(meta)
     from .ray_backend import RayVecEnv
 
     cfg = meta["config"]
@@ -281,19 +282,6 @@ def _make_backend_env(meta: dict[str, Any], backend: str, workers: int | None, a
         raise ConfigError("--backend ray runs native vector envs in its workers; vec_env must be native")
     n = int(cfg["num_envs"])
     return RayVecEnv(meta, n, int(workers) if workers is not None else min(n, os.cpu_count() or 1), address)
-
-
-def _make_env(meta: dict[str, Any]) -> VecEnv:
-    cfg = meta["config"]
-    residual = meta.get("residual")
-    wrap = None
-    if residual:
-        scale = check_scale(cfg.get("residual_scale", 1.0))
-        space = cfg.get("residual_space", "action")
-
-        def wrap(venv: Any) -> Any:
-            return ResidualVectorEnv(venv, residual["policy"], scale, residual.get("policy_kwargs"), space)
-    return make_vec_env(meta["env"], cfg["num_envs"], cfg.get("vec_env", "native"), cfg.get("env_kwargs", {}), wrap)
 
 
 def _normalized(venv: VecEnv, cfg: dict[str, Any]) -> VecEnv:
@@ -326,16 +314,14 @@ def prepare(env_id: str, algo: str, config_path: str | None = None, overrides: d
         raise ConfigError(f"env={env_id!r} is not registered; choose one of {', '.join(biped_envs.ENV_IDS)}")
     cfg = rlconfig.resolve(algo, env_id, config_path, overrides)
     if residual is not None:
-        from agents.policy import POLICIES, policy_names
-        if residual not in POLICIES:
+        if residual not in CONTROLLERS:
             raise ConfigError(f"residual={residual!r} is not a registered controller; choose one of "
-                              f"{', '.join(policy_names(env_id))}")
+                              f"{', '.join(controller_names(env_id))}")
         if cfg.get("vec_env", "native") != "native":
             raise ConfigError("a residual run needs vec_env=native (the base controller lives in the vector wrapper)")
         check_scale(cfg.get("residual_scale", 1.0))
-        from agents.policy import policy_class
         try:
-            check_space(cfg.get("residual_space", "action"), residual, policy_class(residual))
+            check_space(cfg.get("residual_space", "action"), residual, controller_class(residual))
         except ValueError as err:
             raise ConfigError(str(err)) from None
     path = Path(run_dir) if run_dir is not None else default_run_dir(env_id, algo, seed)
@@ -346,7 +332,6 @@ def prepare(env_id: str, algo: str, config_path: str | None = None, overrides: d
             "config": cfg}
     path.mkdir(parents=True, exist_ok=True)
     _write_atomic(path / "config.yaml", yaml.safe_dump(meta, sort_keys=False))
-    from agents.evaluate import versions
     (path / "versions.json").write_text(json.dumps(versions(), indent=2))
     _append_command(path, command)
     return Run(path, meta)

@@ -45,9 +45,10 @@ import mujoco
 import numpy as np
 
 from biped_envs.physics import combine_cops
+from biped_envs.robots import LEG_JOINT_KINDS, LEG_JOINTS, SIDES, joint_kind, sided
 from biped_envs.robots import torso as torso_variants
 from biped_envs.robots.actuation import ACTUATION_MODES, compile_with_home, spec_to_radians
-from biped_envs.robots.leg_ik import hoap3_leg_geometry, leg_ik
+from biped_envs.robots.leg_ik import LegGeometry, leg_ik, mirrored_leg_geometry
 from biped_envs.robots.spec import FootSpec, RobotSpec
 from biped_envs.robots.stance import floor_standing_qpos
 from biped_envs.validation import check_choice, check_positive, check_real
@@ -74,6 +75,7 @@ __all__ = [
     "build_hoap3_model",
     "fsr_positions",
     "fsr_zmp",
+    "hoap3_leg_geometry",
     "leg_pose",
     "max_com_height",
     "stance_for_com_height",
@@ -82,13 +84,11 @@ __all__ = [
 
 HOAP3_ASSET: Path = Path(__file__).resolve().parent.parent / "assets" / "hoap3.xml"
 
-SIDES: tuple[str, ...] = ("right", "left")
-LEG_JOINT_KINDS: tuple[str, ...] = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 ARM_JOINT_KINDS: tuple[str, ...] = (
     "shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "fingers", "wrist_yaw",
 )
-HOAP3_LEG_JOINTS: tuple[str, ...] = tuple(f"{s}_{k}" for s in SIDES for k in LEG_JOINT_KINDS)
-HOAP3_ARM_JOINTS: tuple[str, ...] = tuple(f"{s}_{k}" for s in SIDES for k in ARM_JOINT_KINDS)
+HOAP3_LEG_JOINTS: tuple[str, ...] = LEG_JOINTS
+HOAP3_ARM_JOINTS: tuple[str, ...] = sided(ARM_JOINT_KINDS)
 HOAP3_TRUNK_JOINTS: tuple[str, ...] = ("waist_pitch",)
 HOAP3_HEAD_JOINTS: tuple[str, ...] = ("head_pan", "head_tilt", "head_roll")
 #: all 28 joints: legs, arms, waist, head (each chain in the manual's numbering).
@@ -218,6 +218,29 @@ def _foot(side: str) -> FootSpec:
     )
 
 
+def hoap3_leg_geometry(side: str) -> LegGeometry:
+    """HOAP-3's leg (``side`` = ``"right"`` or ``"left"``) in the WAIST frame (the waist-pitch joint).
+
+    Figures (``HOAP3_SPEC.published``; HOAP-3 instruction manual Table 6.1-2): hip yaw, roll and pitch axes intersect
+    at (-WAIST_LINK2, -/+LEG_LINK1, -WAIST_LINK1) = (-0.035, -/+0.039, -0.055); thigh LEG_LINK2 = 0.105, shank
+    LEG_LINK3 = 0.105, no jog; the sole frame sits LEG_LINK4 = 0.040 below the ankle, at the centre of the
+    0.108 x 0.073 m sole outline (0.014 m ahead of the ankle, 0.005 m outward; the SL HOAP-3 foot constants).
+    """
+    pub = _PUBLISHED
+    return mirrored_leg_geometry(
+        side,
+        hip_offset=(pub["hip_x"], -0.5 * pub["hip_spacing"], -pub["waist_to_hip"]),
+        hip_yaw_to_roll=0.0,
+        thigh=pub["thigh"],
+        shank=pub["shank"],
+        ankle_to_sole=(
+            0.5 * pub["sole_length"] - pub["ankle_to_heel"],
+            -(pub["ankle_to_outer_edge"] - 0.5 * pub["sole_width"]),
+            -pub["ankle_height"],
+        ),
+    )
+
+
 def leg_pose(pelvis_height: float, pelvis_x: float = 0.0) -> dict[str, float]:
     """Leg joint angles (name -> rad) of a symmetric flat-footed stance, by the analytic leg IK.
 
@@ -229,7 +252,7 @@ def leg_pose(pelvis_height: float, pelvis_x: float = 0.0) -> dict[str, float]:
     dx = check_real("pelvis_x", pelvis_x)
     pose: dict[str, float] = {}
     for side in SIDES:
-        geom = hoap3_leg_geometry(side, _PUBLISHED)
+        geom = hoap3_leg_geometry(side)
         sole = np.array(geom.hip_offset) + np.array(geom.ankle_to_sole) + [0.0, 0.0, -(geom.thigh + geom.shank)]
         sole[2] = 0.0  # the zero-pose sole position, in the floor frame with the pelvis at x = y = 0
         q = leg_ik(geom, (np.array([dx, 0.0, h]), np.eye(3)), (sole, np.eye(3)))
@@ -254,16 +277,9 @@ HOAP3_SPEC: RobotSpec = RobotSpec(
 )
 
 
-def _joint_kind(joint: str) -> str:
-    for side in SIDES:
-        if joint.startswith(side + "_"):
-            return joint[len(side) + 1 :]
-    return joint
-
-
 def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
     """Symmetric actuator force limit (N m) of ``joint``: the manual's peak allowable torque x ``torque_scale``."""
-    kind = _joint_kind(joint)
+    kind = joint_kind(joint)
     if kind not in HOAP3_PEAK_TORQUE:
         raise ValueError(f"joint={joint!r} is not a HOAP-3 joint; choose one of {', '.join(HOAP3_JOINTS)}")
     return HOAP3_PEAK_TORQUE[kind] * torque_scale
@@ -343,13 +359,13 @@ def build_hoap3_model(
     spec_to_radians(spec)
     # the drive train first: the torso variant sizes the emulator from the upper body's joints, armature included
     for name in [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]:
-        rc = _joint_kind(name) in RC_SERVO_KINDS
+        rc = joint_kind(name) in RC_SERVO_KINDS
         joint = spec.joint(name)
         joint.armature = ARMATURE_EST[rc]
         joint.damping = [DAMPING_EST[rc], 0.0, 0.0]
     _TORSO_VARIANTS[torso](spec, control, actuation, scale)
     joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
-    kinds = [_joint_kind(name) for name in joints]
+    kinds = [joint_kind(name) for name in joints]
     return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
                              [HOAP3_SERVO_GAINS[k][0] for k in kinds], [HOAP3_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
 

@@ -13,13 +13,15 @@ i.e. the sole pose in the pelvis frame is (``Rz, Rx, Ry`` elementary rotations, 
     T(hip_offset) Rz(q1) T(0,0,-d) Rx(q2) Ry(q3) T(0,0,-L1) Ry(q4) T(0,j,-L2) Ry(q5) Rx(q6) T(s)
 
 Signs (TEO's joint tables and the HOAP-3 instruction manual's Table 6.4-1 agree): knee + = flexion, hip pitch + = the
-leg swings backward, ankle pitch + = toes down.  One :class:`LegGeometry` describes either robot:
+leg swings backward, ankle pitch + = toes down.  One :class:`LegGeometry` describes any such leg; the robots' own
+are in their modules:
 
 * TEO: hip yaw 0.092 m above the roll/pitch centre, thigh 0.330, shank 0.300 with a 0.0175 m jog towards the
-  mid-line, sole 0.123 m below the ankle (:func:`teo_leg_geometry`);
+  mid-line, sole 0.123 m below the ankle (:func:`biped_envs.robots.teo.teo_leg_geometry`);
 * HOAP-3: hip yaw, roll and pitch intersecting 0.035 m behind, 0.039 m beside and 0.055 m below the waist joint,
   thigh 0.105, shank 0.105, no jog, sole centre 0.040 m below, 0.014 m ahead of and 0.005 m outward of the ankle
-  (:func:`hoap3_leg_geometry`; HOAP-3 instruction manual Table 6.1-2 and the SL HOAP-3 foot constants).
+  (:func:`biped_envs.robots.hoap3.hoap3_leg_geometry`; HOAP-3 instruction manual Table 6.1-2 and the SL HOAP-3 foot
+  constants).
 
 Closed form.  Without the lateral jog ``j`` this is the classic analytic solution (S. Kajita et al., *Introduction
 to Humanoid Robotics*, Springer 2014, sec. 2.5: the hip-ankle vector seen from the foot gives the knee by the law of
@@ -47,17 +49,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped_envs import kernels
+from biped_envs.robots import SIDES
 
 __all__ = [
     "LegGeometry",
-    "teo_leg_geometry",
-    "hoap3_leg_geometry",
     "mirrored_leg_geometry",
     "leg_fk",
     "leg_ik",
@@ -119,9 +119,6 @@ class LegGeometry:
         return math.hypot(self.thigh - self.shank, self.shank_jog)
 
 
-_SIDES: tuple[str, ...] = ("right", "left")
-
-
 def mirrored_leg_geometry(
     side: str,
     *,
@@ -140,7 +137,7 @@ def mirrored_leg_geometry(
     Raises:
         ValueError: for another ``side``.
     """
-    if side not in _SIDES:
+    if side not in SIDES:
         raise ValueError(f"side={side!r} is not allowed; choose one of 'right', 'left'")
     flip = 1.0 if side == "right" else -1.0
     hx, hy, hz = hip_offset
@@ -156,53 +153,24 @@ def mirrored_leg_geometry(
 
 
 def teo_leg_geometry(side: str) -> LegGeometry:
-    """TEO's leg (``side`` = ``"right"`` or ``"left"``) from ``TEO_SPEC.published``.
+    """Moved: :func:`biped_envs.robots.teo.teo_leg_geometry`.
 
-    Figures: TEO developer manual, ``docs/csv/lengths.csv`` (l9-l13, l16) and the foot of the gait-experiments
-    defaults and the OpenRAVE foot mesh, as collected in :mod:`biped_envs.robots.teo`.
-
-    Hip yaw at (0, -/+hip_spacing/2, 0); roll/pitch centre 0.092 m lower; thigh 0.330; shank 0.300 with the ankle
-    0.0175 m closer to the mid-line; the sole frame 0.123 m below the ankle and centred on the sole rectangle.
+    TODO(issue 18): a forward for the callers outside this change (``biped_envs/tasks/walk.py``,
+    ``biped_envs/robots/squat_ik.py``, ``agents/controllers/capture_step.py``); delete it (and its import of the
+    robot module, an import cycle) once they import it from :mod:`biped_envs.robots.teo`.
     """
-    from biped_envs.robots.teo import TEO_SPEC  # local: keeps this module importable without MuJoCo
-
-    pub = TEO_SPEC.published
-    return mirrored_leg_geometry(
-        side,
-        hip_offset=(0.0, -0.5 * pub["hip_spacing"], 0.0),
-        hip_yaw_to_roll=pub["hip_yaw_to_roll"],
-        thigh=pub["thigh"],
-        shank=pub["shank"],
-        shank_jog=pub["shank_jog"],
-        ankle_to_sole=(0.5 * pub["sole_length"] - pub["ankle_to_heel"], 0.0, -pub["ankle_height"]),
-    )
+    from biped_envs.robots.teo import teo_leg_geometry as robot_leg
+    return robot_leg(side)
 
 
-def hoap3_leg_geometry(side: str, published: Mapping[str, float] | None = None) -> LegGeometry:
-    """HOAP-3's leg (``side`` = ``"right"`` or ``"left"``) in the WAIST frame (the waist-pitch joint).
+def hoap3_leg_geometry(side: str) -> LegGeometry:
+    """Moved: :func:`biped_envs.robots.hoap3.hoap3_leg_geometry`.
 
-    Figures (``published``, default ``HOAP3_SPEC.published``; HOAP-3 instruction manual Table 6.1-2): hip yaw,
-    roll and pitch axes intersect at (-WAIST_LINK2, -/+LEG_LINK1, -WAIST_LINK1) = (-0.035, -/+0.039, -0.055);
-    thigh LEG_LINK2 = 0.105, shank LEG_LINK3 = 0.105, no jog; the sole frame sits LEG_LINK4 = 0.040 below the
-    ankle, at the centre of the 0.108 x 0.073 m sole outline (0.014 m ahead of the ankle, 0.005 m outward).
+    TODO(issue 18): a forward for ``biped_envs/tasks/walk.py``; delete it (and its import of the robot module, an
+    import cycle) once walk.py imports it from :mod:`biped_envs.robots.hoap3`.
     """
-    if published is None:
-        from biped_envs.robots.hoap3 import HOAP3_SPEC  # local: keeps this module importable without MuJoCo
-
-        published = HOAP3_SPEC.published
-    pub = published
-    return mirrored_leg_geometry(
-        side,
-        hip_offset=(pub["hip_x"], -0.5 * pub["hip_spacing"], -pub["waist_to_hip"]),
-        hip_yaw_to_roll=0.0,
-        thigh=pub["thigh"],
-        shank=pub["shank"],
-        ankle_to_sole=(
-            0.5 * pub["sole_length"] - pub["ankle_to_heel"],
-            -(pub["ankle_to_outer_edge"] - 0.5 * pub["sole_width"]),
-            -pub["ankle_height"],
-        ),
-    )
+    from biped_envs.robots.hoap3 import hoap3_leg_geometry as robot_leg
+    return robot_leg(side)
 
 
 # ----------------------------------------------------------------------------------------------------------------

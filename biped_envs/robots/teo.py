@@ -48,8 +48,10 @@ from typing import Mapping
 import mujoco
 import numpy as np
 
+from biped_envs.robots import LEG_JOINT_KINDS, LEG_JOINTS, SIDES, joint_kind, sided
 from biped_envs.robots import torso as torso_variants
 from biped_envs.robots.actuation import ACTUATION_MODES, compile_with_home, spec_to_radians
+from biped_envs.robots.leg_ik import LegGeometry, mirrored_leg_geometry
 from biped_envs.robots.spec import FootSpec, RobotSpec
 from biped_envs.robots.stance import floor_standing_qpos
 from biped_envs.validation import check_choice, check_positive
@@ -74,18 +76,17 @@ __all__ = [
     "joint_speed_limit",
     "build_teo_model",
     "standing_qpos",
+    "teo_leg_geometry",
     "upper_body_joints",
 ]
 
 TEO_ASSET: Path = Path(__file__).resolve().parent.parent / "assets" / "teo.xml"
 
-SIDES: tuple[str, ...] = ("right", "left")
-LEG_JOINT_KINDS: tuple[str, ...] = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-TEO_LEG_JOINTS: tuple[str, ...] = tuple(f"{side}_{kind}" for side in SIDES for kind in LEG_JOINT_KINDS)
+TEO_LEG_JOINTS: tuple[str, ...] = LEG_JOINTS
 TEO_TRUNK_JOINTS: tuple[str, ...] = ("trunk_yaw", "trunk_pitch")
 ARM_JOINT_KINDS: tuple[str, ...] = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_yaw",
                                     "wrist_pitch")
-TEO_ARM_JOINTS: tuple[str, ...] = tuple(f"{side}_{kind}" for side in SIDES for kind in ARM_JOINT_KINDS)
+TEO_ARM_JOINTS: tuple[str, ...] = sided(ARM_JOINT_KINDS)
 TEO_NECK_JOINTS: tuple[str, ...] = ("neck_yaw", "neck_pitch")
 #: the arm and neck joints of ``upper_body="articulated"`` (docs/sources.md#teo-upper-body, CF soft limits in deg,
 #: right (left)): joint -> (the body it moves, axis, range R, range L); each joint sits at its body's frame origin.
@@ -253,7 +254,7 @@ def joint_speed_limit(joint: str, source: str = "motor") -> float:
     ``"software"``: the drivers' configured limit of 50 deg/s (CF common-ipos.ini ``maxVel``) on every joint.
     """
     check_choice("joint speed source", source, JOINT_SPEED_SOURCES)
-    kind = _joint_kind(joint)
+    kind = joint_kind(joint)
     if kind not in TEO_GEAR_RATIO:
         raise ValueError(f"unknown TEO joint {joint!r}")
     if source == "software":
@@ -286,6 +287,27 @@ _PUBLISHED: dict[str, float] = {
 }
 
 _NOMINAL_KNEE_BEND = math.radians(10.0)  # x: hip pitch -x, knee +2x, ankle pitch -x
+
+
+def teo_leg_geometry(side: str) -> LegGeometry:
+    """TEO's leg (``side`` = ``"right"`` or ``"left"``) from ``TEO_SPEC.published``.
+
+    Figures: TEO developer manual, ``docs/csv/lengths.csv`` (l9-l13, l16) and the foot of the gait-experiments
+    defaults and the OpenRAVE foot mesh (docs/sources.md#teo-link-lengths, #teo-foot).
+
+    Hip yaw at (0, -/+hip_spacing/2, 0); roll/pitch centre 0.092 m lower; thigh 0.330; shank 0.300 with the ankle
+    0.0175 m closer to the mid-line; the sole frame 0.123 m below the ankle and centred on the sole rectangle.
+    """
+    pub = _PUBLISHED
+    return mirrored_leg_geometry(
+        side,
+        hip_offset=(0.0, -0.5 * pub["hip_spacing"], 0.0),
+        hip_yaw_to_roll=pub["hip_yaw_to_roll"],
+        thigh=pub["thigh"],
+        shank=pub["shank"],
+        shank_jog=pub["shank_jog"],
+        ankle_to_sole=(0.5 * pub["sole_length"] - pub["ankle_to_heel"], 0.0, -pub["ankle_height"]),
+    )
 
 
 def _nominal_pose(bend: float) -> dict[str, float]:
@@ -335,17 +357,10 @@ _IMU_SENSORS = (
 )
 
 
-def _joint_kind(joint: str) -> str:
-    for side in SIDES:
-        if joint.startswith(side + "_"):
-            return joint[len(side) + 1 :]
-    return joint
-
-
 def actuator_force_range(joint: str, torque_scale: float = 1.0) -> float:
     """Symmetric actuator force limit (N m) of ``joint``: 1.5 x design max (trunk, arms, neck: 1.5 x EST
     continuous), EST."""
-    kind = _joint_kind(joint)
+    kind = joint_kind(joint)
     base = TEO_DESIGN_MAX_TORQUE.get(kind, TEO_TRUNK_EST_TORQUE.get(kind, TEO_ARM_NECK_EST_TORQUE.get(kind)))
     if base is None:
         raise ValueError(f"unknown TEO joint {joint!r}")
@@ -405,14 +420,14 @@ def build_teo_model(
     spec_to_radians(spec)
     _apply_upper_body(spec, upper_body)
     # the drive train first: the torso variant sizes the emulator from the upper body's joints, armature included
-    for name in [a.target for a in spec.actuators if _joint_kind(a.target) in TEO_GEAR_RATIO]:
+    for name in [a.target for a in spec.actuators if joint_kind(a.target) in TEO_GEAR_RATIO]:
         joint = spec.joint(name)
-        joint.armature = ROTOR_INERTIA_EST * TEO_GEAR_RATIO[_joint_kind(name)] ** 2
+        joint.armature = ROTOR_INERTIA_EST * TEO_GEAR_RATIO[joint_kind(name)] ** 2
         joint.damping = [JOINT_DAMPING_EST, 0.0, 0.0]
     if torso is not None:
         torso_variants.teo_torso(spec, torso, emulator_control, actuation, scale)
-    joints = [actuator.target for actuator in spec.actuators if _joint_kind(actuator.target) in TEO_GEAR_RATIO]
-    kinds = [_joint_kind(name) for name in joints]
+    joints = [actuator.target for actuator in spec.actuators if joint_kind(actuator.target) in TEO_GEAR_RATIO]
+    kinds = [joint_kind(name) for name in joints]
     return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
                              [TEO_SERVO_GAINS[k][0] for k in kinds], [TEO_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
 
@@ -428,7 +443,7 @@ def _add_arm_neck_joints(spec: mujoco.MjSpec) -> None:
     """The arm and neck joints of ``"articulated"`` (:data:`_ARM_NECK_JOINTS`), each with a position actuator and
     ``_pos`` / ``_vel`` sensors like the trunk's (actuator gains and ranges: :func:`build_teo_model`)."""
     for name in TEO_ARM_JOINTS + TEO_NECK_JOINTS:
-        kind = _joint_kind(name)
+        kind = joint_kind(name)
         body, axis, right, left = _ARM_NECK_JOINTS[kind]
         prefix = name[: -len(kind)]  # "right_", "left_" or "" (the neck)
         lo, hi = left if prefix == "left_" else right

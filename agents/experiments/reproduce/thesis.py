@@ -1,4 +1,4 @@
-"""``biped reproduce NAME --out DIR``: rerun the source documents' experiments.
+"""The thesis's pendulum and knee-bend experiments: ``thesis-sip``, ``thesis-dip``, ``thesis-teo-squat``.
 
 * ``thesis-sip`` (thesis §3.3.2.3 and §4.3, docs/sources.md#ankle-prototype): the ankle prototype, m = 10 kg, l = 1 m,
   g = 9.8, k = 0.1, a = 0.8; steps between +10 and -10 deg over 10 s. Thesis model-matching
@@ -7,26 +7,20 @@
   l2 = 0.2, k = 0.1; smooth references, ankle -27..-10 deg, hip -17..-10 deg, 8 s, dt = 0.002.
   The same four controllers, the open-loop eigenvalue check (±8.55, ±3.03 1/s) of the MuJoCo
   model's linearization against the A of thesis eq. 2.18, and LQR balance from a 5 deg tilt.
-
-* ``thesis-hoap3-walk`` (thesis §6.4.2): :mod:`agents.reproduce_walk`.
-* ``paper-torso`` (Mohamed, Gravez, Ouezdou, torso emulation, option ``robot``): :mod:`agents.reproduce_torso`.
-
-Each writes ``DIR/report.md``, ``DIR/results.json`` (with a ``metrics`` object) and figures.
+* ``thesis-teo-squat`` (thesis §6.4.1, Fig. 6.6): TEO bends its knees twice in 8 s under the ``squat`` controller.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from .evaluate import evaluate, versions
-from .plots import plot_tracking_and_zmp, save_figure
-from .policy import make_policy
-from .reproduce_torso import paper_torso
-from .reproduce_walk import thesis_hoap3_walk
+from ...evaluate import evaluate
+from ...registry import make_policy
+from ..plots import plot_tracking_and_zmp, save_figure
+from .results import write_results
 
 CONTROLLERS = (
     ("model-matching (thesis, a = 0.8)", "model-matching", {"variant": "thesis", "a": 0.8}),
@@ -83,14 +77,6 @@ def _run_controllers(env_id: str, env_kwargs: dict, joints: tuple, out: Path, pr
     return metrics, rows
 
 
-def _write(out: Path, title: str, body: list[str], results: dict[str, Any]) -> Path:
-    results["versions"] = versions()
-    (out / "results.json").write_text(json.dumps(results, indent=2))
-    report = out / "report.md"
-    report.write_text("\n".join([f"# {title}", ""] + body + ["", f"Versions: {results['versions']}", ""]))
-    return report
-
-
 def thesis_sip(out: Path, progress: bool = True) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     env_id = "biped_envs/AnklePrototype-v0"
@@ -114,7 +100,7 @@ def thesis_sip(out: Path, progress: bool = True) -> Path:
         "negative ZMP margin means the ground reaction would leave the 0.245 × 0.14 m sole (a free foot would tip),",
         "which the ±10° test with a 10 kg mass at 1 m does whenever the pendulum leans back more than about 5°.",
     ]
-    return _write(out, "Reproduction: thesis single inverted pendulum (ankle prototype)", body,
+    return write_results(out, "Reproduction: thesis single inverted pendulum (ankle prototype)", body,
                   {"experiment": "thesis-sip", "env": env_id, "env_kwargs": env_kwargs, "metrics": metrics})
 
 
@@ -178,7 +164,7 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
         "The thesis's ranges lean the 70 kg pendulum far behind the ankle (−27° at 1 m): the ZMP of the clamped",
         "foot leaves the sole for every controller — the test is only possible on a fixed base.",
     ]
-    return _write(out, "Reproduction: thesis double inverted pendulum (lower body)", body,
+    return write_results(out, "Reproduction: thesis double inverted pendulum (lower body)", body,
                   {"experiment": "thesis-dip", "env": env_id, "env_kwargs": env_kwargs, "metrics": metrics})
 
 
@@ -388,15 +374,7 @@ def thesis_teo_squat(out: Path, progress: bool = True) -> Path:
         "target against the simulated joint sensor. The thesis does not give the bend depth: with the CoM held",
         "over the feet, TEO's ankle-pitch range allows only about 3 cm of CoM travel in this model.",
     ]
-    return _write(out, "Reproduction: TEO knee bends (thesis §6.4.1, Fig. 6.6)", body,
+    return write_results(out, "Reproduction: TEO knee bends (thesis §6.4.1, Fig. 6.6)", body,
                   {"experiment": "thesis-teo-squat", "env": env_id, "env_kwargs": env_kwargs, "seed": 0,
                    "metrics": metrics, "figures": figures})
 
-
-EXPERIMENTS: dict[str, tuple[Callable[..., Path], str]] = {
-    "thesis-sip": (thesis_sip, "ankle prototype, ±10° steps, model matching vs corrected vs PID vs LQR"),
-    "thesis-dip": (thesis_dip, "double pendulum, smooth references, controllers + eigenvalue check"),
-    "thesis-teo-squat": (thesis_teo_squat, "TEO bends its knees twice in 8 s: CoM tracking, ZMP, joint curves"),
-    "thesis-hoap3-walk": (thesis_hoap3_walk, "HOAP-3 walks 12 steps of 8 cm: cart-table and multibody ZMP, joints"),
-    "paper-torso": (paper_torso, "waist wrench of the walking robot, couplings k1 k2, RPPP emulator replay, RR/RPP"),
-}

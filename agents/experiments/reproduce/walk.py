@@ -20,14 +20,17 @@ Writes ``report.md``, ``results.json`` (``metrics``: ``fell``, ``steps_completed
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .plots import save_figure
+from biped_envs.robots import LEG_JOINT_KINDS, SIDES
+
+from ...registry import make_policy
+from ..plots import save_figure
+from .results import write_results
 
 ENV_ID = "biped_envs/HOAP3Walk-v0"
 THESIS = {"steps": 12, "step_length": 0.08, "com_height": 0.32, "preview_time": 0.75, "seconds": 18.0}
@@ -89,7 +92,6 @@ def multibody_walk(env_kwargs: dict, policy_kwargs: dict) -> dict[str, Any]:
     """One zmp-preview episode of the HOAP-3 walk: the time series of the report."""
     import gymnasium as gym
 
-    from agents.policy import make_policy
     from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT
 
     env = gym.make(ENV_ID, reset_noise_deg=0.0, **env_kwargs)
@@ -210,11 +212,10 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
     save_figure(fig, out / "top_view.png", names, dpi=110)
 
     # 4. joint trajectories of both legs (thesis Fig. 6.8 style: one panel per joint, right and left columns)
-    kinds = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-    fig, axes = plt.subplots(6, 2, figsize=(11, 12), sharex=True)
+    fig, axes = plt.subplots(len(LEG_JOINT_KINDS), 2, figsize=(11, 12), sharex=True)
     joints = list(w0["joints"])
-    for col, side in enumerate(("right", "left")):
-        for row, kind in enumerate(kinds):
+    for col, side in enumerate(SIDES):
+        for row, kind in enumerate(LEG_JOINT_KINDS):
             ax = axes[row, col]
             j = joints.index(f"{side}_{kind}")
             ax.plot(w0["t"], np.degrees(w0["target"][:, j]), "k--", lw=0.8, label="target (IK)")
@@ -230,8 +231,7 @@ def _figures(out: Path, cart: dict[str, dict], walks: dict[str, dict]) -> list[s
 
 
 def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
-    from .evaluate import versions
-
+    """Run the experiment (module docstring) and write its report to ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     say = (lambda m: print(m, flush=True)) if progress else (lambda m: None)
@@ -324,55 +324,6 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "",
         *[f"![]({f})" for f in figs],
     ]
-    results = {"experiment": "thesis-hoap3-walk", "env": ENV_ID, "thesis": THESIS, "metrics": metrics,
-               "versions": versions()}
-    (out / "results.json").write_text(json.dumps(results, indent=2))
-    report = out / "report.md"
-    report.write_text("\n".join(["# Reproduction: thesis HOAP-3 walk (§6.4.2)", ""] + body
-                                + ["", f"Versions: {results['versions']}", ""]))
-    return report
+    return write_results(out, "Reproduction: thesis HOAP-3 walk (§6.4.2)", body,
+                         {"experiment": "thesis-hoap3-walk", "env": ENV_ID, "thesis": THESIS, "metrics": metrics})
 
-
-def render_walk_strip(path: str | Path, times: tuple[float, ...] = (1.0, 2.4, 3.0, 3.6, 4.2, 4.8),
-                      size: tuple[int, int] = (300, 420), env_kwargs: dict | None = None) -> Path:
-    """Frames of the HOAP-3 walk under zmp-preview at ``times`` (s) side by side in one PNG (MuJoCo's offscreen
-    renderer; set ``MUJOCO_GL=egl`` headless). A free camera looks at the CoM from the front left."""
-    import gymnasium as gym
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import mujoco
-
-    from agents.policy import make_policy
-
-    env = gym.make(ENV_ID, render_mode="rgb_array", reset_noise_deg=0.0, **(env_kwargs or {}))
-    task = env.unwrapped.task
-    policy = make_policy("zmp-preview", env)
-    model = task.model
-    renderer = mujoco.Renderer(model, height=size[1], width=size[0])
-    data = mujoco.MjData(model)
-    cam = mujoco.MjvCamera()
-    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.distance, cam.azimuth, cam.elevation = 1.35, 120.0, -10.0
-    wanted = {int(round(t / task.dt)): t for t in times}
-    frames = []
-    obs, _ = env.reset(seed=0)
-    start = True
-    for k in range(1, max(wanted) + 1):
-        action, _ = policy.predict(obs, None, np.array([start]))
-        start = False
-        obs, _, terminated, _, info = env.step(action)
-        if k in wanted:
-            mujoco.mj_setState(model, data, env.unwrapped.core.sim.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
-            mujoco.mj_forward(model, data)
-            cam.lookat[:] = (data.subtree_com[0][0], data.subtree_com[0][1], 0.30)
-            renderer.update_scene(data, camera=cam)
-            frames.append(renderer.render().copy())
-        if terminated:
-            break
-    renderer.close()
-    env.close()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    plt.imsave(path, np.concatenate(frames, axis=1))
-    return path
