@@ -309,7 +309,7 @@ def allowed_values(build: Callable[..., Any], name: str, context: Mapping[str, A
     for msg in messages[1:]:
         m = re.search(rf"must be (>=|>|<=|<) ({_NUMBER})", msg)
         bound = m and f"{m.group(1).replace('>=', '≥').replace('<=', '≤')} {m.group(2)}"
-        if bound and bound not in bounds:
+        if bound and bound not in bounds and m.group(2) not in kind:   # "integer >= 1" states it already
             bounds.append(bound)
     extra = next((m.group(1) for m in (re.search(r"allowed: (.+)$", msg) for msg in messages) if m), "")
     if kind == "a real number" and not needs and probe(build, {**ctx, name: 0.0}) is not None:
