@@ -4,7 +4,7 @@ MuJoCo reads ``MUJOCO_GL`` once, when ``mujoco`` is first imported (``glfw``, th
 ``egl`` and ``osmesa`` render headless). :func:`configure`, run by ``import biped_envs`` before anything
 imports ``mujoco``, fills in a working choice where the user made none: on Linux without a display
 (``DISPLAY`` and ``WAYLAND_DISPLAY`` unset) and without ``MUJOCO_GL``, the first of :data:`AUTO_ORDER`
-whose platform library loads (``ctypes.CDLL``, a few microseconds; no GL context is created at import), with
+whose platform library loads (``ctypes.CDLL``, a few milliseconds; no GL context is created at import), with
 ``PYOPENGL_PLATFORM`` to match. A user's ``MUJOCO_GL`` is never changed; a user's ``PYOPENGL_PLATFORM``
 (``egl`` or ``osmesa``) restricts the choice to that platform. Nothing is chosen where ``mujoco`` was
 imported first (it has read the variable already) or where neither library loads.

@@ -25,10 +25,10 @@ Overlay (``render_overlay=True``), drawn as decor geoms added to the scene after
 * the CoM (whole model, ``MjData.subtree_com[0]``) with a blue vertical line to its ground projection;
 * pushes: a magenta arrow for each body with a nonzero applied force (``xfrc_applied``, the world-frame
   force on the body's CoM during the step just taken: the task's pushes), pointing along the force at the
-  body, its tip where the force's line through the CoM meets the body's surface. Length proportional to the force,
-  :func:`push_arrow_scale` m/N: :data:`PUSH_LENGTH_PER_WEIGHT` m for a force equal to the model's weight
-  (TEO 2.7 mm/N, HOAP-3 17 mm/N, the ankle prototype and the double pendulum in between), so that
-  each robot's usual pushes show at a readable size.
+  body, its tip where the force's line through the CoM meets the body's surface. Its length is proportional
+  to the force, :func:`push_arrow_scale` m/N: :data:`PUSH_LENGTH_PER_WEIGHT` m for a force equal to the
+  model's weight (TEO 2.74 mm/N: 200 N = 0.55 m; the double pendulum 2.09, the ankle prototype 11.6,
+  HOAP-3 17.4 mm/N), so that each robot's usual pushes show at a readable size.
 
 The ZMP and the polygon come from the env's sensordata (the values the task scores), the geometry from
 the env's full physics state copied into a private ``MjData`` (the applied forces from the sim's
