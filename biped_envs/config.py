@@ -9,11 +9,14 @@ One entry point, :func:`load_settings` (``cls``, a file or :class:`ConfigSource`
 dataclass fields read nested mappings, fields declared with ``metadata={"keys": (...)}`` are number
 tables with exactly those keys (reward weights), lists become tuples, and overrides (e.g. env or
 policy kwargs) replace values at any depth, as nested mappings or dotted names (``"push.impulse"``).
+Values are validated once, by the settings classes, whichever source they come from; a wrong type raises
+:class:`ConfigTypeError` (a ``TypeError``), any other bad value :class:`ConfigError` (a ``ValueError``).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import numbers
 import os
 import typing
 from importlib import resources
@@ -27,6 +30,17 @@ T = TypeVar("T")
 
 class ConfigError(ValueError):
     """A configuration file is missing, unreadable, malformed or has unknown keys."""
+
+
+class ConfigTypeError(ConfigError, TypeError):
+    """A configuration value (of a file or an override, e.g. an env kwarg) of the wrong type: a
+    :class:`ConfigError` that is also a ``TypeError``, the package's convention for wrong types."""
+
+
+def _config_error(where: str, exc: Exception) -> ConfigError:
+    """``exc`` of a settings class as a :class:`ConfigError` naming ``where`` (a ``TypeError`` stays one)."""
+    cls = ConfigTypeError if isinstance(exc, TypeError) else ConfigError
+    return cls(f"{where}: {exc}")
 
 
 def config_path(name: str | os.PathLike) -> Path:
@@ -99,16 +113,19 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
     for key, value in data.items():
         default = fields[key].default
         if isinstance(default, (int, float)) and not isinstance(default, bool):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"{where}: {key}={value!r} must be a number")
-            value = float(value) if isinstance(default, float) else value
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ConfigTypeError(f"{where}: {key}={value!r} must be a real number, got {type(value).__name__}")
+            if isinstance(default, float):
+                value = float(value)
+            elif isinstance(value, numbers.Integral):
+                value = int(value)
         values[key] = value
     try:
         return cls(**values)
     except ConfigError:
         raise
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{where}: {exc}") from exc
+        raise _config_error(where, exc) from exc
 
 
 def number_table_field(keys: tuple[str, ...]) -> Any:
@@ -197,4 +214,4 @@ def build_settings(cls: type[T], data: Mapping[str, Any], where: str) -> T:
     except ConfigError:
         raise
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{where}: {exc}") from exc
+        raise _config_error(where, exc) from exc

@@ -65,16 +65,15 @@ from ..gait.footsteps import LEFT, RIGHT, FootstepPlan, max_step_length, plan_fo
 from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
 from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
 from ..gait.preview import preview_samples
-from ..pushes import check_push_impulse, check_push_schedule
+from ..pushes import PushSettings, check_push_impulse, check_push_schedule
 from ..robots.leg_ik import LegGeometry, leg_ik_batch
 from ..robots.servo import holding_ctrl
 from ..robots.spec import RobotSpec
-from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
-from .base import Task, sensor_slice
-from .state import EpisodeState
-from .settings import PushSettings
-from .walk_torso import TORSO_KWARGS, TorsoDrive, torso_drive, torso_options
 from ..robots.torso import EMULATOR_JOINTS, TORSO_VARIANTS, TRAJECTORY_ACTUATOR_GROUP
+from ..validation import check_bool, check_choice, check_int, check_kwargs, check_positive, check_real
+from .base import Task, obs_layout_of, sensor_slice
+from .state import EpisodeState
+from .walk_torso import TORSO_KWARGS, TorsoDrive, torso_drive, torso_options
 
 REWARD_TERMS = ("progress", "zmp_margin", "zmp_outside", "capture_margin", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin")
@@ -83,9 +82,12 @@ SIDES = ("right", "left")
 LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 #: ``servo_interpolation``: the position-servo targets over a control step (:class:`WalkSettings`)
 SERVO_INTERPOLATIONS = ("hold", "linear")
-KWARGS = frozenset({"steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
-                    "preview_time", "velocity", "pushes", "push_impulse", "push_schedule", "episode_seconds",
-                    "reset_noise_deg", "servo_interpolation", "torque_scale", "config"}) | TORSO_KWARGS
+#: the env kwargs that override a setting of :class:`WalkSettings`: kwarg -> its (dotted) settings key
+SETTING_KWARGS: Mapping[str, str] = {name: name for name in (
+    "steps", "step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height", "preview_time",
+    "velocity", "episode_seconds", "reset_noise_deg", "servo_interpolation", "torque_scale")} | {
+    "push_impulse": "push.impulse"}
+KWARGS = frozenset(SETTING_KWARGS) | {"pushes", "push_schedule", "config"} | TORSO_KWARGS
 
 
 # ------------------------------------------------------------------------------------------ platform
@@ -122,12 +124,12 @@ def _teo_build(torso: str, torque_scale: float, emulator_control: str | None = N
 
 
 def _hoap3_legs(side: str) -> LegGeometry:
-    from ..robots.leg_ik import hoap3_leg_geometry
+    from ..robots.hoap3 import hoap3_leg_geometry
     return hoap3_leg_geometry(side)
 
 
 def _teo_legs(side: str) -> LegGeometry:
-    from ..robots.leg_ik import teo_leg_geometry
+    from ..robots.teo import teo_leg_geometry
     return teo_leg_geometry(side)
 
 
@@ -178,6 +180,13 @@ class WalkSettings:
     statement of the manual.  It ramps every position servo, the
     prescribed upper-body ones included; the emulator's trajectory servos are ramped by construction
     (:mod:`biped_envs.tasks.walk_torso`) and keep their ctrl, a rate.
+
+    ``velocity`` (m/s, default None): the plan from a commanded forward speed
+    (:func:`~biped_envs.gait.footsteps.plan_from_velocity`) instead of ``step_length``. ``episode_seconds``
+    (default None): the episode's length, replacing the plan's duration plus ``episode_extra``.
+
+    Every env kwarg of :data:`SETTING_KWARGS` is an override of these settings, so the checks here are the only
+    ones its value gets (the reach of the legs, which needs the model, is the task's).
     """
 
     timestep: float = 0.002
@@ -208,6 +217,8 @@ class WalkSettings:
     fall_tilt_deg: float = 30.0
     fall_on_contact: bool = True
     servo_interpolation: str = "hold"
+    velocity: float | None = None
+    episode_seconds: float | None = None
     reward_weights: Mapping[str, float] = number_table_field(REWARD_TERMS)
     reward_scales: Mapping[str, float] = number_table_field(REWARD_SCALES)
     push: PushSettings = section_field(PushSettings)
@@ -217,7 +228,8 @@ class WalkSettings:
         check_int("frame_skip", self.frame_skip, low=1)
         check_real("reset_noise_deg", self.reset_noise_deg, low=0.0)
         check_real("min_normal_force_fraction", self.min_normal_force_fraction, low=0.0)
-        check_int("steps", self.steps, low=1)
+        if check_int("steps", self.steps) < 1:
+            raise ValueError(f"steps={self.steps!r} must be >= 1: the footstep plan is empty")
         check_real("step_length", self.step_length)
         check_positive("step_width", self.step_width)
         check_real("step_height", self.step_height, low=0.0)
@@ -229,6 +241,10 @@ class WalkSettings:
             raise ValueError(f"zmp_inset={self.zmp_inset!r} must be < step_width / 2 = {0.5 * self.step_width!r}")
         check_positive("com_height", self.com_height)
         check_positive("preview_time", self.preview_time)
+        dt = self.timestep * self.frame_skip
+        if self.preview_time < dt * (1.0 - 1e-9):
+            raise ValueError(f"preview_time={self.preview_time!r} s is shorter than the control period "
+                             f"dt={dt!r} s; it must be at least one period")
         for name in ("single_support", "double_support", "servo_kp_scale", "servo_kv_scale", "torque_scale"):
             check_positive(name, getattr(self, name))
         for name in ("initial_hold", "final_hold", "episode_extra", "min_knee_deg", "joint_limit_tolerance_deg"):
@@ -237,6 +253,10 @@ class WalkSettings:
         check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
         check_bool("fall_on_contact", self.fall_on_contact)
         check_choice("servo_interpolation", self.servo_interpolation, SERVO_INTERPOLATIONS)
+        if self.velocity is not None:
+            check_real("velocity", self.velocity)
+        if self.episode_seconds is not None:
+            check_positive("episode_seconds", self.episode_seconds)
         for k, v in self.reward_scales.items():
             check_positive(f"reward_scales.{k}", v)
 
@@ -291,6 +311,21 @@ def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> t
     return zmp, ok
 
 
+def walk_settings(default_config: str, kwargs: dict[str, Any]) -> WalkSettings:
+    """The task's settings: the ``config`` kwarg's file (else ``default_config``) with every kwarg of
+    :data:`SETTING_KWARGS` in ``kwargs`` (popped) as an override, validated once by :class:`WalkSettings`
+    (a :class:`~biped_envs.config.ConfigError` naming the file, the parameter, its value and what is allowed).
+    ``push_impulse`` may be one number (a fixed impulse) or a [low, high] pair; ``velocity`` replaces
+    ``step_length``, so the two exclude each other."""
+    if "velocity" in kwargs and "step_length" in kwargs:
+        raise ValueError("give either velocity (commanded forward speed, m/s) or step_length, not both")
+    config = kwargs.pop("config", default_config)
+    overrides = {SETTING_KWARGS[name]: kwargs.pop(name) for name in list(kwargs) if name in SETTING_KWARGS}
+    if "push.impulse" in overrides:
+        overrides["push.impulse"] = check_push_impulse(overrides["push.impulse"])
+    return load_settings(WalkSettings, config, overrides)
+
+
 _PATTERNS: dict[tuple, dict[str, np.ndarray]] = {}
 _PATTERN_CACHE_SIZE = 32
 
@@ -321,95 +356,77 @@ class WalkTask(Task):
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
         schedule = kwargs.pop("push_schedule", None)
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
-        push_overrides = {}
-        if "push_impulse" in kwargs:
-            push_overrides["impulse"] = check_push_impulse(kwargs.pop("push_impulse"))
-        velocity = kwargs.pop("velocity", None)
-        episode_seconds = kwargs.pop("episode_seconds", None)
-        if episode_seconds is not None:
-            episode_seconds = check_real("episode_seconds", episode_seconds, low=0.0, low_open=True)
-        overrides: dict[str, Any] = {}
-        if "steps" in kwargs:
-            steps = kwargs.pop("steps")
-            if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)):
-                raise TypeError(f"steps={steps!r} must be an integer >= 1")
-            if steps < 1:
-                raise ValueError(f"steps={steps!r}: the footstep plan is empty; steps must be >= 1")
-            overrides["steps"] = int(steps)
-        for key in ("step_length", "step_width", "step_height", "lateral", "turn_deg", "com_height",
-                    "preview_time", "reset_noise_deg"):
-            if key in kwargs:
-                overrides[key] = check_real(key, kwargs.pop(key))
-        if "torque_scale" in kwargs:
-            overrides["torque_scale"] = check_positive("torque_scale", kwargs.pop("torque_scale"))
-        if "servo_interpolation" in kwargs:
-            overrides["servo_interpolation"] = check_choice("servo_interpolation", kwargs.pop("servo_interpolation"),
-                                                            SERVO_INTERPOLATIONS)
-        if velocity is not None and "step_length" in overrides:
-            raise ValueError("give either velocity (commanded forward speed, m/s) or step_length, not both")
-        if "com_height" in overrides and overrides["com_height"] <= 0.0:
-            raise ValueError(f"com_height={overrides['com_height']!r} must be > 0 (m)")
-        if "preview_time" in overrides and overrides["preview_time"] <= 0.0:
-            raise ValueError(f"preview_time={overrides['preview_time']!r} must be > 0 (s)")
-        if push_overrides:
-            overrides["push"] = push_overrides
-        self.settings = s = load_settings(WalkSettings, kwargs.pop("config", robot.config), overrides)
+        self.settings = s = walk_settings(robot.config, kwargs)
+        self.model = self._build_model(s)
+        self.spec = robot.spec
+        self.frame_skip = s.frame_skip
+        self.dt = s.timestep * s.frame_skip
+        self.joints = tuple(f"{side}_{k}" for side in SIDES for k in LEG_KINDS)
+        self.njoints = len(self.joints)
+        self.geoms = (robot.legs("right"), robot.legs("left"))
+        self.foot = robot.spec.feet[0]
+        self._init_pattern(s)
+        self._init_start_stance()
+        self._init_sensors()
+        self.init_weight_rewards_pushes(s)
+        self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
+        self._build_reference_tables()
+        self._init_spaces()
+        self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
 
-        model = copy.deepcopy(robot.build(self.torso, s.torque_scale, self.torso_options.emulator_control))
+    def _build_model(self, s: WalkSettings) -> mujoco.MjModel:
+        """The robot's position-servo model at the config's time step, its servo gains scaled for walking
+        (actuation.py: gain kp*half, bias [kp*mid, -kp, -kv]); the emulator's trajectory servos keep their own
+        (sized to the emulator, robots/torso.py)."""
+        model = copy.deepcopy(self.robot.build(self.torso, s.torque_scale, self.torso_options.emulator_control))
         model.opt.timestep = s.timestep
-        # servo gains scaled for walking (actuation.py: gain kp*half, bias [kp*mid, -kp, -kv]); the emulator's
-        # trajectory servos keep their own (sized to the emulator, robots/torso.py)
         scaled = model.actuator_group != TRAJECTORY_ACTUATOR_GROUP
         model.actuator_gainprm[scaled, 0] *= s.servo_kp_scale
         model.actuator_biasprm[scaled, 0] *= s.servo_kp_scale
         model.actuator_biasprm[scaled, 1] *= s.servo_kp_scale
         model.actuator_biasprm[scaled, 2] *= s.servo_kv_scale
-        self.model = model
-        self.spec = robot.spec
-        self.frame_skip = s.frame_skip
-        self.dt = s.timestep * s.frame_skip
-        if s.preview_time < self.dt * (1.0 - 1e-9):
-            raise ValueError(f"preview_time={s.preview_time!r} s is shorter than the control period "
-                             f"dt={self.dt!r} s; it must be at least one period")
-        self.joints = tuple(f"{side}_{k}" for side in SIDES for k in LEG_KINDS)
-        self.njoints = len(self.joints)
-        self.geoms = (robot.legs("right"), robot.legs("left"))
-        foot = robot.spec.feet[0]
-        self.foot = foot
+        return model
 
-        # ---------------- standing pose, plan, pattern
-        q_stand = robot.standing_qpos(model)
+    def _init_pattern(self, s: WalkSettings) -> None:
+        """The standing pose, the footstep plan from mid-soles (plus ``zmp_point_x``), the pattern generator's
+        reference with the feet at their sole centres, and the episode length."""
+        model = self.model
+        q_stand = self.robot.standing_qpos(model)
         data = mujoco.MjData(model)
         data.qpos[:] = q_stand
         mujoco.mj_kinematics(model, data)
-        soles = np.array([data.site(f.sole_site).xpos.copy() for f in robot.spec.feet])
+        self._data = data
+        self._q_stand = q_stand
+        soles = np.array([data.site(f.sole_site).xpos.copy() for f in self.robot.spec.feet])
         start = 0.5 * (soles[0, :2] + soles[1, :2]) + np.array([s.zmp_point_x, 0.0])
         self._check_com_height(s.com_height)
-        self.plan = self._make_plan(s, velocity, start)
-        params = GaitParameters(T=self.dt, z_c=s.com_height, preview_time=s.preview_time, step_height=s.step_height,
-                                sole_length=foot.length, sole_width=foot.width)
-        self.gait = params
+        self.plan = self._make_plan(s, start)
+        self.gait = GaitParameters(T=self.dt, z_c=s.com_height, preview_time=s.preview_time,
+                                   step_height=s.step_height, sole_length=self.foot.length,
+                                   sole_width=self.foot.width)
         self.n_preview = preview_samples(s.preview_time, self.dt)
-        pattern = walking_pattern(self.plan, params)
+        pattern = walking_pattern(self.plan, self.gait)
         # the plan's footsteps are the ZMP rest points; the sole centres lie behind / outward of them
         pattern["feet_pos"][..., :2] = self.sole_centres(pattern["feet_pos"][..., :2], pattern["feet_yaw"],
                                                          np.array([RIGHT, LEFT]))
         self.pattern = pattern
         self.n_ticks = int(pattern["t"].size)
-        self.max_steps = int(round((episode_seconds if episode_seconds is not None
-                                    else self.plan.duration + s.episode_extra) / self.dt))
+        seconds = s.episode_seconds if s.episode_seconds is not None else self.plan.duration + s.episode_extra
+        self.max_steps = int(round(seconds / self.dt))
 
-        # ---------------- start stance: CoM at the reference's first sample, soles at the first footsteps
+    def _init_start_stance(self) -> None:
+        """The start stance (CoM at the reference's first sample, soles at the first footsteps, pelvis upright),
+        the pattern's IK check, and the torso drive: which actuators the action drives, the nominal action
+        and ctrl, the ramped servos (``servo_interpolation="linear"``)."""
+        model, pattern = self.model, self.pattern
         self._root = int(model.jnt_qposadr[model.joint("root").id])
         self._leg_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in self.joints])
-        self._data = data
-        self._q_stand = q_stand
         self.com_offset = self._stance_offset(pattern["com"][0], pattern["feet_pos"][0], pattern["feet_yaw"][0])
         self._check_pattern_ik()
         pelvis0 = pattern["com"][0] - self.com_offset
         q_legs0 = legs_ik(self.geoms, pelvis0[None], pattern["feet_yaw"][:1].mean(axis=1),
                           pattern["feet_pos"][:1], pattern["feet_yaw"][:1])[0]
-        qpos = q_stand.copy()
+        qpos = self._q_stand.copy()
         qpos[self._root:self._root + 3] = pelvis0
         qpos[self._root + 3:self._root + 7] = (1.0, 0.0, 0.0, 0.0)
         qpos[self._leg_qadr] = q_legs0
@@ -417,15 +434,17 @@ class WalkTask(Task):
         self.start_pelvis_height = float(pelvis0[2])
         full_ctrl = holding_ctrl(model, qpos, "position")
         self.drive: TorsoDrive = torso_drive(model, self.torso_options, full_ctrl, qpos, pattern, self.dt,
-                                             robot.upper_body_swing)
+                                             self.robot.upper_body_swing)
         self._nominal_action = full_ctrl[self.drive.action_actuators]
         self._nominal_ctrl = full_ctrl if self.drive.ctrl_table is None else self.drive.ctrl_table[0].copy()
-        if s.servo_interpolation == "linear":   # the position servos (the trajectory servos integrate a rate)
+        if self.settings.servo_interpolation == "linear":   # the position servos (the trajectory servos: a rate)
             self.ramped_actuators = model.actuator_dyntype == mujoco.mjtDyn.mjDYN_NONE
         #: the action's actuator names, in action order
         self.action_names = tuple(model.actuator(int(i)).name for i in self.drive.action_actuators)
 
-        # ---------------- sensors
+    def _init_sensors(self) -> None:
+        """The sensordata columns the observation, the read-outs and the fall flags read."""
+        model = self.model
         sensors = {model.sensor(i).name: sensor_slice(model, model.sensor(i).name) for i in range(model.nsensor)}
         cols = lambda name: np.arange(sensors[name].start, sensors[name].stop)  # noqa: E731
         self._q = np.concatenate([cols(f"{j}_pos") for j in self.joints])
@@ -436,33 +455,36 @@ class WalkTask(Task):
         self._gyro = cols("imu_gyro")
         self._com = cols("com")
         self._com_vel = cols("com_vel")
-        feet = robot.spec.feet
+        feet = self.robot.spec.feet
         self._contact_idx = np.stack([cols(f.contact_sensor) for f in feet])
         self._sole_pos_idx = np.stack([cols(f"{f.sole_site}_pos") for f in feet])
         self._sole_x_idx = np.stack([cols(f"{f.sole_site}_xaxis") for f in feet])
         self.fall_contact_sensors = tuple(n for n in sensors if n.endswith("_floor_contact"))
         self._fall_cols = np.array([sensors[n].start for n in self.fall_contact_sensors], dtype=np.int64)
-        if robot.fsr:
-            from ..robots.hoap3 import HOAP3_FSR_SENSORS
-            self._fsr_cols = np.array([sensors[n].start for side in SIDES for n in HOAP3_FSR_SENSORS[side]])
-            # FSR points in their sole frames (same body as the sole site, both sites unrotated)
-            pts = []
-            for f, side in zip(feet, SIDES):
-                sole = model.site(f.sole_site)
-                for n in HOAP3_FSR_SENSORS[side]:
-                    site = model.site(n)
-                    if site.bodyid[0] != sole.bodyid[0]:
-                        raise ValueError(f"FSR site {n!r} is not on the sole body of {f.sole_site!r}")
-                    pts.append(site.pos[:2] - sole.pos[:2])
-            self._fsr_local = np.array(pts).reshape(2, 4, 2)
+        if self.robot.fsr:
+            self._init_fsr(sensors)
         policy_emulator = self.torso_options.emulator_control == "policy"
         self._emulator_q = np.concatenate([cols(f"{j}_pos") for j in EMULATOR_JOINTS]) if policy_emulator else None
         self._emulator_qd = np.concatenate([cols(f"{j}_vel") for j in EMULATOR_JOINTS]) if policy_emulator else None
 
-        self.init_weight_rewards_pushes(s)
-        self._cos_fall = math.cos(math.radians(s.fall_tilt_deg))
-        self._build_reference_tables()
+    def _init_fsr(self, sensors: Mapping[str, slice]) -> None:
+        """HOAP-3's FSR columns and the FSR points in their sole frames (same body as the sole site, both sites
+        unrotated)."""
+        from ..robots.hoap3 import HOAP3_FSR_SENSORS
+        model = self.model
+        self._fsr_cols = np.array([sensors[n].start for side in SIDES for n in HOAP3_FSR_SENSORS[side]])
+        pts = []
+        for f, side in zip(self.robot.spec.feet, SIDES):
+            sole = model.site(f.sole_site)
+            for n in HOAP3_FSR_SENSORS[side]:
+                site = model.site(n)
+                if site.bodyid[0] != sole.bodyid[0]:
+                    raise ValueError(f"FSR site {n!r} is not on the sole body of {f.sole_site!r}")
+                pts.append(site.pos[:2] - sole.pos[:2])
+        self._fsr_local = np.array(pts).reshape(2, 4, 2)
 
+    def _init_spaces(self) -> None:
+        """The observation layout (module docstring) and space, the action space and its layout."""
         nj = self.njoints
         sizes = [("q", nj), ("qd", nj), ("pelvis_height", 1), ("gravity", 3), ("gyro", 3), ("com", 3),
                  ("com_vel", 3), ("foot_force", 2), ("phase", len(PHASE_NAMES)), ("time_in_phase", 1),
@@ -470,21 +492,17 @@ class WalkTask(Task):
                  ("feet_reference", 8)]
         if self._emulator_q is not None:
             sizes += [("emulator_q", len(EMULATOR_JOINTS)), ("emulator_qd", len(EMULATOR_JOINTS))]
-        self.obs_layout: dict[str, slice] = {}
-        at = 0
-        for name, size in sizes:
-            self.obs_layout[name] = slice(at, at + size)
-            at += size
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(at,), dtype=np.float64)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.drive.action_actuators.size,), dtype=np.float32)
+        self.obs_layout: dict[str, slice] = obs_layout_of(sizes)
+        size = next(reversed(self.obs_layout.values())).stop
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
+        n_action = self.drive.action_actuators.size
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n_action,), dtype=np.float32)
         #: action block -> slice: ``robot`` (the robot's servos, model order) and, with
         #: ``emulator_control="policy"``, ``emulator`` (:data:`biped_envs.robots.torso.EMULATOR_JOINTS` order)
-        n_emulator = len(EMULATOR_JOINTS) if policy_emulator else 0
-        n_action = self.drive.action_actuators.size
+        n_emulator = len(EMULATOR_JOINTS) if self._emulator_q is not None else 0
         self.action_layout: dict[str, slice] = {"robot": slice(0, n_action - n_emulator)}
-        if policy_emulator:
+        if n_emulator:
             self.action_layout["emulator"] = slice(n_action - n_emulator, n_action)
-        self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
 
     # ------------------------------------------------------------------ construction helpers
     def sole_centres(self, points: np.ndarray, yaw: np.ndarray, side: np.ndarray) -> np.ndarray:
@@ -499,16 +517,15 @@ class WalkTask(Task):
         out[..., 1] -= n * s.zmp_point_x + c * dy
         return out
 
-    def _make_plan(self, s: WalkSettings, velocity: Any, start: np.ndarray) -> FootstepPlan:
+    def _make_plan(self, s: WalkSettings, start: np.ndarray) -> FootstepPlan:
         hold = max(s.initial_hold, s.preview_time)
         # the foot on the side of the motion leads (a right foot stepping left first would cross the left one)
         lead = LEFT if (s.lateral > 0.0 or (s.lateral == 0.0 and s.turn_deg > 0.0)) else RIGHT
         timing = dict(single_support=s.single_support, double_support=s.double_support, initial_hold=hold,
                       final_hold=s.final_hold, start=(float(start[0]), float(start[1]), 0.0), first_side=lead)
-        if velocity is not None:
-            vx = check_real("velocity", velocity)
+        if s.velocity is not None:
             yaw_rate = math.radians(s.turn_deg) / (s.single_support + s.double_support)
-            plan = plan_from_velocity(vx, s.steps, s.step_width - 2.0 * s.zmp_inset, 0.0, yaw_rate, **timing)
+            plan = plan_from_velocity(s.velocity, s.steps, s.step_width - 2.0 * s.zmp_inset, 0.0, yaw_rate, **timing)
         else:
             plan = plan_footsteps(s.steps, s.step_length, s.step_width - 2.0 * s.zmp_inset, s.turn_deg, s.lateral,
                                   **timing)
@@ -522,7 +539,7 @@ class WalkTask(Task):
             validate_plan(soles, self.foot.length, self.foot.width, reach)
             return plan
         except ValueError as err:
-            length = "velocity=%g m/s" % float(velocity) if velocity is not None else f"step_length={s.step_length} m"
+            length = f"velocity={s.velocity:g} m/s" if s.velocity is not None else f"step_length={s.step_length} m"
             raise ValueError(f"{self.robot.env_id}: bad footstep plan (steps={s.steps}, {length}, step_width="
                              f"{s.step_width} m, lateral={s.lateral} m, turn_deg={s.turn_deg}): {err}") from err
 
