@@ -21,6 +21,14 @@ step the task's controls see the delayed action and the observations get the sen
 Diverging physics (non-finite state or sensors, or MuJoCo's own reset after a bad
 acceleration, seen as a jump of the simulation clock) terminates the row with
 ``info["physics_error"] = True``; its observation is the last finite one and its reward 0.
+
+Pushes: every step's info has ``push_active`` (N,) and ``push_force`` (N, 3), the world force (N) the task's
+pusher applied over the step (zeros when none); ``core.state.push_force[row]`` holds the current one
+(:mod:`biped_envs.pushes`).
+
+The per-step guards (the action's clip and finiteness check, the divergence test) run through
+:data:`GUARDS`: their compiled twins when numba is available (:data:`biped_envs.kernels.AVAILABLE`), else the
+NumPy functions; the same results either way (``tests/test_kernels.py``), and the core's one such choice.
 """
 
 from __future__ import annotations
@@ -259,8 +267,9 @@ class Guards(NamedTuple):
 
 #: the NumPy guards (the reference)
 NUMPY_GUARDS = Guards(clip_action, diverged_rows)
-#: their compiled twins: the same results in one pass each, ~4 and ~11 us less per step at N = 1 (a pendulum
-#: step with the compiled task kernel is ~110 us; measured for issue 18)
+#: their compiled twins: the same results in one pass each. Measured (2-core VM, numba 0.68): the clip 4-8 us and
+#: the divergence test 11-30 us less per step at N = 1 and 64, i.e. 3-5 % and 10-20 % of a pendulum step with its
+#: compiled task kernel (~110-150 us at N = 1) and 1-2 % and 5-10 % of a DoublePendulum step at N = 64 (~450 us)
 COMPILED_GUARDS = Guards(_clip_action_compiled, _diverged_compiled)
 #: the guards the core runs: the core's one choice between compiled and NumPy code
 GUARDS: Guards = COMPILED_GUARDS if kernels.AVAILABLE else NUMPY_GUARDS

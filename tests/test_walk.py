@@ -65,6 +65,32 @@ def test_servo_interpolation_in_the_config_is_checked(tmp_path):
         gym.make(HOAP3, config=str(cfg))
 
 
+def test_setting_kwargs_are_config_overrides_checked_once(tmp_path):
+    """A setting kwarg is an override of the config (WalkSettings checks it, as the same key in the file): the
+    same message for both, a wrong type a TypeError; numpy integers pass; episode_seconds and velocity are
+    settings too."""
+    from pathlib import Path
+    from biped_envs.config import ConfigError
+    from biped_envs.tasks.walk import SETTING_KWARGS, WalkSettings
+
+    fields = {f.split(".")[0] for f in SETTING_KWARGS.values()}
+    assert fields <= set(WalkSettings.__dataclass_fields__)
+    cfg = tmp_path / "walk.yaml"
+    own = (Path(__file__).resolve().parents[1] / "configs" / "envs" / "hoap3_walk.yaml").read_text()
+    cfg.write_text(own.replace("com_height: 0.27", "com_height: -0.1"))
+    with pytest.raises(ConfigError, match=r"walk\.yaml: com_height=-0\.1 must be > 0"):
+        gym.make(HOAP3, config=str(cfg))
+    with pytest.raises(ConfigError, match=r"hoap3_walk\.yaml: com_height=-0\.1 must be > 0"):
+        gym.make(HOAP3, com_height=-0.1)
+    with pytest.raises(TypeError, match=r"com_height='low' must be a real number"):
+        gym.make(HOAP3, com_height="low")
+    env = gym.make(HOAP3, steps=np.int64(4), episode_seconds=3.0)
+    task = env.unwrapped.task
+    assert task.settings.steps == 4 and type(task.settings.steps) is int
+    assert task.max_steps == round(3.0 / task.dt)
+    env.close()
+
+
 def test_torque_scale_kwarg_scales_every_torque_limit():
     """The env kwarg overrides the config's torque_scale: every actuator's force range scales with it."""
     base = gym.make(HOAP3).unwrapped.task.model

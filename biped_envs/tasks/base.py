@@ -118,8 +118,9 @@ class Task(ABC):
         """Observations (n, obs_dim) from sensordata (n, nsensordata) and the rows' reference ``ref``."""
 
     def apply_pushes(self, state: EpisodeState, t: np.ndarray, xfrc: np.ndarray, active: np.ndarray) -> None:
-        """Advance ``state.push`` to the step starting at times t and write its external wrenches into
-        xfrc (N, nbody, 6); rows not ``active`` are about to be reset and draw no random numbers."""
+        """Advance ``state.push`` to the step starting at times t, record the force each row gets over the step
+        (``state.push_force``, ``state.push_active``) and write it into xfrc (N, nbody, 6); rows not ``active``
+        are about to be reset and draw no random numbers."""
         pusher = getattr(self, "pusher", None)
         if pusher is not None:
             pusher.apply(state.push, state.rng, t, xfrc, active)
@@ -134,7 +135,8 @@ class Task(ABC):
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """(observation, reward, terminated, info) of every row after a step that ended at times t (N,):
         the reference computed once, then :meth:`evaluate` and :meth:`observe`. Tasks may fuse the three
-        (e.g. a compiled kernel, :mod:`biped_envs.kernels`) as long as the results are theirs."""
+        (e.g. a compiled kernel beside the task, :mod:`biped_envs.tasks.pendulum_kernel`) as long as the results
+        are theirs."""
         ref = self.reference(state, t)
         reward, terminated, info = self.evaluate(sensordata, action, ref, state)
         return self.observe(sensordata, ref), reward, terminated, info
