@@ -1,5 +1,5 @@
 """TEO balance: fall detection (contact sensors), sole sensors, deterministic pushes, the capture-point
-balance controller (agents/controllers/balance.py) and the push-recovery sweep (agents/push_sweep.py)."""
+balance controller (agents/controllers/balance.py) and the push-recovery sweep (agents/experiments/push_sweep.py)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""agents/bench.py: result structure, ratios, JSON round trip, validation. No timing assertions."""
+"""agents/experiments/bench.py: result structure, ratios, JSON round trip, validation. No timing assertions."""
 
 from __future__ import annotations
 

@@ -16,7 +16,8 @@ Layers, lowest first (:data:`LAYERS`); a module may import its own layer and the
 * ``agents``, above all of ``biped_envs`` (which never imports ``agents``): the policy protocol < the controllers
   and the scoring of a policy (``agents.evaluate``; the RL training's periodic evaluation uses it) < the RL library
   < any policy by name (``agents.registry``: controllers, runs, shipped agents) < experiments < the command line.
-  The first four are the policies; so policies < experiments < cli.
+  The first four are the policies; so policies < experiments < cli.  The docs generators sit with what they
+  document: the model cards (``agents.cards``) with the experiments, the CLI reference with the command line.
 
 A module belongs to the layer of the longest entry naming it or a package above it, so a new module of a package
 joins its package's layer.
@@ -50,8 +51,8 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("agents controllers and evaluation", ("agents.controllers", "agents.evaluate")),
     ("agents rl", ("agents.rl",)),
     ("agents policy registry", ("agents.registry",)),
-    ("agents experiments", ("agents.experiments",)),
-    ("agents cli", ("agents.cli",)),
+    ("agents experiments", ("agents.experiments", "agents.cards")),
+    ("agents cli", ("agents.cli", "agents.cli_reference")),
 )
 
 #: rule-breaking imports another change removes, each with its TODO: left out of the cycle and layer tests, and

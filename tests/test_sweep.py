@@ -1,5 +1,5 @@
-"""``biped sweep`` (agents/sweep.py): spec validation, cell expansion, the durable record and resume (a killed
-sweep recomputes none of its recorded cells), the output files."""
+"""``biped sweep`` (agents/experiments/sweep.py): spec validation, cell expansion, the durable record and resume (a
+killed sweep recomputes none of its recorded cells), the output files."""
 
 from __future__ import annotations
 

@@ -39,17 +39,14 @@ def controller_class(name: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
-def check_controller(name: str, env: Any) -> None:
-    """Raise ValueError unless ``name`` is registered and supports ``env`` (single or vector)."""
+def make_controller(name: str, env: Any, **kwargs: Any) -> Policy:
+    """The registered controller ``name`` for ``env`` (single or vector), built with ``kwargs``; ValueError unless
+    ``name`` is registered and supports the env."""
     if name not in CONTROLLERS:
-        raise ValueError(f"policy={name!r} is not a registered controller; choose one of {', '.join(sorted(CONTROLLERS))}")
+        raise ValueError(f"policy={name!r} is not a registered controller; choose one of "
+                         f"{', '.join(sorted(CONTROLLERS))}")
     envs = CONTROLLERS[name][1]
     env_id = getattr(getattr(env.unwrapped, "spec", None), "id", None)
     if envs and env_id is not None and env_id not in envs:
         raise ValueError(f"policy {name!r} supports {', '.join(envs)}; got env {env_id!r}")
-
-
-def make_controller(name: str, env: Any, **kwargs: Any) -> Policy:
-    """The registered controller ``name`` for ``env`` (single or vector), built with ``kwargs``."""
-    check_controller(name, env)
     return controller_class(name)(env, **kwargs)

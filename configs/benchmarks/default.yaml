@@ -1,4 +1,4 @@
-# Default settings of the throughput bench (agents/bench.py: run_bench). Arguments of run_bench
+# Default settings of the throughput bench (agents/experiments/bench.py: run_bench). Arguments of run_bench
 # (and of the CLI) override them. Short runs, several times: on a small shared machine the best
 # of many short runs is a steadier figure than one long run.
 steps: 200           # step() calls per timed run; one call of a vector env steps all N envs

@@ -17,7 +17,7 @@ turn_deg: 0.0
 zmp_point_x: 0.0           # ZMP rest point relative to the sole centre along the foot (m)
 # CoM height of the cart-table model. The thesis uses 0.32 m, but HOAP-3's CoM is only 0.302 m above the soles
 # with straight legs; 0.27 m keeps both knees bent >= 45 deg through 8 cm steps. The thesis-walk reproduction and
-# paper-torso walk at 0.28 m (agents/reproduce_walk.py walking_height: the highest with knees >= 20 deg).
+# paper-torso walk at 0.28 m (agents/experiments/reproduce/walk.py walking_height: the highest with knees >= 20 deg).
 com_height: 0.27
 preview_time: 0.75
 single_support: 0.8        # s; with 0.4 s double support, 1 s holds: 12 steps + the closing step = 18.0 s

@@ -32,7 +32,7 @@ push:
   # N s, uniform per push (env kwarg push_impulse overrides). The ankle-only bound J_max = m omega d (docs/sources.md#capture-point;
   # m = 55.9 kg, omega = sqrt(g / 0.853 m) = 3.39 1/s, d = CoM projection to the sole edge in the nominal
   # stance: 0.168 m +x, 0.077 m -x, 0.20 m +-y) is 31.8 / 14.6 / 38.0 / 37.2 N s (+x / -x / +y / -y)
-  # (agents.push_sweep.ankle_only_bounds). Pushes come from any direction, so the default range is
+  # (agents.experiments.push_sweep.ankle_only_bounds). Pushes come from any direction, so the default range is
   # [0.24, 0.58] x the smallest bound (-x, 14.6 N s). The former default [10, 30] N s exceeds the -x bound
   # (and the -x recoverable 17.5 N s of the balance controller) for most of its range.
   impulse: [3.5, 8.5]

@@ -16,14 +16,15 @@ direction, y vertical, z lateral, :mod:`biped_envs.torso_wrench`):
    pelvis on the upper body at O, in the pelvis frame (:func:`biped_envs.robots.torso.waist_wrench`), read at
    every physics step by replaying each control step bitwise (:func:`.runs.physics_steps`): the values the
    simulation computed, of which the env's read-out after a control step is the last.
-2. **Couplings**: least-squares ``Mx = k1 Fz + c1`` and ``Mz = k2 Fx + c2`` with R^2 (:func:`biped_envs.torso_wrench.fit_couplings`).
+2. **Couplings**: least-squares ``Mx = k1 Fz + c1`` and ``Mz = k2 Fx + c2`` with R^2
+   (:func:`biped_envs.torso_wrench.fit_couplings`).
 3. **Inverse problem**: the measured wrench contains the pelvis' own motion carrying the upper body; the emulator
    on the same pelvis carries that part itself, so its joints must produce the rest: the paper's fixed-base
    wrench.  The upper body is embedded at O on a fixed base and animated with the joints recorded in the walk
    (:func:`.dynamics.fixed_base_wrench`, inverse dynamics).  The RPPP's four inputs (the paper's My, Fx, Fy, Fz) are
    reproduced exactly when the emulator's CoM and vertical angular momentum follow the upper body's (the GSE's
-   first integrals, :func:`biped_envs.torso_wrench.rppp_inverse_momentum`; no double integration of a force, so no drift over the whole
-   walk); periodicity is checked over the steady gait cycles.
+   first integrals, :func:`biped_envs.torso_wrench.rppp_inverse_momentum`; no double integration of a force, so no
+   drift over the whole walk); periodicity is checked over the steady gait cycles.
 4. **Replay**: the same walk with ``torso="emulator"`` on those trajectories (``emulator_trajectory``) and with
    ``torso="rigid"``; the emulator's measured wrench against the full torso's, per component RMS error as a
    fraction of the full torso's range (Figs. 9-10); pelvis trajectory and ZMP of the three options.  Also both

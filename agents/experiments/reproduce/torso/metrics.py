@@ -147,6 +147,12 @@ def per_component(prefix: str, values: Any) -> dict[str, float]:
     return {f"{prefix}{c}": float(v) for c, v in zip(PAPER_NAMES, values)}
 
 
+def rel_rms_metrics(rel: dict[str, np.ndarray], *keys: str) -> dict[str, float]:
+    """The metrics ``rel_rms_<key><component>`` of the comparisons ``keys`` of :func:`wrench_errors` (``rel``), in
+    that order."""
+    return {k: v for key in keys for k, v in per_component(f"rel_rms_{key}", rel[key]).items()}
+
+
 def wrench_errors(walks: Walks, s: Samples, w_fixed: np.ndarray) -> dict[str, np.ndarray]:
     """Every wrench comparison's per-component relative RMS error (:func:`rel_rms`; paper axes), by its key (the
     ``rel_rms_<key><component>`` metrics, the rows of the report's table):
@@ -319,18 +325,17 @@ def torso_metrics(walks: Walks, design: EmulatorDesign) -> TorsoMetrics:
     u_full, u_emu, lumped = walks.unsaturated_full, walks.unsaturated_emulator, design.lumped
     metrics: dict[str, Any] = {
         "k1": couplings["k1"], "k2": couplings["k2"], "r2_k1": couplings["r2_k1"], "r2_k2": couplings["r2_k2"],
-        **per_component("rel_rms_", rel[""]),
+        **rel_rms_metrics(rel, ""),
         "zmp_diff_rms_mm": lower["emulator"]["zmp_diff_rms_mm"],
         "zmp_rms_mm_full": full["zmp_rms_mm"], "zmp_rms_mm_emulator": emu["zmp_rms_mm"],
         "zmp_diff_rms_mm_rigid": lower["rigid"]["zmp_diff_rms_mm"],
         "pelvis_diff_rms_mm_emulator": lower["emulator"]["pelvis_diff_rms_mm"],
         "pelvis_diff_rms_mm_rigid": lower["rigid"]["pelvis_diff_rms_mm"],
-        **{k: v for key in ("rigid_", "impact_excluded_", "rigid_impact_excluded_", "full_perturbed_",
-                            "tick_forward_") for k, v in per_component(f"rel_rms_{key}", rel[key]).items()},
+        **rel_rms_metrics(rel, "rigid_", "impact_excluded_", "rigid_impact_excluded_", "full_perturbed_",
+                          "tick_forward_"),
         **per_component("tick_forward_offset_", tick_offset),
         **per_component("physics_step_jump_", step_jump),
-        **per_component("rel_rms_unsaturated_", rel["unsaturated_"]),
-        **per_component("rel_rms_unsaturated_impact_excluded_", rel["unsaturated_impact_excluded_"]),
+        **rel_rms_metrics(rel, "unsaturated_", "unsaturated_impact_excluded_"),
         **{f"coupling_residual_unsaturated_{c}": v for c, v in residual_unsat.items()},
         "zmp_diff_rms_mm_unsaturated": lower[f"emulator, {unsat}"]["zmp_diff_rms_mm"],
         "zmp_rms_mm_full_unsaturated": u_full["zmp_rms_mm"],
@@ -346,8 +351,8 @@ def torso_metrics(walks: Walks, design: EmulatorDesign) -> TorsoMetrics:
         "touch_down_shift_ms_rigid": lower["rigid"]["touch_down_shift_ms"],
         "touch_down_shift_ms_full_perturbed": lower["full, perturbed"]["touch_down_shift_ms"],
         "emulator_tracking_rms": dict(zip(EMULATOR_JOINTS, tracking.tolist())),
-        **{k: v for key in ("fixed_base_", "same_base_", "same_base_rigid_", "same_base_instant_",
-                            "same_base_instant_rigid_") for k, v in per_component(f"rel_rms_{key}", rel[key]).items()},
+        **rel_rms_metrics(rel, "fixed_base_", "same_base_", "same_base_rigid_", "same_base_instant_",
+                          "same_base_instant_rigid_"),
         **{f"coupling_residual_{c}": v for c, v in residual.items()},
         **{f"coupling_residual_tick_forward_{c}": v for c, v in coupling_residuals(s.full_tick).items()},
         **{f"{k}_tick_forward": v for k, v in fit_couplings(full["wrench_tick_forward"][tk]).items()},
