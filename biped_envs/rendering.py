@@ -36,7 +36,8 @@ the env's full physics state copied into a private ``MjData`` (the applied force
 
 Offscreen quality (:class:`RenderSettings`): :data:`FULL_QUALITY` draws what the model asks for (shadows,
 reflections, 4x multisampling); :data:`FAST_QUALITY` (videos, :mod:`biped_envs.video`) turns off shadows,
-reflections and multisampling, the costs of software (CPU) OpenGL: about 10x faster per frame there.
+reflections and multisampling, the costs of software (CPU) OpenGL, and halves the facets of the built-in
+shapes: about 10x less CPU per frame there (TEO at 640x480 on EGL/llvmpipe: 17 ms instead of 200 ms).
 Where no OpenGL platform works, creating a renderer raises a one-line :class:`RuntimeError`
 (:mod:`biped_envs.gl`).
 """
@@ -74,8 +75,9 @@ PUSH_MIN_FORCE = 1e-9   # N; smaller applied forces draw no arrow
 
 @dataclass(frozen=True)
 class RenderSettings:
-    """What an offscreen renderer draws: the scene's render flags, and the offscreen buffer's multisampling
-    and shadow-map size (fixed when the GL context is made; None keeps the model's ``<visual><quality>``)."""
+    """What an offscreen renderer draws: the scene's render flags, and ``<visual><quality>`` values read once,
+    when the GL context is made (None keeps the model's): the offscreen buffer's multisamples, the shadow-map
+    size, and the slices / stacks of the built-in spheres, capsules and cylinders."""
 
     shadows: bool = True
     reflections: bool = True
@@ -83,6 +85,8 @@ class RenderSettings:
     haze: bool = True
     offsamples: int | None = None
     shadowsize: int | None = None
+    numslices: int | None = None
+    numstacks: int | None = None
 
     def flags(self) -> dict[int, bool]:
         """``mjtRndFlag`` -> on/off for ``MjvScene.flags``."""
@@ -90,11 +94,17 @@ class RenderSettings:
         return {f.mjRND_SHADOW: self.shadows, f.mjRND_REFLECTION: self.reflections,
                 f.mjRND_SKYBOX: self.skybox, f.mjRND_HAZE: self.haze}
 
+    def quality(self) -> dict[str, int]:
+        """``MjModel.vis.quality`` field -> value, for the fields these settings replace."""
+        fields = ("offsamples", "shadowsize", "numslices", "numstacks")
+        return {name: getattr(self, name) for name in fields if getattr(self, name) is not None}
+
 
 #: the model's own look (shadows, reflections, its multisampling): ``render_mode="rgb_array"``, snapshots
 FULL_QUALITY = RenderSettings()
-#: videos: no shadows, reflections or multisampling (the costs of CPU OpenGL), sky and haze kept (cheap)
-FAST_QUALITY = RenderSettings(shadows=False, reflections=False, offsamples=0, shadowsize=0)
+#: videos: no shadows, reflections or multisampling (the costs of CPU OpenGL: 10x per 640x480 TEO frame), built-in
+#: shapes of 14 x 8 facets instead of 28 x 16 (15 % less, alike at 640x480); sky and haze kept (about 1 ms)
+FAST_QUALITY = RenderSettings(shadows=False, reflections=False, offsamples=0, shadowsize=0, numslices=14, numstacks=8)
 
 
 def resolve_camera(model: mujoco.MjModel, camera: str | int | None) -> int:
@@ -327,18 +337,17 @@ def offscreen_renderer(model: mujoco.MjModel, width: int, height: int,
             (:mod:`biped_envs.gl`).
     """
     gl.check_offscreen()
-    quality = model.vis.quality
-    saved = (quality.offsamples, quality.shadowsize)
+    quality, wanted = model.vis.quality, settings.quality()
+    saved = {name: getattr(quality, name) for name in wanted}
     try:  # the context reads these once, when it is made; the model keeps its own values
-        if settings.offsamples is not None:
-            quality.offsamples = settings.offsamples
-        if settings.shadowsize is not None:
-            quality.shadowsize = settings.shadowsize
+        for name, value in wanted.items():
+            setattr(quality, name, value)
         renderer = mujoco.Renderer(model, width=width, height=height)
     except Exception as exc:  # a platform that loads but makes no context: EGL without a device, ...
         raise gl.context_error(exc) from exc
     finally:
-        quality.offsamples, quality.shadowsize = saved
+        for name, value in saved.items():
+            setattr(quality, name, value)
     for flag, on in settings.flags().items():
         renderer.scene.flags[flag] = on
     return renderer

@@ -91,12 +91,13 @@ def test_default_recorder_is_fast_quality(tmp_path):
     env = gym.make(TEO)
     env.reset(seed=0)
     model = env.unwrapped.task.model
-    before = (model.vis.quality.offsamples, model.vis.quality.shadowsize)
+    q = model.vis.quality
+    before = (q.offsamples, q.shadowsize, q.numslices, q.numstacks)
     video = VideoRecorder(tmp_path / "teo.mp4", env)
     flags = video._renderer._renderer.scene.flags
     assert not flags[mujoco.mjtRndFlag.mjRND_SHADOW] and not flags[mujoco.mjtRndFlag.mjRND_REFLECTION]
     assert flags[mujoco.mjtRndFlag.mjRND_SKYBOX]  # cheap, kept
-    assert (model.vis.quality.offsamples, model.vis.quality.shadowsize) == before  # the model is left as it was
+    assert (q.offsamples, q.shadowsize, q.numslices, q.numstacks) == before  # the model is left as it was
     video.maybe_capture(env)
     video.close()
     frames, _ = _read(tmp_path / "teo.mp4")
