@@ -26,7 +26,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .core import BatchCore
-from .rendering import FrameRenderer, check_render_args
+from .rendering import FrameRenderer, available_render_modes, check_render_args
 from .tasks.base import Task
 from .validation import check_int
 
@@ -76,7 +76,7 @@ class BipedVectorEnv(VectorEnv):
         self.single_action_space = self.task.action_space
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self.metadata = {"autoreset_mode": autoreset_mode, "render_modes": ["rgb_array"],
+        self.metadata = {"autoreset_mode": autoreset_mode, "render_modes": available_render_modes(("rgb_array",)),
                          "render_fps": int(round(1.0 / self.task.dt))}
         self.render_mode = render_mode
         self.render_overlay = bool(render_overlay)
@@ -162,7 +162,7 @@ class BipedVectorEnv(VectorEnv):
         if self._renderer is None:
             self._renderer = FrameRenderer(self.task, *self._size, self._camera, self.render_overlay)
         self._renderer.overlay = self.render_overlay
-        return self._renderer.frame(self.core.sim.state[row], self.core.sim.sensordata[row])
+        return self._renderer.frame(self.core.sim.state[row], self.core.sim.sensordata[row], self.core.sim.xfrc[row])
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle without any renderer (recreated on the next ``render()``); the physics pool is
@@ -175,4 +175,5 @@ class BipedVectorEnv(VectorEnv):
         if getattr(self, "_renderer", None) is not None:  # also after a failed construction
             self._renderer.close()
             self._renderer = None
-        self.core.close()
+        if hasattr(self, "core"):  # not after a failed construction
+            self.core.close()

@@ -15,10 +15,10 @@ import mujoco
 import numpy as np
 
 from ..validation import check_choice
-from .leg_ik import leg_ik, teo_leg_geometry
+from .leg_ik import leg_ik
 from .stance import nominal_stance
 from .teo import LEG_JOINT_KINDS as LEG_KINDS
-from .teo import SIDES, TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos
+from .teo import SIDES, TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, standing_qpos, teo_leg_geometry
 
 COM_OVER_OPTIONS = ("ankles", "sole_centres")
 

@@ -66,6 +66,7 @@ from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
 from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
 from ..gait.preview import preview_samples
 from ..pushes import PushSettings, check_push_impulse, check_push_schedule
+from ..robots import LEG_JOINTS, SIDES
 from ..robots.leg_ik import LegGeometry, leg_ik_batch
 from ..robots.servo import holding_ctrl
 from ..robots.spec import RobotSpec
@@ -78,8 +79,6 @@ from .walk_torso import TORSO_KWARGS, TorsoDrive, torso_drive, torso_options
 REWARD_TERMS = ("progress", "zmp_margin", "zmp_outside", "capture_margin", "control", "alive")
 REWARD_SCALES = ("zmp_margin", "capture_margin")
 TORSO_OPTIONS = TORSO_VARIANTS
-SIDES = ("right", "left")
-LEG_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 #: ``servo_interpolation``: the position-servo targets over a control step (:class:`WalkSettings`)
 SERVO_INTERPOLATIONS = ("hold", "linear")
 #: the env kwargs that override a setting of :class:`WalkSettings`: kwarg -> its (dotted) settings key
@@ -287,7 +286,7 @@ def to_heading(vec: np.ndarray, yaw: np.ndarray) -> np.ndarray:
 
 def legs_ik(geoms: tuple[LegGeometry, LegGeometry], pelvis_pos: np.ndarray, pelvis_yaw: np.ndarray,
             feet_pos: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
-    """Leg joint angles (B, 12) (right leg, then left; :data:`LEG_KINDS` order) by the analytic leg IK
+    """Leg joint angles (B, 12) (right leg, then left; :data:`biped_envs.robots.LEG_JOINT_KINDS` order) by the analytic leg IK
     (:mod:`biped_envs.robots.leg_ik`) for an upright pelvis (B, 3) with yaw (B,) and flat soles
     (B, 2, 3) with yaws (B, 2)."""
     rot = yaw_matrices(pelvis_yaw)
@@ -361,7 +360,7 @@ class WalkTask(Task):
         self.spec = robot.spec
         self.frame_skip = s.frame_skip
         self.dt = s.timestep * s.frame_skip
-        self.joints = tuple(f"{side}_{k}" for side in SIDES for k in LEG_KINDS)
+        self.joints = LEG_JOINTS
         self.njoints = len(self.joints)
         self.geoms = (robot.legs("right"), robot.legs("left"))
         self.foot = robot.spec.feet[0]
