@@ -26,6 +26,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from biped_envs.video import DEFAULT_FPS, DEFAULT_SIZE, VideoRecorder
+
 from .policy import Policy
 from .provenance import versions
 
@@ -56,42 +58,20 @@ class Trace:
         return {k: np.asarray(v) for k, v in self.__dict__.items()}
 
 
-class VideoWriter:
-    """Frames appended one by one to an MP4 (H.264 through imageio-ffmpeg), never held in memory."""
-
-    def __init__(self, path: str | Path, fps: int):
-        try:
-            import imageio.v2 as imageio
-            import imageio_ffmpeg  # noqa: F401  (the writer's ffmpeg binary)
-        except ImportError as exc:
-            raise RuntimeError("--video needs imageio and imageio-ffmpeg: pip install 'biped-envs[dev]'") from exc
-        path = Path(path)
-        if path.suffix.lower() != ".mp4":
-            raise ValueError(f"video path {str(path)!r} must end in .mp4")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self.path, self.frames = path, 0
-        self._writer = imageio.get_writer(str(path), format="FFMPEG", fps=fps, codec="libx264",
-                                          quality=7, macro_block_size=8)
-
-    def add(self, frame: np.ndarray) -> None:
-        self._writer.append_data(frame)
-        self.frames += 1
-
-    def close(self) -> None:
-        self._writer.close()
-
-
 def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs: int = 1,
              env_kwargs: dict | None = None, progress: bool = True, trace_episodes: int = 1,
              video: str | Path | None = None, video_camera: str | int | None = None,
-             video_overlay: bool = True) -> dict[str, Any]:
+             video_overlay: bool = True, video_fps: float = DEFAULT_FPS,
+             video_size: tuple[int, int] = DEFAULT_SIZE) -> dict[str, Any]:
     """Run ``episodes`` episodes; return the JSON-able result and the traces of the first episodes.
 
     ``policy_factory(env) -> Policy`` builds the policy for the (vector) env. With ``video`` (an .mp4
-    path) the first episode (seed ``seed``, row 0 of the first wave) is recorded headless from camera
+    path) the first episode (seed ``seed``, row 0 of the first wave) is recorded headless by a
+    :class:`~biped_envs.video.VideoRecorder` (its own renderer; the env renders nothing) from camera
     ``video_camera`` (the model's default if None), ZMP / support-polygon overlay on unless
-    ``video_overlay`` is False: its reset frame and one frame per step, at the env's control rate; the
-    result then holds ``video`` (path) and ``video_frames``.
+    ``video_overlay`` is False, ``video_size`` (width, height) pixels at ``video_fps`` frames per second of
+    simulation time (a frame is rendered only when one is due); the result then holds ``video`` (path),
+    ``video_frames`` and ``video_fps``.
     """
     from tqdm import tqdm
 
@@ -100,14 +80,11 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
     if num_envs < 1:
         raise ValueError(f"num_envs={num_envs} must be >= 1")
     env_kwargs = dict(env_kwargs or {})
-    render_kwargs = {}
-    if video is not None:
-        render_kwargs = {"render_mode": "rgb_array", "render_camera": video_camera,
-                         "render_overlay": bool(video_overlay), "render_row": 0}
-    venv = gym.make_vec(env_id, num_envs=min(num_envs, episodes), **env_kwargs, **render_kwargs)
+    venv = gym.make_vec(env_id, num_envs=min(num_envs, episodes), **env_kwargs)
     try:
-        writer = VideoWriter(video, venv.metadata["render_fps"]) if video is not None else None
-    except (RuntimeError, ValueError):
+        writer = VideoRecorder(video, venv, fps=video_fps, size=video_size, camera=video_camera,
+                               overlay=bool(video_overlay)) if video is not None else None
+    except (RuntimeError, TypeError, ValueError):
         venv.close()
         raise
     policy: Policy = policy_factory(venv)
@@ -124,7 +101,7 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
             obs, _ = venv.reset(seed=seeds)
             recording = writer is not None and start == 0
             if recording:
-                writer.add(venv.render())
+                writer.maybe_capture(venv)
             state, starts = None, np.ones(n, dtype=bool)
             live = np.zeros(n, dtype=bool)
             live[:count] = True
@@ -136,7 +113,7 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
                 new_obs, reward, terminated, truncated, info = venv.step(action)
                 steps += 1
                 if recording and live[0]:
-                    writer.add(venv.render())
+                    writer.maybe_capture(venv)
                 for i in np.flatnonzero(live):
                     acc[i].add(reward[i], info, i)
                     if i < len(wave_traces):
@@ -167,7 +144,7 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
     result = {"env": env_id, "env_kwargs": env_kwargs, "seed": seed, "episodes": len(per_episode),
               "metrics": summarize(per_episode), "per_episode": per_episode, "versions": versions()}
     if writer is not None:
-        result["video"], result["video_frames"] = str(writer.path), writer.frames
+        result["video"], result["video_frames"], result["video_fps"] = str(writer.path), writer.frames, writer.fps
     if interrupted:
         result["interrupted"] = True
     return {"result": result, "traces": traces}

@@ -100,3 +100,132 @@ def test_eval_teo_balance_with_plot(tmp_path):
     data = json.loads(js.read_text())
     assert data["metrics"]["fall_rate"] == 0.0 and data["metrics"]["zmp_margin_min_mm"] > 0
     assert png.stat().st_size > 10_000
+
+
+# ------------------------------------------------------------------------------------------ help and version
+def _top_help(capsys) -> str:
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    return capsys.readouterr().out
+
+
+def _subcommands() -> list[str]:
+    import argparse
+
+    from agents.cli import build_parser
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return list(sub.choices)
+
+
+def test_version_prints_the_package_version(capsys):
+    import biped_envs
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"biped-envs {biped_envs.__version__}"
+
+
+def test_every_subcommand_is_listed_with_its_summary_in_the_top_level_help(capsys):
+    import re
+
+    out = _top_help(capsys)
+    names = _subcommands()
+    assert len(names) == 9
+    for name in names:
+        assert re.search(rf"^    {re.escape(name)} +\S", out, re.M), f"{name} has no summary line in biped --help"
+
+
+@pytest.mark.parametrize("command", [None, *_subcommands()])
+def test_help_texts_are_for_users(command, capsys):
+    """No module docstrings (reST roles, double backquotes) and no line continuations in any help; examples."""
+    with pytest.raises(SystemExit):
+        main(["--help"] if command is None else [command, "--help"])
+    out = capsys.readouterr().out
+    for internal in ("``", ":mod:", ":func:", ":class:", "\\\n", "  \\", "add_train_command", "agents."):
+        assert internal not in out, (command, internal)
+    assert "examples:\n  biped " in out
+
+
+def test_video_defaults_are_the_recorders():
+    from agents.cli import app
+    from agents.cli.args import video_size_arg
+    from biped_envs.video import DEFAULT_FPS, DEFAULT_SIZE
+
+    assert app.VIDEO_FPS == DEFAULT_FPS and video_size_arg(app.VIDEO_SIZE) == DEFAULT_SIZE
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["eval", "--video-size", "640"], "--video-size: '640' is not WIDTHxHEIGHT"),
+    (["eval", "--video-size", "0x480"], "--video-size: '0x480' is not WIDTHxHEIGHT"),
+    (["eval", "--video-fps", "0"], "--video-fps: '0' is not a positive number"),
+    (["eval", "--video-fps", "fast"], "--video-fps: 'fast' is not a positive number"),
+    (["snapshot", "--size", "big"], "--size: 'big' is not WIDTHxHEIGHT"),
+])
+def test_bad_video_options_are_usage_errors(argv, message, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2 and message in capsys.readouterr().err
+
+
+# -------------------------------------------------------------------------------- rendering that cannot work
+NO_GL = "offscreen rendering failed: no OpenGL here (test)"
+
+
+def _no_offscreen():
+    raise RuntimeError(NO_GL)
+
+
+@pytest.mark.parametrize("argv", [
+    ["eval", "--env", "biped_envs/AnklePrototype-v0", "--episodes", "1", "--quiet", "--env-kwargs",
+     "episode_seconds=0.1", "--video", "OUT/v.mp4"],
+    ["snapshot", "--env", "biped_envs/AnklePrototype-v0", "--out", "OUT/s.png"],
+])
+def test_a_rendering_runtime_error_is_one_line(argv, tmp_path, monkeypatch):
+    """Every command that renders (eval --video, snapshot) exits with the renderer's one line."""
+    from biped_envs import gl
+
+    monkeypatch.setattr(gl, "check_offscreen", _no_offscreen)
+    with pytest.raises(SystemExit) as info:
+        main([a.replace("OUT", str(tmp_path)) for a in argv])
+    assert str(info.value) == f"error: {NO_GL}"
+
+
+def test_snapshot_closes_the_env_when_the_first_render_fails(tmp_path, monkeypatch):
+    """The GL context is made on the first render: its RuntimeError is the one line too, and the env is closed."""
+    from biped_envs.env import BipedEnv
+
+    closed = []
+    monkeypatch.setattr(BipedEnv, "render", lambda self: _no_offscreen())
+    original_close = BipedEnv.close
+    monkeypatch.setattr(BipedEnv, "close", lambda self: (closed.append(True), original_close(self)))
+    with pytest.raises(SystemExit) as info:
+        main(["snapshot", "--env", "biped_envs/AnklePrototype-v0", "--out", str(tmp_path / "s.png")])
+    assert str(info.value) == f"error: {NO_GL}"
+    assert closed and not (tmp_path / "s.png").exists()
+
+
+def _renders_offscreen() -> bool:
+    from biped_envs import gl
+    return gl.offscreen_problem() is None
+
+
+@pytest.mark.skipif(not _renders_offscreen(), reason="no offscreen OpenGL platform here")
+def test_eval_video_at_the_given_rate_and_size(tmp_path, capsys):
+    imageio = pytest.importorskip("imageio.v2")
+    pytest.importorskip("imageio_ffmpeg")
+    import math
+
+    video, js = tmp_path / "v.mp4", tmp_path / "r.json"
+    assert main(["eval", "--env", "biped_envs/AnklePrototype-v0", "--episodes", "1", "--quiet", "--env-kwargs",
+                 "episode_seconds=0.5", "--video", str(video), "--video-fps", "10", "--video-size", "160x120",
+                 "--json", str(js)]) == 0
+    result = json.loads(js.read_text())
+    seconds = result["per_episode"][0]["length"] * 0.01  # the ankle prototype's 100 Hz control
+    assert result["video_fps"] == 10.0
+    assert result["video_frames"] == math.floor(seconds * 10 + 1e-6) + 1
+    reader = imageio.get_reader(str(video), format="FFMPEG")
+    frames = [frame for frame in reader]  # (list() asks the reader its length: inf)
+    reader.close()
+    assert len(frames) == result["video_frames"] and frames[0].shape == (120, 160, 3)
+    assert f"({result['video_frames']} frames at 10 fps)" in capsys.readouterr().out

@@ -153,9 +153,6 @@ def test_eval_video_on_an_unusable_platform_prints_one_line(tmp_path):
 
 
 @needs_headless_linux
-@pytest.mark.xfail(reason="biped snapshot catches RuntimeError only once the CLI change of issue 18 lands "
-                          "(cmd_snapshot: `except (TypeError, ValueError, RuntimeError)` around gym.make)",
-                   strict=False)
 def test_snapshot_on_an_unusable_platform_prints_one_line(tmp_path):
     run = subprocess.run([sys.executable, "-c", "import sys; from agents.cli import main; sys.exit(main())",
                           "snapshot", "--env", "biped_envs/AnklePrototype-v0", "--out", str(tmp_path / "s.png")],

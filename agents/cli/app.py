@@ -1,33 +1,38 @@
-"""The ``biped`` command line: list, eval, compare, bench, push-sweep, sweep, snapshot, reproduce, train.
-
-    biped list
-    biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0
-    biped bench --env biped_envs/AnklePrototype-v0 --num-envs 1,16,64 --json bench.json
-    biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 --json sweep.json
-    biped reproduce thesis-sip --out out/thesis-sip
-    biped eval --env biped_envs/TEOBalance-v0 --policy balance --episodes 1 --video teo.mp4
-    biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png
-    biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4
-    biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk
-    biped reproduce paper-torso --out out/paper-torso [--robot hoap3|teo] [--com-height M]
-    biped sweep sweep.yaml --backend local --workers 2 --out out/sweep
-    biped sweep --resume out/sweep
-    biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" \\
-        --episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png
-    biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --run-dir runs/ppo-ankle
+"""The ``biped`` command line: the subcommands (``cmd_*``), their parsers (``_add_*``, :data:`COMMANDS`) and
+:func:`main`. The help texts are for users; ``docs/cli.md`` is generated from them (:mod:`agents.cli_reference`).
 """
 
 from __future__ import annotations
 
 import argparse
+import textwrap
 from pathlib import Path
 from typing import Any, Sequence
 
-from .args import HelpFormatter, camera_arg, check_env, fail, parse_pairs, write_json
+from .args import (POLICY_HELP, WIDTH, add_command, camera_arg, check_env, fail, package_version, parse_pairs,
+                   positive_float_arg, video_size_arg, write_json)
 from .train import add_train_command
 
 DEFAULT_ENV = "biped_envs/AnklePrototype-v0"
 DEFAULT_POLICY = "model-matching"
+#: ``--video-fps`` / ``--video-size`` defaults: :data:`biped_envs.video.DEFAULT_FPS` / ``DEFAULT_SIZE`` (written out so
+#: that the parser does not import the renderer; a test checks they agree)
+VIDEO_FPS = 30.0
+VIDEO_SIZE = "640x480"
+
+DESCRIPTION = textwrap.fill(
+    "ZMP-aware balance and gait environments for bipeds on MuJoCo: list them, score and compare policies "
+    "(controllers, shipped agents, your own stable-baselines3 models), train agents, render, benchmark, and "
+    "reproduce the experiments of the source documents.", WIDTH)
+EPILOG = """examples:
+  biped list
+  biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5
+  biped eval --env biped_envs/TEOWalk-v0 --policy zmp-preview --episodes 1 --video walk.mp4
+  biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching,ppo-ankle" --episodes 10
+  biped train --env biped_envs/AnklePrototype-v0 --algo ppo --run-dir runs/ppo-ankle
+  biped reproduce thesis-sip --out out/thesis-sip
+
+'biped COMMAND --help' describes a command's options."""
 
 
 def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[str, Any]]:
@@ -76,7 +81,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
     try:
         out = evaluate(args.env, factory, args.episodes,
                        seed=args.seed, num_envs=args.num_envs, env_kwargs=env_kwargs, progress=not args.quiet,
-                       video=args.video, video_camera=args.video_camera, video_overlay=args.video_overlay)
+                       video=args.video, video_camera=args.video_camera, video_overlay=args.video_overlay,
+                       video_fps=args.video_fps, video_size=args.video_size)
     except (TypeError, ValueError, RuntimeError) as exc:
         raise fail(exc)
     result = out["result"]
@@ -84,7 +90,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     result["policy_kwargs"] = policy_kwargs
     print(format_metrics(result))
     if args.video:
-        print(f"wrote {result['video']} ({result['video_frames']} frames)")
+        print(f"wrote {result['video']} ({result['video_frames']} frames at {result['video_fps']:g} fps)")
     write_json(args.json, result)
     if args.plot and out["traces"]:
         import gymnasium as gym
@@ -130,21 +136,22 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
     check_env(args.env)
     env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
-    try:
-        width, height = (int(v) for v in args.size.lower().split("x"))
-    except ValueError:
-        raise SystemExit(f"error: --size expects WIDTHxHEIGHT, got {args.size!r}")
+    width, height = args.size
     try:
         env = gym.make(args.env, render_mode="rgb_array", width=width, height=height,
                        render_camera=args.camera, render_overlay=args.overlay, **env_kwargs)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, RuntimeError) as exc:
         raise fail(exc)
-    env.reset(seed=args.seed)
-    hold = getattr(env.unwrapped.task, "nominal_action", np.zeros(env.action_space.shape))
-    for _ in range(args.steps):
-        env.step(hold)
-    frame = env.render()
-    env.close()
+    try:
+        env.reset(seed=args.seed)
+        hold = getattr(env.unwrapped.task, "nominal_action", np.zeros(env.action_space.shape))
+        for _ in range(args.steps):
+            env.step(hold)
+        frame = env.render()
+    except RuntimeError as exc:  # no OpenGL context (the renderer is made on the first render)
+        raise fail(exc)
+    finally:
+        env.close()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     iio.imwrite(args.out, frame)
     print(f"wrote {args.out}")
@@ -236,19 +243,28 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``biped`` parser with every subcommand."""
-    defaults = argparse.ArgumentDefaultsHelpFormatter
-    parser = argparse.ArgumentParser(prog="biped", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("list", help="registered environments, policies and experiments")
+def _add_list(sub: Any) -> None:
+    p = add_command(sub, "list", "list the environments, policies, shipped agents and experiments",
+                    examples=["biped list"])
     p.set_defaults(func=cmd_list)
 
-    p = sub.add_parser("eval", help="score a policy on an environment", formatter_class=defaults)
-    p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
-    p.add_argument("--policy", default=DEFAULT_POLICY, help="policy name (see biped list)")
-    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="policy options")
+
+def _add_policy_options(p: argparse.ArgumentParser, env: str, policy: str) -> None:
+    """``--env``, ``--policy``, ``--policy-kwargs``, ``--env-kwargs`` of the commands that score one policy."""
+    p.add_argument("--env", default=env, help="environment id (see biped list)")
+    p.add_argument("--policy", default=policy, help=POLICY_HELP)
+    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="policy options (a controller's gains; vecnormalize=FILE for an SB3 model .zip)")
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
+
+
+def _add_eval(sub: Any) -> None:
+    p = add_command(sub, "eval", "score a policy on an environment (episode i from seed + i)", examples=[
+        "biped eval --env biped_envs/AnklePrototype-v0 --policy model-matching --episodes 5 --seed 0",
+        "biped eval --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --episodes 2 --env-kwargs steps=4",
+        "biped eval --env biped_envs/TEOBalance-v0 --policy balance --episodes 1 --video teo.mp4",
+        "biped eval --env biped_envs/AnklePrototype-v0 --policy sb3:my_ppo/model.zip"])
+    _add_policy_options(p, DEFAULT_ENV, DEFAULT_POLICY)
     p.add_argument("--episodes", type=int, default=5, help="episodes; episode i is seeded seed + i")
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
     p.add_argument("--num-envs", type=int, default=1, help="episodes run at once on the native vector env")
@@ -260,29 +276,42 @@ def build_parser() -> argparse.ArgumentParser:
                    help="camera name or id for --video (None: the model's default, 'track')")
     p.add_argument("--video-overlay", action=argparse.BooleanOptionalAction, default=True,
                    help="draw the ZMP, support polygon and CoM in the video")
+    p.add_argument("--video-fps", type=positive_float_arg, default=VIDEO_FPS,
+                   help="frames per second of simulation time; a frame is rendered only when one is due")
+    p.add_argument("--video-size", type=video_size_arg, default=VIDEO_SIZE, metavar="WxH",
+                   help="video width x height in pixels (at most the model's offscreen buffer)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_eval)
 
-    p = sub.add_parser("bench", help="steps/s: single, Sync/Async vector, native vector, raw physics",
-                       formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--env", default=DEFAULT_ENV, help="registered env id")
-    p.add_argument("--num-envs", default="1,16,64", help="comma-separated N values")
-    p.add_argument("--steps", type=int, default=None,
-                   help="step() calls per timed run (None: from configs/benchmarks/default.yaml)")
-    p.add_argument("--modes", default=None, help="comma-separated subset of single,physics1,sync,async,"
-                   "native,physics,physics_step and, for the walking envs, the pattern-generator timings "
-                   "preview_tick,pattern_tick (None: all but the gait timings)")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
-    p.add_argument("--json", default=None, help="write the result JSON here (None: no file)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_bench)
 
-    p = sub.add_parser("push-sweep", help="largest recoverable push per direction vs the ankle-only bound (TEO, pendulums)",
-                       formatter_class=defaults)
-    p.add_argument("--env", default="biped_envs/TEOBalance-v0", help="environment id (see biped list)")
-    p.add_argument("--policy", default="balance", help="policy name (see biped list)")
-    p.add_argument("--policy-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="policy options")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
+def _add_compare(sub: Any) -> None:
+    p = add_command(sub, "compare", "score several policies on the same seeds: table, JSON, overlay plot", examples=[
+        'biped compare --env biped_envs/AnklePrototype-v0 --policies "pid,model-matching[variant=thesis],ppo-ankle" '
+        "--episodes 10 --json cmp.json --markdown cmp.md --plot cmp.png",
+        'biped compare --env biped_envs/TEOWalk-v0 --policies "zmp-preview" --episodes 2'])
+    p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
+    p.add_argument("--policies", required=True,
+                   help="comma-separated policies, each as --policy of biped eval takes it, with its options in "
+                        "brackets: controller[key=value,...], a shipped agent, sb3:PATH, "
+                        "sb3:MODEL.zip[vecnormalize=FILE]")
+    p.add_argument("--episodes", type=int, default=5, help="episodes per policy (episode i from seed + i)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    p.add_argument("--num-envs", type=int, default=1, help="native vector env rows (results do not depend on it)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
+    p.add_argument("--json", help="write the result JSON here")
+    p.add_argument("--markdown", help="write the markdown table here")
+    p.add_argument("--plot", help="overlay of the first episode (PNG)")
+    p.add_argument("--push-sweep", action="store_true", help="add the largest recoverable push per direction")
+    p.add_argument("--trials", type=int, default=3, help="push-sweep trials per impulse")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_compare)
+
+
+def _add_push_sweep(sub: Any) -> None:
+    p = add_command(sub, "push-sweep", "find the largest recoverable push per direction, against the ankle-only "
+                    "bound (TEO, pendulums)", examples=[
+                        "biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 --json sweep.json"])
+    _add_policy_options(p, "biped_envs/TEOBalance-v0", "balance")
     p.add_argument("--trials", type=int, default=3, help="seeded trials that must all recover (K)")
     p.add_argument("--directions", default=None,
                    help="comma-separated +x,-x,+y,-y or angles in deg (None: the env's, +-x for the double pendulum)")
@@ -296,8 +325,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_push_sweep)
 
-    p = sub.add_parser("sweep", help="grid / random search over env kwargs x policies x seeds (local processes or Ray)",
-                       formatter_class=defaults)
+
+def _add_sweep(sub: Any) -> None:
+    p = add_command(sub, "sweep", "grid or random search over env kwargs x policies x seeds (local processes or "
+                    "Ray)", examples=["biped sweep sweep.yaml --backend local --workers 2 --out out/sweep",
+                                      "biped sweep --resume out/sweep"])
     p.add_argument("sweep", nargs="?", default=argparse.SUPPRESS,
                    help="sweep YAML (env, policies, seeds, episodes, grid | random); optional with --resume")
     p.add_argument("--backend", choices=("local", "ray"), default="local",
@@ -309,21 +341,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("snapshot", help="render an environment's state to a PNG", formatter_class=defaults)
-    p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
-    p.add_argument("--out", default="snapshot.png", help="PNG path")
-    p.add_argument("--camera", type=camera_arg, default=None,
-                   help="camera name or id (None: the model's default, 'track'; also 'side', 'front')")
-    p.add_argument("--size", default="960x720", help="WIDTHxHEIGHT in pixels (at most the model's offscreen buffer)")
-    p.add_argument("--overlay", action=argparse.BooleanOptionalAction, default=False,
-                   help="draw the ZMP, support polygon and CoM")
-    p.add_argument("--seed", type=int, default=0, help="reset seed")
-    p.add_argument("--steps", type=int, default=0, help="steps holding the nominal (else zero) action before the snapshot")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
-    p.set_defaults(func=cmd_snapshot)
 
-    p = sub.add_parser("reproduce", help="rerun an experiment of the source documents and write a report",
-                       formatter_class=defaults)
+def _add_reproduce(sub: Any) -> None:
+    p = add_command(sub, "reproduce", "rerun an experiment of the source documents and write a report", examples=[
+        "biped reproduce thesis-sip --out out/thesis-sip",
+        "biped reproduce thesis-hoap3-walk --out out/thesis-hoap3-walk",
+        "biped reproduce paper-torso --out out/paper-torso --robot teo"])
     p.add_argument("name", help="experiment name (see biped list)")
     p.add_argument("--out", default="out", help="output folder")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -333,23 +356,55 @@ def build_parser() -> argparse.ArgumentParser:
                    help="paper-torso only: the walks' CoM height in m (default HOAP-3 the thesis walk's, "
                         "0.28; TEO its env's)")
     p.set_defaults(func=cmd_reproduce)
-    add_train_command(sub)
-    p = sub.add_parser("compare", help="several policies on the same seeds: JSON, markdown table, overlay plot",
-                       formatter_class=HelpFormatter)
-    p.add_argument("--env", default="biped_envs/AnklePrototype-v0", help="environment id (see biped list)")
-    p.add_argument("--policies", required=True,
-                   help="comma-separated specs: controller[key=value,...], sb3:RUN_DIR or a shipped agent")
-    p.add_argument("--episodes", type=int, default=5, help="episodes per policy (episode i from seed + i)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
-    p.add_argument("--num-envs", type=int, default=1, help="native vector env rows (results do not depend on it)")
+
+
+def _add_snapshot(sub: Any) -> None:
+    p = add_command(sub, "snapshot", "render an environment's state to a PNG", examples=[
+        "biped snapshot --env biped_envs/TEOBalance-v0 --camera side --out teo_side.png"])
+    p.add_argument("--env", default=DEFAULT_ENV, help="environment id (see biped list)")
+    p.add_argument("--out", default="snapshot.png", help="PNG path")
+    p.add_argument("--camera", type=camera_arg, default=None,
+                   help="camera name or id (None: the model's default, 'track'; also 'side', 'front')")
+    p.add_argument("--size", type=video_size_arg, default="960x720", metavar="WxH",
+                   help="width x height in pixels (at most the model's offscreen buffer)")
+    p.add_argument("--overlay", action=argparse.BooleanOptionalAction, default=False,
+                   help="draw the ZMP, support polygon and CoM")
+    p.add_argument("--seed", type=int, default=0, help="reset seed")
+    p.add_argument("--steps", type=int, default=0, help="steps holding the nominal (else zero) action before the snapshot")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
+    p.set_defaults(func=cmd_snapshot)
+
+
+def _add_bench(sub: Any) -> None:
+    p = add_command(sub, "bench", "measure steps/s: single env, Sync/Async vector, native vector, raw physics",
+                    examples=["biped bench --env biped_envs/AnklePrototype-v0 --num-envs 1,16,64 --json bench.json"])
+    p.add_argument("--env", default=DEFAULT_ENV, help="registered env id")
+    p.add_argument("--num-envs", default="1,16,64", help="comma-separated N values")
+    p.add_argument("--steps", type=int, default=None,
+                   help="step() calls per timed run (None: from configs/benchmarks/default.yaml)")
+    p.add_argument("--modes", default=None, help="comma-separated subset of single,physics1,sync,async,"
+                   "native,physics,physics_step and, for the walking envs, the pattern-generator timings "
+                   "preview_tick,pattern_tick (None: all but the gait timings)")
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env kwargs")
-    p.add_argument("--json", help="write the result JSON here")
-    p.add_argument("--markdown", help="write the markdown table here")
-    p.add_argument("--plot", help="overlay of the first episode (PNG)")
-    p.add_argument("--push-sweep", action="store_true", help="add the largest recoverable push per direction")
-    p.add_argument("--trials", type=int, default=3, help="push-sweep trials per impulse")
+    p.add_argument("--json", default=None, help="write the result JSON here (None: no file)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_compare)
+    p.set_defaults(func=cmd_bench)
+
+
+#: the subcommands, in the order ``biped --help`` lists them
+COMMANDS = (_add_list, _add_eval, _add_compare, _add_push_sweep, _add_sweep, add_train_command, _add_reproduce,
+            _add_snapshot, _add_bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``biped`` parser with every subcommand of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(prog="biped", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=package_version(),
+                        help="print the installed biped-envs version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, title="commands")
+    for add in COMMANDS:
+        add(sub)
     return parser
 
 

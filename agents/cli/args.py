@@ -1,9 +1,11 @@
-"""Argument helpers shared by the ``biped`` subcommands: ``key=value`` pairs, env checks, JSON output, cameras."""
+"""Argument helpers shared by the ``biped`` subcommands: ``key=value`` pairs, env checks, JSON output, cameras,
+video sizes, the package version."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import textwrap
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -11,7 +13,29 @@ import yaml
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """The description as written, and every option's default after its help."""
+    """The description and the examples as written, and every option's default after its help."""
+
+
+#: the width of the descriptions written as paragraphs (argparse keeps them as written)
+WIDTH = 100
+
+#: ``--policy`` of the commands that score a policy
+POLICY_HELP = ("a controller or a shipped agent (see biped list), or sb3:PATH: a biped train run directory, or a "
+               "stable-baselines3 model .zip (PPO, SAC, TD3, A2C or DQN, as model.save wrote it), whose observation "
+               "normalizer is the VecNormalize file vecnormalize.pkl beside the .zip if there is one "
+               "(--policy-kwargs vecnormalize=FILE names another)")
+
+
+def add_command(sub: Any, name: str, summary: str, examples: Sequence[str] = (),
+                details: str = "") -> argparse.ArgumentParser:
+    """Add the subcommand ``name`` to the subparsers ``sub``: ``summary`` is its line in ``biped --help`` and, as a
+    sentence, its description, followed by the paragraph ``details`` (wrapped to :data:`WIDTH`); ``examples``
+    (command lines) are its epilog."""
+    description = summary[0].upper() + summary[1:] + "."
+    if details:
+        description += "\n\n" + textwrap.fill(details, WIDTH)
+    epilog = "examples:\n" + "\n".join(f"  {line}" for line in examples) if examples else None
+    return sub.add_parser(name, help=summary, description=description, epilog=epilog, formatter_class=HelpFormatter)
 
 
 def parse_pairs(pairs: Sequence[str], what: str) -> dict[str, Any]:
@@ -59,3 +83,37 @@ def camera_arg(value: str) -> str | int:
         return int(value)
     except ValueError:
         return value
+
+
+def video_size_arg(value: str) -> tuple[int, int]:
+    """A frame size (``--video-size``, ``snapshot --size``): ``WIDTHxHEIGHT`` -> (width, height) by
+    :func:`biped_envs.video.parse_size`, an argparse error otherwise."""
+    from biped_envs.video import parse_size
+
+    try:
+        return parse_size(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not WIDTHxHEIGHT in positive integers, e.g. 640x480") from None
+
+
+def positive_float_arg(value: str) -> float:
+    """A finite number > 0 (a rate), an argparse error otherwise."""
+    try:
+        number = float(value)
+    except ValueError:
+        number = float("nan")
+    if not (number > 0 and number != float("inf")):
+        raise argparse.ArgumentTypeError(f"{value!r} is not a positive number")
+    return number
+
+
+def package_version() -> str:
+    """``biped-envs X.Y.Z``: the installed distribution's version (else :data:`biped_envs.__version__`)."""
+    from importlib import metadata
+
+    try:
+        version = metadata.version("biped-envs")
+    except metadata.PackageNotFoundError:
+        import biped_envs
+        version = biped_envs.__version__
+    return f"biped-envs {version}"

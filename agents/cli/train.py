@@ -1,15 +1,5 @@
 """``biped train``: train an SB3 agent (PPO / SAC) into a run directory (:mod:`agents.rl.train`); registered on the
-``biped`` parser by :func:`add_train_command`.
-
-    biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle
-    biped train --resume runs/ppo-ankle
-    biped train --resume runs/dip --timesteps 1100000 --env-kwargs config=envs/double_pendulum_foot_push_nomargin.yaml \
-        --set "learning_rate={schedule: constant, value: 2.0e-4}"     # a second stage: changed from the resumed step on
-    biped train --env biped_envs/DoublePendulum-v0 --algo ppo --env-kwargs task=balance base=foot \\
-        config=envs/double_pendulum_foot.yaml --run-dir runs/ppo-dip-balance
-    biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2
-    biped train --env biped_envs/TEOBalance-v0 --algo ppo --num-envs 16 --backend ray --workers 4
-"""
+``biped`` parser by :func:`add_train_command`, whose help and examples are the user's documentation."""
 
 from __future__ import annotations
 
@@ -17,7 +7,7 @@ import argparse
 import sys
 from typing import Any
 
-from .args import HelpFormatter, fail, parse_pairs
+from .args import add_command, fail, parse_pairs
 
 
 def cmd_train(args: argparse.Namespace) -> int:
@@ -71,8 +61,18 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def add_train_command(sub: Any) -> None:
     """Add ``train`` to the ``biped`` subparsers ``sub``."""
-    p = sub.add_parser("train", help="train an SB3 agent (PPO/SAC); the run directory is the artifact",
-                       description=__doc__, formatter_class=HelpFormatter)
+    p = add_command(sub, "train", "train a stable-baselines3 agent (PPO or SAC) into a run directory", examples=[
+        "biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle",
+        "biped train --resume runs/ppo-ankle",
+        "biped train --resume runs/dip --timesteps 1100000 --set \"learning_rate={schedule: constant, value: 2.0e-4}\"",
+        "biped train --env biped_envs/DoublePendulum-v0 --algo ppo --env-kwargs task=balance base=foot "
+        "--run-dir runs/ppo-dip-balance",
+        "biped train --env biped_envs/TEOBalance-v0 --algo ppo --residual balance --set residual_scale=0.2",
+        "biped train --env biped_envs/TEOBalance-v0 --algo ppo --num-envs 16 --backend ray --workers 4"],
+        details="The run directory (config.yaml, checkpoints/, model.zip, vecnormalize.pkl) is the artifact: "
+                "score it with biped eval --policy sb3:RUN_DIR, continue it with --resume RUN_DIR (a later stage "
+                "may change --timesteps, --set and --env-kwargs). Hyperparameters come from configs/rl/<algo>.yaml "
+                "or --config, overridden by --set.")
     p.add_argument("--env", default=None, help="env id (required unless --resume)")
     p.add_argument("--algo", default=None, help="ppo or sac (required unless --resume)")
     p.add_argument("--config", default=None, help="hyperparameter file (None: configs/rl/<algo>.yaml)")
