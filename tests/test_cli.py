@@ -229,3 +229,31 @@ def test_eval_video_at_the_given_rate_and_size(tmp_path, capsys):
     reader.close()
     assert len(frames) == result["video_frames"] and frames[0].shape == (120, 160, 3)
     assert f"({result['video_frames']} frames at 10 fps)" in capsys.readouterr().out
+
+
+# --------------------------------------------------------------------------------------------- compare, walking
+def test_compare_shows_the_walking_distance_and_steps(tmp_path, capsys):
+    js, md = tmp_path / "c.json", tmp_path / "c.md"
+    assert main(["compare", "--env", "biped_envs/HOAP3Walk-v0", "--policies", "zmp-preview,zero", "--episodes", "1",
+                 "--env-kwargs", "steps=2", "--json", str(js), "--markdown", str(md), "--quiet"]) == 0
+    rows = {r["policy"]: r["metrics"] for r in json.loads(js.read_text())["rows"]}
+    walked, fell = rows["zmp-preview"], rows["zero"]
+    assert walked["distance_m"] > 0.1 and walked["steps_completed"] >= 2 and walked["steps_completed_min"] >= 2
+    assert fell["fell"] and fell["distance_m"] < walked["distance_m"]
+    table = md.read_text()
+    head = next(line for line in table.splitlines() if line.startswith("| policy"))
+    assert "| distance (m) | steps (mean / min) |" in head
+    cells = next(line for line in table.splitlines() if line.startswith("| `zmp-preview`")).split(" | ")
+    column = head.split(" | ").index("distance (m)")
+    assert cells[column] == f"{walked['distance_m']:.3f}"
+    assert cells[column + 1] == f"{walked['steps_completed']:.1f} / {walked['steps_completed_min']}"
+    assert table in capsys.readouterr().out
+
+
+def test_compare_of_a_balance_env_has_no_walking_columns(tmp_path):
+    from agents.experiments.compare import markdown_table
+
+    metrics = {"return_mean": 1.0, "return_std": 0.0, "fall_rate": 0.0, "fall_rate_ci95": [0.0, 0.8],
+               "zmp_margin_min_mm": 5.0, "zmp_margin_p5_mm": 6.0}
+    table = markdown_table({"env": "E", "seed": 0, "episodes": 1, "rows": [{"policy": "p", "metrics": metrics}]})
+    assert "distance" not in table and "steps" not in table

@@ -44,7 +44,8 @@ def _policy_setup(args: argparse.Namespace) -> tuple[Any, dict[str, Any], dict[s
     check_env(args.env)
     if not is_known_policy(args.policy):
         raise SystemExit(f"error: --policy {args.policy!r} is not known; choose a controller "
-                         f"({', '.join(controller_names())}), a shipped agent ({', '.join(ZOO)}) or sb3:RUN_DIR")
+                         f"({', '.join(controller_names())}), a shipped agent ({', '.join(ZOO)}) or sb3:PATH "
+                         "(a biped train run directory or a stable-baselines3 model .zip)")
     env_kwargs = parse_pairs(args.env_kwargs, "--env-kwargs")
     policy_kwargs = parse_pairs(args.policy_kwargs, "--policy-kwargs")
     return (lambda env: make_policy(args.policy, env, **policy_kwargs)), env_kwargs, policy_kwargs
@@ -64,7 +65,7 @@ def cmd_list(args: argparse.Namespace) -> int:
     for name in controller_names():
         envs = CONTROLLERS[name][1]
         print(f"  {name:<16} {', '.join(envs) if envs else 'every env'}")
-    print("shipped agents (agents/zoo; any training run works as sb3:RUN_DIR):")
+    print("shipped agents (agents/zoo; any training run or SB3 model .zip works as sb3:PATH):")
     for name, (_, env_id) in ZOO.items():
         print(f"  {name:<16} {env_id}")
     print("experiments (biped reproduce):")

@@ -4,9 +4,12 @@ Each policy is scored by :func:`agents.evaluate.evaluate` (episode i from ``rese
 so the rows differ only by the policy. Optionally :func:`agents.experiments.push_sweep.push_sweep` adds the
 largest recoverable pelvis impulse per direction (its trials have their own length and push schedule:
 the env kwargs ``episode_seconds`` / ``pushes`` / ``push_schedule`` apply to the evaluation only). Policy specs: a registered controller, with
-kwargs in brackets (``model-matching[variant=thesis]``), ``sb3:RUN_DIR`` or a shipped agent's name.
+kwargs in brackets (``model-matching[variant=thesis]``), ``sb3:PATH`` (a run directory, or a model zip with its
+``[vecnormalize=FILE]``) or a shipped agent's name.
 
-JSON: ``{"env", "seed", "episodes", "rows": [{"policy", "metrics": {...}}], "versions"}``.
+JSON: ``{"env", "seed", "episodes", "rows": [{"policy", "metrics": {...}}], "versions"}``, the metrics of
+:func:`agents.evaluate.evaluate` (the walking envs' ``distance_m``, ``steps_completed`` and ``steps_completed_min``
+among them, also columns of the table).
 """
 
 from __future__ import annotations
@@ -55,7 +58,7 @@ def parse_policy_specs(text: str) -> list[tuple[str, str, dict[str, Any]]]:
                     raise ValueError(f"policy {spec!r}: kwargs must be key=value, got {pair!r}")
                 kwargs[key] = yaml.safe_load(value)
         if not is_known_policy(name):
-            raise ValueError(f"policy {name!r} is not known (a registered controller, sb3:RUN_DIR or a shipped agent)")
+            raise ValueError(f"policy {name!r} is not known (a registered controller, sb3:PATH or a shipped agent)")
         out.append((spec, name, kwargs))
     labels = [s[0] for s in out]
     if len(set(labels)) != len(labels):
@@ -99,13 +102,23 @@ def _fmt(value: Any, digits: int = 2) -> str:
     return f"{value:.{digits}f}"
 
 
+def _steps(metrics: dict[str, Any]) -> str:
+    """Walking steps completed: ``mean / min`` over the episodes (– where not reported)."""
+    if "steps_completed" not in metrics:
+        return "–"
+    return f"{metrics['steps_completed']:.1f} / {metrics['steps_completed_min']}"
+
+
 def markdown_table(result: dict[str, Any]) -> str:
-    """One row per policy: return, fall rate [95 % CI], tracking RMS, ZMP margin min / p5, capture-point
-    margin (where reported), largest recoverable push per direction (with the push sweep)."""
+    """One row per policy: return, fall rate [95 % CI], walking distance and steps completed (walking envs),
+    tracking RMS, ZMP margin min / p5, capture-point margin (where reported), largest recoverable push per
+    direction (with the push sweep)."""
     rows = result["rows"]
-    has = {k: any(k in r["metrics"] for r in rows) for k in ("tracking_rms_deg", "capture_margin_min_mm")}
+    has = {k: any(k in r["metrics"] for r in rows) for k in ("tracking_rms_deg", "capture_margin_min_mm", "distance_m")}
     dirs = list(rows[0]["push_sweep"]) if rows and "push_sweep" in rows[0] else []
     head = ["policy", "return", "fall rate [95 % CI]"]
+    if has["distance_m"]:
+        head += ["distance (m)", "steps (mean / min)"]
     if has["tracking_rms_deg"]:
         head.append("tracking RMS (deg)")
     head += ["ZMP margin min (mm)", "ZMP margin p5 (mm)"]
@@ -119,6 +132,8 @@ def markdown_table(result: dict[str, Any]) -> str:
         lo, hi = m["fall_rate_ci95"]
         cells = [f"`{r['policy']}`", f"{m['return_mean']:.1f} ± {m['return_std']:.1f}",
                  f"{m['fall_rate']:.2f} [{lo:.2f}, {hi:.2f}]"]
+        if has["distance_m"]:
+            cells += [_fmt(m.get("distance_m"), 3), _steps(m)]
         if has["tracking_rms_deg"]:
             cells.append(_fmt(m.get("tracking_rms_deg"), 2))
         cells += [_fmt(m["zmp_margin_min_mm"], 1), _fmt(m["zmp_margin_p5_mm"], 1)]

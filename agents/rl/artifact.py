@@ -7,13 +7,23 @@ the model's action is clipped to the action box as SB3 clips it before ``env.ste
 residual run (``config.yaml`` names a base controller) adds it to the base controller's action
 (:func:`agents.rl.residual.combine`).
 
-Policy specs: ``sb3:RUN_DIR`` or a name of :data:`ZOO` (a run directory committed under
-``agents/zoo/<name>/``). This module imports stable-baselines3 only when a policy is built.
+``ZipPolicy(env, path)`` is a plain stable-baselines3 model file, a user's own ``model.save("model.zip")``
+of PPO, SAC, TD3, A2C or DQN (:data:`PLAIN_ALGOS`): the algorithm is read from the zip's ``data`` (the policy
+class SB3 saved, :func:`detect_algo`), the observation normalizer is ``vecnormalize.pkl`` beside the zip if
+there is one, or the file of the policy kwarg ``vecnormalize=FILE``, and the model's observation and action
+spaces must be the env's (:func:`check_spaces`, also applied to run directories).
+
+Policy specs (:func:`load_policy`): ``sb3:PATH`` with PATH a run directory or a model zip (``PATH.zip`` where
+PATH itself does not exist, as SB3's ``load`` does; a run's own ``model.zip``, beside its ``config.yaml``, is
+the run directory), or a name of :data:`ZOO` (a run directory committed under ``agents/zoo/<name>/``). This
+module imports stable-baselines3 only when a policy is built.
 """
 
 from __future__ import annotations
 
+import json
 import pickle
+import zipfile
 from pathlib import Path
 from typing import Any, Callable
 
@@ -40,16 +50,34 @@ def is_artifact_spec(name: str) -> bool:
     return name.startswith(PREFIX) or name in ZOO
 
 
-def artifact_dir(name: str) -> Path:
-    """The run directory of a policy spec (``sb3:RUN_DIR`` or a zoo name)."""
+def artifact_path(name: str) -> Path:
+    """The run directory or model zip of a policy spec (``sb3:PATH`` or a zoo name; module docstring)."""
     if name.startswith(PREFIX):
         path = Path(name[len(PREFIX):]).expanduser()
-        if not path.is_dir():
-            raise ValueError(f"policy {name!r}: run directory {str(path)!r} does not exist")
-        return path
+        if not path.exists() and path.suffix != ".zip" and path.with_name(path.name + ".zip").is_file():
+            path = path.with_name(path.name + ".zip")
+        if path.is_dir() or (path.is_file() and path.suffix == ".zip"):
+            return path
+        raise ValueError(f"policy {name!r}: {str(path)!r} is neither a run directory nor a model .zip"
+                         + ("" if path.exists() else " (it does not exist)"))
     if name in ZOO:
         return ZOO_DIR / ZOO[name][0]
-    raise ValueError(f"policy {name!r} is neither 'sb3:RUN_DIR' nor a shipped agent ({', '.join(ZOO)})")
+    raise ValueError(f"policy {name!r} is neither 'sb3:PATH' nor a shipped agent ({', '.join(ZOO)})")
+
+
+def load_policy(name: str, env: Any, **kwargs: Any) -> "ModelPolicy":
+    """The policy of the spec ``name`` for ``env``: a run directory (:class:`SB3Policy`, no kwargs) or a plain
+    model zip (:class:`ZipPolicy`, the kwarg ``vecnormalize``)."""
+    path = artifact_path(name)
+    if path.is_file() and not (path.name == "model.zip" and (path.parent / "config.yaml").is_file()):
+        unknown = sorted(set(kwargs) - {"vecnormalize"})
+        if unknown:
+            raise ValueError(f"policy {name!r} (an SB3 model .zip) takes only the policy kwarg vecnormalize=FILE; "
+                             f"got {unknown}")
+        return ZipPolicy(env, path, **kwargs)
+    if kwargs:
+        raise ValueError(f"policy {name!r} (a training run) takes no policy kwargs; got {sorted(kwargs)}")
+    return SB3Policy(env, path if path.is_dir() else path.parent)
 
 
 def read_run_config(run_dir: Path) -> dict[str, Any]:
@@ -87,12 +115,77 @@ def load_normalizer(path: Path | None) -> Any:
 
 
 def algo_class(algo: str) -> Any:
+    """The SB3 class of a run's ``algo`` (``ppo`` or ``sac``, what ``biped train`` trains)."""
     from stable_baselines3 import PPO, SAC
 
     classes = {"ppo": PPO, "sac": SAC}
     if algo not in classes:
         raise ValueError(f"algo={algo!r} is not known; choose one of {', '.join(classes)}")
     return classes[algo]
+
+
+#: the SB3 algorithms a plain model zip may hold
+PLAIN_ALGOS = ("PPO", "SAC", "TD3", "A2C", "DQN")
+#: the module of the policy class SB3 saves in a zip's ``data`` -> its algorithm (DDPG's policy is TD3's: it loads
+#: as TD3); PPO and A2C share :data:`ACTOR_CRITIC_MODULE`
+POLICY_MODULES = {"stable_baselines3.sac.policies": "SAC", "stable_baselines3.td3.policies": "TD3",
+                  "stable_baselines3.dqn.policies": "DQN"}
+ACTOR_CRITIC_MODULE = "stable_baselines3.common.policies"
+#: saved training schedules replaced on load (prediction never calls them; a zip pickled under another Python
+#: may not unpickle them), as the rl-baselines3-zoo loads models
+INFERENCE_OBJECTS: dict[str, Any] = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
+
+
+def read_zip_data(path: Path) -> dict[str, Any]:
+    """The JSON ``data`` entry of an SB3 model zip (what ``model.save`` stores besides the weights)."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, ValueError) as exc:
+        raise ValueError(f"{str(path)!r} is not a stable-baselines3 model .zip ({exc})") from None
+
+
+def detect_algo(data: dict[str, Any], path: Path) -> str:
+    """The algorithm (one of :data:`PLAIN_ALGOS`) of a model zip's ``data``: by its policy class's module
+    (:data:`POLICY_MODULES`); an actor-critic policy is PPO's where the data has PPO's ``clip_range``, else A2C's."""
+    policy_class = data.get("policy_class")
+    module = policy_class.get("__module__") if isinstance(policy_class, dict) else None
+    if module == ACTOR_CRITIC_MODULE:
+        return "PPO" if "clip_range" in data else "A2C"
+    if module not in POLICY_MODULES:
+        raise ValueError(f"{str(path)!r}: cannot tell its SB3 algorithm (policy class of module {module!r}); "
+                         f"supported: {', '.join(PLAIN_ALGOS)}")
+    return POLICY_MODULES[module]
+
+
+def plain_algo_class(algo: str) -> Any:
+    """The stable-baselines3 class named ``algo`` (one of :data:`PLAIN_ALGOS`)."""
+    import stable_baselines3
+
+    return getattr(stable_baselines3, algo)
+
+
+def _env_id(env: Any) -> str | None:
+    return getattr(getattr(env.unwrapped, "spec", None), "id", None)
+
+
+def _space_text(space: Any) -> str:
+    shape = getattr(space, "shape", None)
+    return f"{type(space).__name__}{tuple(shape)}" if shape else str(space)
+
+
+def check_spaces(env: Any, what: str, observation_space: Any, action_space: Any = None) -> None:
+    """Raise ValueError (one line naming both) unless ``observation_space`` (and ``action_space`` unless None)
+    of ``what`` (a model, a normalizer) have the type and shape of ``env``'s (single or vector)."""
+    env_spaces = {"observation": getattr(env, "single_observation_space", env.observation_space),
+                  "action": getattr(env, "single_action_space", env.action_space)}
+    for kind, space in (("observation", observation_space), ("action", action_space)):
+        env_space = env_spaces[kind]
+        if space is None:
+            continue
+        if type(space) is not type(env_space) or getattr(space, "shape", None) != getattr(env_space, "shape", None):
+            raise ValueError(f"{what}: its {kind} space is {_space_text(space)}, env "
+                             f"{_env_id(env) or '?'} has {_space_text(env_space)}")
 
 
 class ModelPolicy:
@@ -135,14 +228,43 @@ class SB3Policy(ModelPolicy):
     def __init__(self, env: Any, path: str | Path):
         self.run_dir = Path(path)
         run = read_run_config(self.run_dir)
-        env_id = getattr(getattr(env.unwrapped, "spec", None), "id", None)
+        env_id = _env_id(env)
         if env_id is not None and env_id != run["env"]:
             raise ValueError(f"run directory {str(self.run_dir)!r} was trained on {run['env']!r}; got env {env_id!r}")
         model_path, norm_path = model_files(self.run_dir)
         model = algo_class(run["algo"]).load(str(model_path), device="cpu")
+        check_spaces(env, f"run directory {str(self.run_dir)!r}", model.observation_space, model.action_space)
         norm = load_normalizer(norm_path)
         super().__init__(model, norm.normalize_obs if norm is not None else None,
                          build_base(env, run.get("residual"), run["config"]))
         self.run = run
         self.num_timesteps = int(model.num_timesteps)
+
+
+class ZipPolicy(ModelPolicy):
+    """A plain SB3 model zip (module docstring) for ``env`` (single or vector), with the VecNormalize statistics
+    of ``vecnormalize`` (a file; None: ``vecnormalize.pkl`` beside the zip if there is one)."""
+
+    def __init__(self, env: Any, path: str | Path, vecnormalize: str | Path | None = None):
+        self.path = Path(path)
+        self.algo = detect_algo(read_zip_data(self.path), self.path)
+        model = plain_algo_class(self.algo).load(str(self.path), device="cpu", custom_objects=INFERENCE_OBJECTS)
+        what = f"model {str(self.path)!r} ({self.algo})"
+        check_spaces(env, what, model.observation_space, model.action_space)
+        self.vecnormalize = self._normalizer_path(vecnormalize)
+        norm = load_normalizer(self.vecnormalize)
+        if norm is not None:
+            check_spaces(env, f"VecNormalize file {str(self.vecnormalize)!r}", norm.observation_space)
+        super().__init__(model, norm.normalize_obs if norm is not None else None)
+        self.num_timesteps = int(model.num_timesteps)
+
+    def _normalizer_path(self, vecnormalize: str | Path | None) -> Path | None:
+        """The VecNormalize file: ``vecnormalize`` (which must exist), else the zip's sibling, else None."""
+        if vecnormalize is not None:
+            path = Path(vecnormalize).expanduser()
+            if not path.is_file():
+                raise ValueError(f"vecnormalize={str(vecnormalize)!r}: no such file")
+            return path
+        sibling = self.path.with_name("vecnormalize.pkl")
+        return sibling if sibling.is_file() else None
 
