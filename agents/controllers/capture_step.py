@@ -69,7 +69,7 @@ from .common import policy_settings
 from .leg_statics import distribute_cop, static_leg_torques
 from .balance import BalancePolicy
 from .stance_frame import LEFT, RIGHT, StanceState, heading, rotation, stance_state
-from .step_planner import capture_step_target, sole_clip, swing_foot, touchdown_capture_point
+from .step_planner import capture_step_target, side_step, sole_clip, swing_foot, touchdown_capture_point
 from .step_reach import LEG_KINDS, best_height, commandable_limits, reachable_target
 
 #: the modes of a row (module docstring)
@@ -87,9 +87,11 @@ class CaptureStepGains:
     """The stepping gains (module docstring; ``configs/controllers/capture_step.yaml`` documents each)."""
 
     safe_margin: float
+    lateral_margin: float
     step_time: float
     step_height: float
     capture_offset: float
+    side_offset: float
     min_width: float
     cop_margin: float
     freeze_phase: float
@@ -113,18 +115,20 @@ class CaptureStepGains:
     shift_tol: float
     k_xi: float
     balance: Mapping[str, Any] = field(default_factory=dict)
+    balance_frontal: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name == "balance":
+            if f.name in ("balance", "balance_frontal"):
                 if not isinstance(value, Mapping):
-                    raise TypeError(f"capture-step balance={value!r} must be a mapping of balance gains")
+                    raise TypeError(f"capture-step {f.name}={value!r} must be a mapping of balance gains")
                 value = dict(value)
             elif f.name == "close_step":
                 value = check_bool("capture-step close_step", value)
             else:
-                value = check_real(f"capture-step {f.name}", value, low=0.0, low_open=f.name in _POSITIVE,
+                value = check_real(f"capture-step {f.name}", value, low=None if f.name == "lateral_margin" else 0.0,
+                                   low_open=f.name in _POSITIVE,
                                    high=1.0 if f.name in _PHASES else None)
             object.__setattr__(self, f.name, value)
 
@@ -141,6 +145,14 @@ class CaptureStepPolicy(BatchPolicy):
                              f"env {env_id} has {len(feet)} foot")
         self.gains = gains = policy_settings(CaptureStepGains, "capture_step.yaml", kwargs, "capture-step")
         self.balance = balance = BalancePolicy(env, **gains.balance)
+        #: ``balance`` with the frontal plane's gains (``balance`` updated by ``balance_frontal``), whose ankle- and
+        #: hip-roll targets replace ``balance``'s: its law is separable by axis (p_d, the clip and the hip strategy
+        #: act per axis; pitch joints take x, roll joints y), so this is ``balance`` with per-plane gains, e.g. the
+        #: hip strategy sideways, which TEO's 126 N m hip roll drives, not forwards, where its 39 N m hip pitch
+        #: does not (and costs the stepping its trunk)
+        self.frontal = BalancePolicy(env, **{**gains.balance, **gains.balance_frontal}) \
+            if gains.balance_frontal else None
+        self.roll_cols = np.concatenate([balance.i_ankle_roll, balance.i_hip_roll])
         self.task = task
         self.dt = float(task.dt)
         joints = list(task.joints)
@@ -174,6 +186,7 @@ class CaptureStepPolicy(BatchPolicy):
             self.mode = np.zeros(n, dtype=np.int64)
             self.swing = np.zeros(n, dtype=np.int64)
             self.kind = np.zeros(n, dtype=np.int64)
+            self.side = np.zeros(n, dtype=bool)             # the current step is a side step
             self.stay = np.zeros(n, dtype=np.int64)
             self.t = np.zeros(n)
             self.start = np.zeros((n, 2))
@@ -211,18 +224,22 @@ class CaptureStepPolicy(BatchPolicy):
         g = self.gains
         balance = self.balance
         q_t = balance.targets(obs)
+        if self.frontal is not None:            # the frontal plane's balance law (gains.balance_frontal)
+            q_t[:, self.roll_cols] = self.frontal.targets(obs)[:, self.roll_cols]
         # recovery steps: xi (relative to the mid-feet point) leaving the stance's safe region
         calm = (self.mode == STAND) | (self.mode == DOUBLE)
         if calm.any():
             xi, _, _ = balance.capture_point(obs)
             half = 0.5 * np.array(self.sole)
-            lo = self.stance_soles.min(axis=1) - half + g.safe_margin
-            hi = self.stance_soles.max(axis=1) + half - g.safe_margin
-            lo = np.where((self.mode == STAND)[:, None], balance.rect_lo + g.safe_margin, lo)
-            hi = np.where((self.mode == STAND)[:, None], balance.rect_hi - g.safe_margin, hi)
+            margin = np.array([g.safe_margin, g.lateral_margin])
+            lo = self.stance_soles.min(axis=1) - half + margin
+            hi = self.stance_soles.max(axis=1) + half - margin
+            lo = np.where((self.mode == STAND)[:, None], balance.rect_lo + margin, lo)
+            hi = np.where((self.mode == STAND)[:, None], balance.rect_hi - margin, hi)
             leaves = calm & ((xi < lo) | (xi > hi)).any(axis=1) & ((self.mode == STAND) | (self.t >= g.double_min))
             if leaves.any():
                 foot = swing_foot(xi, self.stance_soles, 0.5 * self.nominal_width)
+                self.side[leaves] = side_step(xi, self.stance_soles, 0.5 * self.nominal_width)[leaves]
                 self._begin_swing(obs, leaves, foot, RECOVERY)
             self._settle(obs, xi, calm & ~leaves)
         moving = np.flatnonzero(self.mode != STAND)
@@ -314,6 +331,7 @@ class CaptureStepPolicy(BatchPolicy):
             if go.any():
                 foot = np.zeros(self._n, dtype=np.int64)
                 foot[rows] = 1 - stay
+                self.side[go] = False
                 self._begin_swing_from(est, rows, go, foot, CLOSING)
         height, _ = best_height(self.legs, self.limits, pelvis_xy, soles, self.heights,
                                 np.full(n, self.nominal_height - g.pelvis_drop))
@@ -341,7 +359,8 @@ class CaptureStepPolicy(BatchPolicy):
         p = sole_clip(est.xi, *self.sole, g.cop_margin)
         xi_td = touchdown_capture_point(est.xi, p, est.omega, remaining)
         home = np.stack([np.zeros(n), np.where(swing == LEFT, self.nominal_width, -self.nominal_width)], axis=1)
-        target = capture_step_target(xi_td, p, swing, g.capture_offset, g.min_width)
+        offset = np.where(self.side[rows], g.side_offset, g.capture_offset)
+        target = capture_step_target(xi_td, p, swing, offset, g.min_width)
         pelvis_td = est.pelvis[:, :2] + predicted_com(est.com[:, :2], est.com_vel[:, :2], p, est.omega,
                                                       remaining) - est.com[:, :2]
         target = reachable_target(self.legs, self.limits, swing, pelvis_td, target, home, self.heights)

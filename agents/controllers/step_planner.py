@@ -38,16 +38,23 @@ def touchdown_capture_point(xi: np.ndarray, cop: np.ndarray, omega: np.ndarray, 
     return predicted_capture_point(xi, cop, omega, remaining)
 
 
-def capture_step_target(xi_td: np.ndarray, cop: np.ndarray, swing: np.ndarray, offset: float,
+def capture_step_target(xi_td: np.ndarray, cop: np.ndarray, swing: np.ndarray, offset: float | np.ndarray,
                         min_width: float) -> np.ndarray:
-    """Swing sole target (N, 2) in the support sole's frame: ``xi_td + offset u`` (module docstring) with the
-    no-crossing bound ``y >= min_width`` for a left swing foot, ``y <= -min_width`` for a right one."""
+    """Swing sole target (N, 2) in the support sole's frame: ``xi_td + offset u`` (module docstring; ``offset`` a
+    number or per row (N,)) with the no-crossing bound ``y >= min_width`` for a left swing foot,
+    ``y <= -min_width`` for a right one."""
     d = xi_td - cop
     u = d / np.maximum(np.linalg.norm(d, axis=1), 1e-9)[:, None]
-    target = xi_td + offset * u
+    target = xi_td + np.broadcast_to(np.asarray(offset, dtype=np.float64), u.shape[:1])[:, None] * u
     left = swing == LEFT
     target[:, 1] = np.where(left, np.maximum(target[:, 1], min_width), np.minimum(target[:, 1], -min_width))
     return target
+
+
+def side_step(xi: np.ndarray, soles: np.ndarray, lateral_band: float) -> np.ndarray:
+    """(N,) bool: xi (N, 2) lies more than ``lateral_band`` to a side of the mid-line between the soles (N, 2, 2):
+    a step to the side (:func:`swing_foot` then takes the foot on that side)."""
+    return np.abs(xi[:, 1] - soles[:, :, 1].mean(axis=1)) > lateral_band
 
 
 def swing_foot(xi: np.ndarray, soles: np.ndarray, lateral_band: float) -> np.ndarray:
@@ -60,4 +67,4 @@ def swing_foot(xi: np.ndarray, soles: np.ndarray, lateral_band: float) -> np.nda
     along = np.einsum("nfk,nk->nf", soles - mid[:, None], d)     # each sole's lead along xi's direction
     lead = along[:, 1] - along[:, 0]
     trailing = np.where(np.abs(lead) > 1e-3 * np.linalg.norm(d, axis=1), (lead < 0.0).astype(np.int64), side)
-    return np.where(np.abs(d[:, 1]) > lateral_band, side, trailing)
+    return np.where(side_step(xi, soles, lateral_band), side, trailing)

@@ -166,21 +166,33 @@ def reach_table(geom: LegGeometry, limits: LegLimits, heights: Sequence[float], 
     return ReachTable(heights, angles, radius, base)
 
 
-def min_swing_time(geom: LegGeometry, limits: LegLimits, pelvis: np.ndarray, start: np.ndarray, end: np.ndarray,
-                   height: float, samples: int = 41) -> float:
-    """Shortest swing duration (s) from sole ``start`` to ``end`` ((3,) floor points, pelvis (3,) fixed, upright)
-    with the swing trajectory of the pattern generator and swing height ``height``, such that no joint of the leg
-    exceeds its speed limit: joint rates scale as 1 / duration, so the duration is max |dq/dtau| / speed.
-    Infinite where a phase sample is infeasible."""
-    tau = np.linspace(0.0, 1.0, samples)
-    pos, _, _, _, _ = swing_trajectory(np.asarray(start)[:2], np.asarray(end)[:2], 0.0, 0.0, tau, 1.0, height)
-    pelvis = np.broadcast_to(np.asarray(pelvis, dtype=np.float64), (samples, 3))
-    if not feasible(geom, limits, pelvis, pos).all():
+def min_swing_time(geom: LegGeometry, limits: LegLimits, pelvis_start: np.ndarray, pelvis_end: np.ndarray,
+                   start: np.ndarray, end: np.ndarray, height: float, samples: int = 41) -> float:
+    """Shortest swing duration (s) from sole ``start`` to ``end`` ((3,) floor points) with the swing trajectory of
+    the pattern generator and swing height ``height``, the upright pelvis moving from ``pelvis_start`` to
+    ``pelvis_end`` ((3,)) along the same minimum-jerk profile, such that no joint of the leg exceeds its speed
+    limit: joint rates scale as 1 / duration, so the duration is max |dq/dtau| / speed. Infinite where a phase
+    sample is infeasible."""
+    q = swing_angles(geom, limits, pelvis_start, pelvis_end, start, end, height, samples)
+    if q is None:
         return math.inf
-    eye = np.broadcast_to(np.eye(3), (samples, 3, 3))
-    q = leg_ik_batch(geom, (pelvis, eye), (pos, eye), use_kernel=False)
+    tau = np.linspace(0.0, 1.0, samples)
     rate = np.abs(np.gradient(q, tau, axis=0))          # rad per unit phase
     return float((rate / limits.speed).max())
+
+
+def swing_angles(geom: LegGeometry, limits: LegLimits, pelvis_start: np.ndarray, pelvis_end: np.ndarray,
+                 start: np.ndarray, end: np.ndarray, height: float, samples: int = 41) -> np.ndarray | None:
+    """The leg's IK angles (samples, 6) along the swing of :func:`min_swing_time`, None where a sample is not
+    :func:`feasible`."""
+    tau = np.linspace(0.0, 1.0, samples)
+    pos, _, _, _, _ = swing_trajectory(np.asarray(start)[:2], np.asarray(end)[:2], 0.0, 0.0, tau, 1.0, height)
+    s = swing_trajectory(np.zeros(2), np.ones(2), 0.0, 0.0, tau, 1.0, 0.0)[0][:, 0]
+    pelvis = np.asarray(pelvis_start, dtype=np.float64) + s[:, None] * (np.asarray(pelvis_end) - pelvis_start)
+    if not feasible(geom, limits, pelvis, pos).all():
+        return None
+    eye = np.broadcast_to(np.eye(3), (samples, 3, 3))
+    return leg_ik_batch(geom, (pelvis, eye), (pos, eye), use_kernel=False)
 
 
 def feasible_heights(legs: tuple[LegGeometry, LegGeometry], limits: tuple[LegLimits, LegLimits],

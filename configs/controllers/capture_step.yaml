@@ -8,21 +8,23 @@
 # key=value; unknown keys fail. EST: tuned by hand on seeded pushes (push sweep, random 10-30 N s pushes).
 # --- when to step
 safe_margin: 0.02       # m, a step starts when xi comes this close to the edge of the stance's support rectangle
+lateral_margin: 0.02    # m, the same across (negative: xi beyond the edge), where a side step helps less (see docs)
 double_min: 0.04        # s, least double support before another recovery step
 # --- the swing
 step_time: 0.4          # s, planned swing duration (TEO's 39 N m hip pitch limits faster swings)
 step_height: 0.025      # m, peak sole height (TEO's knee reaches 48.6 deg within the action's +-0.5 rad)
 capture_offset: 0.05    # m, the swing sole lands this far beyond the predicted touch-down capture point
+side_offset: 0.0        # m, the same for a side step (xi leaving beyond a sole's centre line sideways)
 min_width: 0.18         # m, least lateral distance of the sole centres (soles 0.14 m wide: no crossing)
 freeze_phase: 0.75      # swing phase after which the step target is no longer re-planned
 touchdown_phase: 0.8    # swing phase from which a loaded swing foot ends the swing (an early touch-down)
 touchdown_force: 0.1    # fraction of m g on the swing foot that counts as a touch-down
 touchdown_timeout: 0.15 # s after the planned touch-down at which the swing ends regardless
 # --- joint targets while stepping
-cop_margin: 0.02        # m, the desired CoPs stay this far inside each sole
+cop_margin: 0.01        # m, the desired CoPs stay this far inside each sole
 upright_gain: 1.0       # support legs' IK for the pelvis tilt scaled by 1 - upright_gain (1: upright pelvis)
 ankle_slack_deg: 8.0    # deg the ankle pitch may be planned past its range (the sole lands tilted, flattens)
-feedforward_gain: 1.0   # scale on the stance leg's static torques J^T w (the servo target offset tau / kp)
+feedforward_gain: 1.5   # scale on the stance leg's static torques J^T w (the servo target offset tau / kp)
 ankle_max_deg: 10.0     # clip of each feed-forward target offset
 velocity_lead: 1.0      # scale on the swing leg's servo-lag lead (kv / kp) dq_target/dt
 pelvis_drop: 0.0        # m, preferred pelvis height below nominal (lower where the legs need it)
@@ -37,3 +39,4 @@ shift_time: 0.4         # s, time constant of the CoM reference moving over the 
 shift_tol: 0.03         # m, xi and the reference this close to the staying sole's centre start the closing swing
 k_xi: 1.0               # DCM feedback gain of the weight shift and of the closing step's stance foot
 balance: {}             # overrides of configs/controllers/balance.yaml for the balance law (e.g. {hip_gain: 3.0})
+balance_frontal: {k_xi: 2.0, hip_gain: 3.0}  # ... and on top of them for its roll joints (the frontal plane)
