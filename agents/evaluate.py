@@ -81,13 +81,16 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
         raise ValueError(f"num_envs={num_envs} must be >= 1")
     env_kwargs = dict(env_kwargs or {})
     venv = gym.make_vec(env_id, num_envs=min(num_envs, episodes), **env_kwargs)
+    writer = None
     try:
         writer = VideoRecorder(video, venv, fps=video_fps, size=video_size, camera=video_camera,
                                overlay=bool(video_overlay)) if video is not None else None
-    except (RuntimeError, TypeError, ValueError):
+        policy: Policy = policy_factory(venv)
+    except (RuntimeError, TypeError, ValueError):  # what the CLI reports as one line: nothing left open
+        if writer is not None:
+            writer.close()
         venv.close()
         raise
-    policy: Policy = policy_factory(venv)
     n = venv.num_envs
     dt = venv.unwrapped.task.dt
     per_episode: list[dict[str, Any]] = []

@@ -257,3 +257,20 @@ def test_compare_of_a_balance_env_has_no_walking_columns(tmp_path):
                "zmp_margin_min_mm": 5.0, "zmp_margin_p5_mm": 6.0}
     table = markdown_table({"env": "E", "seed": 0, "episodes": 1, "rows": [{"policy": "p", "metrics": metrics}]})
     assert "distance" not in table and "steps" not in table
+
+
+@pytest.mark.skipif(not _renders_offscreen(), reason="no offscreen OpenGL platform here")
+def test_a_policy_that_cannot_be_built_leaves_no_recorder_open(tmp_path, monkeypatch):
+    from agents.evaluate import evaluate
+    from biped_envs.video import VideoRecorder
+
+    closed = []
+    original = VideoRecorder.close
+    monkeypatch.setattr(VideoRecorder, "close", lambda self: (closed.append(True), original(self)))
+
+    def bad_policy(env):
+        raise ValueError("model spaces differ")
+
+    with pytest.raises(ValueError, match="model spaces differ"):
+        evaluate("biped_envs/AnklePrototype-v0", bad_policy, 1, video=tmp_path / "v.mp4", progress=False)
+    assert closed

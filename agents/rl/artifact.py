@@ -29,6 +29,7 @@ from typing import Any, Callable
 
 import numpy as np
 import yaml
+from gymnasium import spaces
 
 from ..controllers.registry import make_controller
 from .residual import ResidualBase
@@ -174,18 +175,22 @@ def _space_text(space: Any) -> str:
     return f"{type(space).__name__}{tuple(shape)}" if shape else str(space)
 
 
-def check_spaces(env: Any, what: str, observation_space: Any, action_space: Any = None) -> None:
+def check_spaces(env: Any, what: str, observation_space: Any, action_space: Any = None,
+                 residual: ResidualBase | None = None) -> None:
     """Raise ValueError (one line naming both) unless ``observation_space`` (and ``action_space`` unless None)
-    of ``what`` (a model, a normalizer) have the type and shape of ``env``'s (single or vector)."""
-    env_spaces = {"observation": getattr(env, "single_observation_space", env.observation_space),
-                  "action": getattr(env, "single_action_space", env.action_space)}
+    of ``what`` (a model, a normalizer) have the type and shape of ``env``'s (single or vector); a task-space
+    ``residual``'s action is its correction vector (:attr:`~agents.rl.residual.ResidualBase.size`)."""
+    name = f"env {_env_id(env) or '?'}"
+    expected = {"observation": (getattr(env, "single_observation_space", env.observation_space), name),
+                "action": (getattr(env, "single_action_space", env.action_space), name)}
+    if residual is not None and residual.size is not None:
+        expected["action"] = (spaces.Box(-1.0, 1.0, (residual.size,), np.float32), f"{name}'s task-space residual")
     for kind, space in (("observation", observation_space), ("action", action_space)):
-        env_space = env_spaces[kind]
+        want, owner = expected[kind]
         if space is None:
             continue
-        if type(space) is not type(env_space) or getattr(space, "shape", None) != getattr(env_space, "shape", None):
-            raise ValueError(f"{what}: its {kind} space is {_space_text(space)}, env "
-                             f"{_env_id(env) or '?'} has {_space_text(env_space)}")
+        if type(space) is not type(want) or getattr(space, "shape", None) != getattr(want, "shape", None):
+            raise ValueError(f"{what}: its {kind} space is {_space_text(space)}, {owner} has {_space_text(want)}")
 
 
 class ModelPolicy:
@@ -233,10 +238,10 @@ class SB3Policy(ModelPolicy):
             raise ValueError(f"run directory {str(self.run_dir)!r} was trained on {run['env']!r}; got env {env_id!r}")
         model_path, norm_path = model_files(self.run_dir)
         model = algo_class(run["algo"]).load(str(model_path), device="cpu")
-        check_spaces(env, f"run directory {str(self.run_dir)!r}", model.observation_space, model.action_space)
+        base = build_base(env, run.get("residual"), run["config"])
+        check_spaces(env, f"run directory {str(self.run_dir)!r}", model.observation_space, model.action_space, base)
         norm = load_normalizer(norm_path)
-        super().__init__(model, norm.normalize_obs if norm is not None else None,
-                         build_base(env, run.get("residual"), run["config"]))
+        super().__init__(model, norm.normalize_obs if norm is not None else None, base)
         self.run = run
         self.num_timesteps = int(model.num_timesteps)
 
