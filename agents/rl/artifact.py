@@ -1,4 +1,5 @@
-"""A training run directory as a :class:`~agents.policy.Policy`, and the shipped agents (the zoo).
+"""Stable-baselines3 models as :class:`~agents.policy.Policy`: training run directories, plain model zips, and
+the shipped agents (the zoo).
 
 ``SB3Policy(env, path)`` loads ``model.zip`` (or the run's latest checkpoint) with its
 ``vecnormalize.pkl`` and acts deterministically: the observation is normalized with the saved
@@ -47,7 +48,7 @@ PREFIX = "sb3:"
 
 
 def is_artifact_spec(name: str) -> bool:
-    """``sb3:RUN_DIR`` or a zoo name."""
+    """``sb3:PATH`` or a zoo name."""
     return name.startswith(PREFIX) or name in ZOO
 
 
