@@ -14,7 +14,7 @@ mid-line's side, for a lateral push the foot on the side the capture point leave
 * d_N (Koolen et al. 2012; :func:`agents.controllers.capture_region.n_step_capture_distance`) from the stance
   ankle and the impulse J_N = m omega (d_N - e), e the capture point's start (the CoM of the nominal stance)
   measured from the same ankle; N = 0 is the ankle-only bound m omega d of the whole double-support polygon
-  (:func:`agents.push_sweep.ankle_only_bounds`'s d), a lateral push's 1-step region uses the far foot as stance.
+  (:func:`agents.experiments.push_sweep.ankle_only_bounds`'s d), a lateral push's 1-step region uses the far foot as stance.
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ def capture_regions(task: Any, min_width: float = 0.18, step_height: float = 0.0
     ``capture-step`` controller plans with (``margin_deg`` inside the commandable range, the ankle pitch widened by
     ``ankle_slack_deg``). The step length is the one, up to the longest feasible, whose step time (the longer of
     the speed- and the torque-limited one) gives the largest 1-step region d_1 = l e^{-omega dt} + r_max."""
-    from agents.push_sweep import ankle_only_bounds  # local: agents.push_sweep imports the evaluation stack
+    from agents.experiments.push_sweep import ankle_only_bounds  # local: it imports the evaluation stack
 
     model = task.model
     stance = nominal_stance(model, task.standing_qpos, task.spec.feet)

@@ -14,8 +14,8 @@ sole centre stays at least ``min_width`` to its own side of the support sole) an
 
 Stepping foot (:func:`swing_foot`): the foot on the side the capture point leaves to (so a lateral push is caught
 by the foot on that side, not by crossing over); for a capture point between the feet laterally, the foot that
-trails along the capture point's direction (the one farther behind), and on the symmetric nominal stance the foot
-on the capture point's side of the mid-line.
+trails along the capture point's direction (the one farther behind in a split stance; on the symmetric nominal
+stance the one away from the capture point's small lateral offset, which keeps the stance foot on its side).
 """
 
 from __future__ import annotations
@@ -59,12 +59,15 @@ def side_step(xi: np.ndarray, soles: np.ndarray, lateral_band: float) -> np.ndar
 
 def swing_foot(xi: np.ndarray, soles: np.ndarray, lateral_band: float) -> np.ndarray:
     """The stepping foot (N,) (0 right, 1 left) for capture point ``xi`` (N, 2) and soles (N, 2, 2) (module
-    docstring): the foot on xi's side where xi lies more than ``lateral_band`` beyond the mid-line between the
-    soles, else the trailing foot along xi's direction from the soles' midpoint (ties: xi's side)."""
+    docstring): the foot on xi's side for a :func:`side_step`; else the foot that trails along xi's direction from
+    the soles' midpoint (the smaller projection of its sole on ``xi - mid``): in a split stance the one behind, and
+    on the symmetric stance the one on the far side of xi's small lateral offset, so that the stance foot is on
+    xi's side and the lateral divergence of single support (xi - p from that foot's inner edge) is the smaller
+    one; xi's side where the two project equally."""
     mid = soles.mean(axis=1)
     d = xi - mid
     side = (d[:, 1] > 0.0).astype(np.int64)
-    along = np.einsum("nfk,nk->nf", soles - mid[:, None], d)     # each sole's lead along xi's direction
+    along = np.einsum("nfk,nk->nf", soles - mid[:, None], d)
     lead = along[:, 1] - along[:, 0]
     trailing = np.where(np.abs(lead) > 1e-3 * np.linalg.norm(d, axis=1), (lead < 0.0).astype(np.int64), side)
     return np.where(side_step(xi, soles, lateral_band), side, trailing)
