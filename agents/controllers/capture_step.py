@@ -114,6 +114,7 @@ class CaptureStepGains:
     shift_time: float
     shift_tol: float
     k_xi: float
+    min_load: float
     balance: Mapping[str, Any] = field(default_factory=dict)
     balance_frontal: Mapping[str, Any] = field(default_factory=dict)
 
@@ -323,6 +324,7 @@ class CaptureStepPolicy(BatchPolicy):
             com_ref = goal + self.com_rel[rows]
             p_d = est.xi + g.k_xi * (est.xi - com_ref)
             frac, share = distribute_cop(p_d, est.soles[..., :2], *self.sole, g.cop_margin)
+            frac = np.clip(frac, g.min_load, 1.0 - g.min_load)
             cop[ds], load[ds] = share[ds], frac[ds]
             pelvis_xy[ds] = (est.pelvis[:, :2] + com_ref - est.com[:, :2])[ds]
             near = np.maximum(np.linalg.norm(est.xi - goal, axis=1), np.linalg.norm(self.com_rel[rows], axis=1))

@@ -37,6 +37,7 @@ settle_speed: 0.1       # m/s ... the CoM slower than this ...
 settle_time: 1.0        # s ... and this long in double support
 shift_time: 0.4         # s, time constant of the CoM reference moving over the staying foot (closing step)
 shift_tol: 0.03         # m, xi and the reference this close to the staying sole's centre start the closing swing
+min_load: 0.0           # least share of the weight each foot's feed-forward carries in double support
 k_xi: 1.0               # DCM feedback gain of the weight shift and of the closing step's stance foot
 balance: {}             # overrides of configs/controllers/balance.yaml for the balance law (e.g. {hip_gain: 3.0})
 balance_frontal: {k_xi: 2.0, hip_gain: 3.0}  # ... and on top of them for its roll joints (the frontal plane)
