@@ -17,7 +17,8 @@ def lower_bounds(pyproject: Path, extras: list[str]) -> dict[str, str]:
     requirements = list(project["dependencies"])
     for extra in extras:
         if extra not in project["optional-dependencies"]:
-            raise SystemExit(f"extra {extra!r} is not in {pyproject}: allowed {sorted(project['optional-dependencies'])}")
+            raise SystemExit(f"extra {extra!r} is not in {pyproject}: "
+                             f"allowed {sorted(project['optional-dependencies'])}")
         requirements += project["optional-dependencies"][extra]
     pins: dict[str, str] = {}
     for requirement in requirements:

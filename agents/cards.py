@@ -350,7 +350,8 @@ def learning_curve(agent: Agent, path: Path) -> None:
         std = [_float(e.get("return_std")) or 0.0 for e in evals]
         ax.errorbar(steps, mean, yerr=std, color="tab:orange", marker="o", ms=3, lw=1, capsize=2,
                     label="evaluation (eval.csv, ± std)")
-        falls = [(s, _float(e.get("fall_rate"))) for s, e in zip(steps, evals) if _float(e.get("fall_rate")) is not None]
+        falls = [(s, _float(e.get("fall_rate"))) for s, e in zip(steps, evals)
+                 if _float(e.get("fall_rate")) is not None]
         if falls:
             ax_fall.plot(*zip(*falls), color="tab:red", marker="o", ms=3)
     from matplotlib.ticker import EngFormatter
@@ -394,7 +395,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m agents.cards", description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("docs/agents"), help="folder of the cards")
     parser.add_argument("--figures", action="store_true", help="also draw the learning curves")
-    parser.add_argument("--images", type=Path, default=None, help="folder of the figures (default: OUT/../images/agents)")
+    parser.add_argument("--images", type=Path, default=None,
+                        help="folder of the figures (default: OUT/../images/agents)")
     args = parser.parse_args(argv)
     images = args.images or args.out.parent / "images" / "agents"
     for path in generate(args.out, images if args.figures else None):

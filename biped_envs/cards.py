@@ -254,7 +254,8 @@ def probe(build: Callable[..., Any], kwargs: Mapping[str, Any]) -> str | None:
 
 
 def task_kwarg_names(factory: Callable[..., Any]) -> list[str]:
-    """The kwargs a task factory accepts, from its own unknown-argument error (:func:`biped_envs.validation.check_kwargs`)."""
+    """The kwargs a task factory accepts, from its own unknown-argument error
+    (:func:`biped_envs.validation.check_kwargs`)."""
     message = probe(factory, {"__card_probe__": 1}) or ""
     m = re.search(r"allowed: (.+)$", message)
     if not m:
@@ -641,7 +642,7 @@ def baseline_command(env_id: str, out_json: str = "out.json") -> str:
 def baseline_section(env_id: str, baselines: Mapping[str, Any]) -> str:
     """The card's "Classical baseline" section from ``baselines.json``'s entry for ``env_id``."""
     entry = baselines.get(env_id)
-    regenerate = f"python -m biped_envs.cards --out docs/envs --baselines"
+    regenerate = "python -m biped_envs.cards --out docs/envs --baselines"
     if env_id not in BASELINE_POLICIES:
         return "No classical controller is registered as this env's baseline (`BASELINE_POLICIES`).\n"
     if entry is None:
@@ -728,7 +729,8 @@ def _card(env_id: str, env: Any, task: Any, baselines: Mapping[str, Any], image_
     termination = docstring_paragraph(docs, "Termination")
     flags = [r for r in info_rows(env_id) if r[1] == "bool"]
     s.append("## Episode end\n\n"
-             "**Termination**\n\n" + (termination or "The task's `evaluate` sets `terminated` from the thresholds below.\n")
+             "**Termination**\n\n"
+             + (termination or "The task's `evaluate` sets `terminated` from the thresholds below.\n")
              + "\nThresholds in the settings:\n\n"
              + table(("setting", "value", "config comment"), settings_rows(task, comment_table, r"fall|tip")) + "\n"
              "Diverging physics (a non-finite state or sensor, MuJoCo's own reset after a bad acceleration, a joint "

@@ -1,6 +1,7 @@
 """BatchCore: a task over N physics states — the one implementation behind both env faces.
 
-The Gymnasium ``Env`` is a BatchCore of one; the native ``VectorEnv`` a BatchCore of N. Everything that changes during an episode lives in one
+The Gymnasium ``Env`` is a BatchCore of one; the native ``VectorEnv`` a BatchCore of N. Everything that changes
+during an episode lives in one
 :class:`~biped_envs.tasks.state.EpisodeState` (``core.state``: step counters, per-row generators,
 previous action and ctrl, push state, reference schedule); the task holds only constants. Each
 row owns a ``numpy.random.Generator`` (row i of a vector env seeded with ``seed + i`` is the

@@ -115,7 +115,8 @@ def zmp_from_wrench(
 
     ``O`` may sit slightly off the plane (e.g. MuJoCo contact points at half the
     penetration depth); the ``O_z`` terms move the result onto z = 0. With ``O`` on the
-    ground this is the flat-ground formula (docs/sources.md#zmp) ``p_x = -tau_y / f_z, p_y = tau_x / f_z`` relative to ``O``.
+    ground this is the flat-ground formula (docs/sources.md#zmp) ``p_x = -tau_y / f_z, p_y = tau_x / f_z``
+    relative to ``O``.
 
     Args:
         point: ``(N, 3)`` reference point ``O`` (world).

@@ -33,7 +33,8 @@ key                    shape drawn  effect on the row's own copy of the nominal 
 (``task.obs_layout``) ``q``, ``qd``, ``gyro``, ``gravity``, ``com``, ``com_vel``, ``pelvis_height``,
 ``foot_force`` at every step and reset (the policy's input only: rewards and terminations read the clean
 sensors); blocks a task does not have are skipped. ``base_body`` names the base body (default: the
-heaviest body, e.g. TEO's torso, the pendulums' link: the randomizers' "torso"). After the edits ``mj_setConst`` recomputes the model's derived constants
+heaviest body, e.g. TEO's torso, the pendulums' link: the randomizers' "torso"). After the edits ``mj_setConst``
+recomputes the model's derived constants
 (subtree masses, ``dof_invweight0`` of the constraint regularization, ...).
 
 Seeding: each row draws from its own generator ``state.rng[row]`` (seeded by ``reset(seed=...)`` from
@@ -124,7 +125,8 @@ def parse_spec(data: Mapping[str, Any], where: str) -> RandomizationSpec:
             continue
         low, high = _pair(where, key, data[key])
         if bound is not None and (low <= bound if strict else low < bound):
-            raise ConfigError(f"{where}: {key}={[low, high]!r} ({unit}) must have low {'>' if strict else '>='} {bound}")
+            raise ConfigError(f"{where}: {key}={[low, high]!r} ({unit}) "
+                              f"must have low {'>' if strict else '>='} {bound}")
         if key == "action_delay":
             if low != int(low) or high != int(high) or high > MAX_ACTION_DELAY:
                 raise ConfigError(f"{where}: action_delay={[low, high]!r} must be whole control steps in "

@@ -36,7 +36,8 @@ class Schedule:
     transition: str          # "filtered" or "min_jerk"
     rate: float              # motor-model bandwidth w (rad/s) or 1 / transition duration (1/s)
 
-    def evaluate(self, t: np.ndarray, rows: np.ndarray | slice = slice(None)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: np.ndarray,
+                 rows: np.ndarray | slice = slice(None)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reference, velocity and acceleration (each (n, J)) at times t (n,) for ``rows``.
 
         Switch times may be ``inf`` (never); they are clipped to :data:`NEVER` so the basis stays finite.

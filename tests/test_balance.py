@@ -192,7 +192,7 @@ def test_nominal_hold_falls_more_than_balance(episodes):
     kw = {"pushes": True, "push_impulse": [10.0, 30.0]}
     rates = {}
     for name, gains in (("balance", {}), ("nominal", {"ankle_gain": 0.0})):
-        out = evaluate(ENV_ID, lambda e: make_policy("balance", e, **gains), episodes=episodes, seed=0,
+        out = evaluate(ENV_ID, lambda e, gains=gains: make_policy("balance", e, **gains), episodes=episodes, seed=0,
                        num_envs=min(episodes, 10), env_kwargs=kw, progress=False)
         rates[name] = out["result"]["metrics"]["fall_rate"]
     assert rates["nominal"] > rates["balance"], rates

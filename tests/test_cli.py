@@ -51,7 +51,8 @@ def test_eval_results_do_not_depend_on_num_envs(tmp_path):
     for n in (1, 3):
         js = tmp_path / f"{n}.json"
         main(["eval", "--env", "biped_envs/DoublePendulum-v0", "--policy", "pid", "--episodes", "3",
-              "--num-envs", str(n), "--env-kwargs", "episode_seconds=0.5", "task=balance", "--json", str(js), "--quiet"])
+              "--num-envs", str(n), "--env-kwargs", "episode_seconds=0.5", "task=balance", "--json", str(js),
+              "--quiet"])
         runs.append(json.loads(js.read_text())["per_episode"])
     assert runs[0] == runs[1]
 

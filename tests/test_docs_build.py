@@ -56,7 +56,8 @@ def test_one_card_per_registered_env_and_per_shipped_agent():
 
 def test_every_generated_card_is_in_the_nav():
     nav = set(nav_files(load_mkdocs_yml()["nav"]))
-    expected = {f"envs/{env_slug(e)}.md" for e in biped_envs.ENV_IDS} | {f"agents/{a}.md" for a in shipped_agent_names()}
+    expected = ({f"envs/{env_slug(e)}.md" for e in biped_envs.ENV_IDS}
+                | {f"agents/{a}.md" for a in shipped_agent_names()})
     expected |= {"envs/index.md", "agents/index.md", "cli.md"}
     missing = sorted(expected - nav)
     assert not missing, f"add these pages to the nav of mkdocs.yml: {missing}"

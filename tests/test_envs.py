@@ -202,7 +202,7 @@ def test_rollout_info_reward_and_observations(env_id, task):
     steps = int(round(1.2 / env.unwrapped.task.dt))  # long enough for the references to move
     records = rollout(env, steps, seed=3)
     reward_keys = None
-    for kind, obs, reward, terminated, truncated, info in records:
+    for kind, obs, reward, _terminated, _truncated, info in records:
         assert obs.shape == env.observation_space.shape and obs.dtype == env.observation_space.dtype
         assert np.isfinite(obs).all(), obs
         assert env.observation_space.contains(obs)
@@ -334,7 +334,8 @@ def test_env_creators_pickle(env_id):
     reference.close()
 
 
-@pytest.mark.parametrize("context", ["fork", pytest.param("spawn", marks=pytest.mark.slow)])  # spawn: a fresh interpreter per worker
+# spawn: a fresh interpreter per worker
+@pytest.mark.parametrize("context", ["fork", pytest.param("spawn", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_async_vector_env_matches_native(env_id, context):
     kw = short(env_id, 8)

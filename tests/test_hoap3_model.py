@@ -252,7 +252,10 @@ def test_straight_leg_com_height(model):
 def test_lengths(model):
     d = zero_pose(model)
     waist = d.site("pelvis").xpos
-    pos = lambda name: d.xpos[model.body(name).id]
+
+    def pos(name):
+        return d.xpos[model.body(name).id]
+
     for side, sign in (("right", -1.0), ("left", 1.0)):
         hip, knee, ankle = pos(f"{side}_thigh"), pos(f"{side}_shank"), pos(f"{side}_ankle_pitch_link")
         np.testing.assert_allclose(pos(f"{side}_hip_yaw_link"), hip)

@@ -124,7 +124,8 @@ def test_kernel_terms_are_the_tasks_reward_terms():
     terms it computes, in the tasks' order), and their named records carry every term's weight and output."""
     assert teo_balance_kernel.TERMS == teo_balance.REWARD_TERMS
     assert [t for t in pendulum.REWARD_ORDER if t in pendulum_kernel.TERMS] == list(pendulum_kernel.TERMS)
-    for module, out in ((teo_balance_kernel, teo_balance_kernel.OUTPUTS), (pendulum_kernel, pendulum_kernel.outputs_dtype(2))):
+    for module, out in ((teo_balance_kernel, teo_balance_kernel.OUTPUTS),
+                        (pendulum_kernel, pendulum_kernel.outputs_dtype(2))):
         assert {f"w_{t}" for t in module.TERMS} <= set(module.CONSTANTS.names)
         assert {f"reward_{t}" for t in module.TERMS} | set(module.READOUTS) <= set(out.names)
 
@@ -139,7 +140,8 @@ def test_squat_reference_kernel_equals_numpy_reference():
 
     t = np.linspace(-0.5, 9.0, 1001)
     times = 0.2 + 1.9 * np.arange(4.0)
-    for a, b in zip(knee_bend_reference_compiled(t, 0.8, 0.025, times, 1.6), knee_bend_reference(t, 0.8, 0.025, times, 1.6)):
+    for a, b in zip(knee_bend_reference_compiled(t, 0.8, 0.025, times, 1.6),
+                    knee_bend_reference(t, 0.8, 0.025, times, 1.6)):
         assert a.tobytes() == b.tobytes()
 
 

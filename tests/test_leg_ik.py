@@ -242,7 +242,8 @@ def test_hoap3_ik_matches_mujoco_model(side):
     from biped_envs.robots.hoap3 import HOAP3_SPEC, build_hoap3_model
 
     rng = np.random.default_rng(77 + SIDES.index(side))
-    _check_leg_against_model(build_hoap3_model(), hoap3_leg_geometry(side), HOAP3_SPEC.feet[SIDES.index(side)].sole_site,
+    _check_leg_against_model(build_hoap3_model(), hoap3_leg_geometry(side),
+                             HOAP3_SPEC.feet[SIDES.index(side)].sole_site,
                              _hoap3_leg_joints(side), _sample_hoap3_q(side, rng, 50), rng)
 
 
@@ -250,7 +251,8 @@ def test_hoap3_unreachable_target_names_the_reach():
     geom = hoap3_leg_geometry("left")
     hip = np.array(geom.hip_centre)
     sole = hip + np.array([0.0, 0.0, -0.25]) + np.array(geom.ankle_to_sole)
-    with pytest.raises(ValueError, match=r"distance 0\.25 m exceeds the leg's reach 0\.21 m.*thigh 0\.105 m, shank 0\.105"):
+    with pytest.raises(ValueError,
+                       match=r"distance 0\.25 m exceeds the leg's reach 0\.21 m.*thigh 0\.105 m, shank 0\.105"):
         leg_ik(geom, (np.zeros(3), np.eye(3)), (sole, np.eye(3)))
     with pytest.raises(ValueError, match="side='middle'"):
         hoap3_leg_geometry("middle")

@@ -130,10 +130,10 @@ def test_ankle_linearization_matches_spec(params):
     """docs/sources.md#single-pendulum per plane: x2' = (g/l) x1 - (k/m) x2 + T/(m l^2), planes decoupled at upright."""
     m = build_ankle_model(params)
     dq, dv, df = linearize(m)
-    g, l, k, mass = params.gravity, params.length, params.friction, params.mass
-    assert_rel(dq, np.eye(2) * g / l, "d qacc / d q  (g/l)")
+    g, length, k, mass = params.gravity, params.length, params.friction, params.mass
+    assert_rel(dq, np.eye(2) * g / length, "d qacc / d q  (g/l)")
     assert_rel(dv, -np.eye(2) * k / mass, "d qacc / d qdot  (-k/m)")
-    assert_rel(df, np.eye(2) / (mass * l ** 2), "d qacc / d T  (1/(m l^2))")
+    assert_rel(df, np.eye(2) / (mass * length ** 2), "d qacc / d T  (1/(m l^2))")
 
 
 def test_ankle_actuator_gain_through_ctrl():

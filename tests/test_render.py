@@ -126,7 +126,8 @@ def test_frame_centre_is_not_background():
 
 
 @needs_gl
-@pytest.mark.parametrize("camera", [-1, pytest.param(1, marks=pytest.mark.slow), pytest.param("front", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("camera", [-1, pytest.param(1, marks=pytest.mark.slow),
+                                    pytest.param("front", marks=pytest.mark.slow)])
 def test_camera_by_name_or_id(camera):
     env = gym.make("biped_envs/AnklePrototype-v0", render_mode="rgb_array", width=W, height=H,
                    render_camera=camera)

@@ -239,11 +239,13 @@ def test_bad_config_files_and_run_dirs(tmp_path, trained):
     with pytest.raises(RunError, match="no such run directory"):
         open_run(tmp_path / "missing")
     run, _ = trained
-    with pytest.raises(RunError, match="was made for env 'biped_envs/AnklePrototype-v0', not 'biped_envs/TEOBalance-v0'"):
+    with pytest.raises(RunError,
+                       match="was made for env 'biped_envs/AnklePrototype-v0', not 'biped_envs/TEOBalance-v0'"):
         open_run(run.path, "biped_envs/TEOBalance-v0")
     with pytest.raises(RunError, match="already holds a run"):
         tiny_run(run.path)
-    with pytest.raises(ValueError, match="trained on 'biped_envs/AnklePrototype-v0'; got env 'biped_envs/DoublePendulum-v0'"):
+    with pytest.raises(ValueError,
+                       match="trained on 'biped_envs/AnklePrototype-v0'; got env 'biped_envs/DoublePendulum-v0'"):
         SB3Policy(gym.make("biped_envs/DoublePendulum-v0"), run.path)
     with pytest.raises(ValueError, match="does not exist"):
         make_policy(f"sb3:{tmp_path / 'nowhere'}", gym.make(ANKLE))
@@ -441,7 +443,8 @@ def test_cli_train_env_kwargs_are_recorded(tmp_path, capsys):
             "--env-kwargs", "task=balance", "base=foot", "config=envs/double_pendulum_foot.yaml"]
     assert main(argv) == 0
     cfg = yaml.safe_load((run_dir / "config.yaml").read_text())["config"]["env_kwargs"]
-    assert cfg == {"episode_seconds": 0.2, "task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}
+    assert cfg == {"episode_seconds": 0.2, "task": "balance", "base": "foot",
+                   "config": "envs/double_pendulum_foot.yaml"}
     env = gym.make_vec("biped_envs/DoublePendulum-v0", num_envs=1, **cfg)
     policy = SB3Policy(env, run_dir)
     obs, _ = env.reset(seed=0)
@@ -496,7 +499,8 @@ def test_shipped_dip_balance_agent_meets_its_claims():
     """The README's claims for ppo-dip-balance, on the README's seeds (episodes 0..49, push sweep K = 3 from seed 0):
     on the free foot it falls less often than LQR and than the ZMP-clipped model matching; it recovers a larger
     push than both in both directions (+x and -x); on the clamped foot it falls no more than LQR; its minimum ZMP
-    margin on the free foot is larger than that of the ablation agent (same training, ZMP-stability reward weights 0)."""
+    margin on the free foot is larger than that of the ablation agent (same training, ZMP-stability reward
+    weights 0)."""
     from agents.experiments.compare import compare, parse_policy_specs
 
     foot = {"task": "balance", "base": "foot", "config": "envs/double_pendulum_foot.yaml"}

@@ -265,7 +265,10 @@ def test_sign_conventions(side):
     m = build_teo_model()
     d0 = zero_pose_data(m)
     a = 0.2
-    toe = lambda d: d.site(f"{side}_sole").xpos + d.site(f"{side}_sole").xmat.reshape(3, 3) @ [0.1, 0, 0]
+
+    def toe(d):
+        return d.site(f"{side}_sole").xpos + d.site(f"{side}_sole").xmat.reshape(3, 3) @ [0.1, 0, 0]
+
     # knee + = flexion: the ankle moves backward and up relative to the hip
     d = _moved(m, f"{side}_knee", a)
     rel0 = body_pos(d0, f"{side}_ankle_pitch_link") - body_pos(d0, f"{side}_thigh")

@@ -87,5 +87,6 @@ def test_model_based_zmp_agrees_with_contact_zmp_during_squat():
         obs, _, _, _, info = env.step(action)
     env.close()
     assert np.ptp(np.array(spread)[:, 0]) > 2e-3  # the ZMP does move during the bends
-    print(f"model-based vs contact ZMP: max {1000 * max(errs):.3f} mm, ZMP x range {1000 * np.ptp(np.array(spread)[:, 0]):.1f} mm")
+    print(f"model-based vs contact ZMP: max {1000 * max(errs):.3f} mm, "
+          f"ZMP x range {1000 * np.ptp(np.array(spread)[:, 0]):.1f} mm")
     assert max(errs) < 1e-4, f"model-based vs contact ZMP up to {1000 * max(errs):.2f} mm"

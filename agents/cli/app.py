@@ -85,7 +85,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
                        video=args.video, video_camera=args.video_camera, video_overlay=args.video_overlay,
                        video_fps=args.video_fps, video_size=args.video_size)
     except (TypeError, ValueError, RuntimeError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     result = out["result"]
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
@@ -112,7 +112,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     try:
         num_envs = [int(v) for v in args.num_envs.split(",") if v.strip()]
     except ValueError:
-        raise SystemExit(f"error: --num-envs expects comma-separated integers, got {args.num_envs!r}")
+        raise SystemExit(f"error: --num-envs expects comma-separated integers, got {args.num_envs!r}") from None
     kwargs = {}
     if args.steps is not None:
         kwargs["steps"] = args.steps
@@ -122,7 +122,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         result = run_bench(args.env, num_envs, env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"),
                            progress=not args.quiet, **kwargs)
     except ValueError as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     print(format_table(result))
     write_json(args.json, result)
     return 0
@@ -142,7 +142,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
         env = gym.make(args.env, render_mode="rgb_array", width=width, height=height,
                        render_camera=args.camera, render_overlay=args.overlay, **env_kwargs)
     except (TypeError, ValueError, RuntimeError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     try:
         env.reset(seed=args.seed)
         hold = getattr(env.unwrapped.task, "nominal_action", np.zeros(env.action_space.shape))
@@ -150,7 +150,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
             env.step(hold)
         frame = env.render()
     except RuntimeError as exc:  # no OpenGL context (the renderer is made on the first render)
-        raise fail(exc)
+        raise fail(exc) from None
     finally:
         env.close()
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
@@ -175,7 +175,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     try:
         report = runner(Path(args.out), progress=not args.quiet, **extra)
     except (RuntimeError, ValueError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     print(f"wrote {report}")
     return 0
 
@@ -190,7 +190,7 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
                             seed=args.seed, push_time=args.push_time, episode_seconds=args.episode_seconds,
                             tol=args.tol, start=args.start, env_kwargs=env_kwargs, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     result["policy"] = args.policy
     result["policy_kwargs"] = policy_kwargs
     print(format_table(result))
@@ -209,12 +209,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.resume and args.out and Path(args.out) != Path(args.resume):
         raise SystemExit("error: --resume DIR continues the sweep in DIR; --out must be the same folder or left out")
     try:
-        results = sweep(getattr(args, "sweep", None), out, backend=args.backend, workers=args.workers, address=args.address,
-                        resume=bool(args.resume), progress=not args.quiet)
+        results = sweep(getattr(args, "sweep", None), out, backend=args.backend, workers=args.workers,
+                        address=args.address, resume=bool(args.resume), progress=not args.quiet)
     except KeyboardInterrupt:
         return 130
     except (ConfigError, ValueError, TypeError, RuntimeError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     print(f"wrote {out}/results.json, results.csv, results.md ({len(results['cells'])} cells) and the plots")
     return 0
 
@@ -230,7 +230,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
                                  env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"), push=args.push_sweep,
                                  push_kwargs=push_kwargs, progress=not args.quiet)
     except (TypeError, ValueError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     table = markdown_table(result)
     print(table)
     write_json(args.json, result)
@@ -311,7 +311,8 @@ def _add_compare(sub: Any) -> None:
 def _add_push_sweep(sub: Any) -> None:
     p = add_command(sub, "push-sweep", "find the largest recoverable push per direction, against the ankle-only "
                     "bound (TEO, pendulums)", examples=[
-                        "biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 --json sweep.json"])
+                        "biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 "
+                        "--json sweep.json"])
     _add_policy_options(p, "biped_envs/TEOBalance-v0", "balance")
     p.add_argument("--trials", type=int, default=3, help="seeded trials that must all recover (K)")
     p.add_argument("--directions", default=None,
@@ -371,7 +372,8 @@ def _add_snapshot(sub: Any) -> None:
     p.add_argument("--overlay", action=argparse.BooleanOptionalAction, default=False,
                    help="draw the ZMP, support polygon and CoM")
     p.add_argument("--seed", type=int, default=0, help="reset seed")
-    p.add_argument("--steps", type=int, default=0, help="steps holding the nominal (else zero) action before the snapshot")
+    p.add_argument("--steps", type=int, default=0,
+                   help="steps holding the nominal (else zero) action before the snapshot")
     p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE", help="env constructor kwargs")
     p.set_defaults(func=cmd_snapshot)
 

@@ -48,7 +48,7 @@ def parse_pairs(pairs: Sequence[str], what: str) -> dict[str, Any]:
         try:
             out[key] = yaml.safe_load(value)
         except yaml.YAMLError as exc:
-            raise SystemExit(f"error: {what} {pair!r}: value is not a YAML scalar ({exc})")
+            raise SystemExit(f"error: {what} {pair!r}: value is not a YAML scalar ({exc})") from None
     return out
 
 

@@ -41,11 +41,11 @@ def cmd_train(args: argparse.Namespace) -> int:
                 if value is not None:
                     overrides[key] = value
             run = prepare(args.env, args.algo, args.config, overrides, seed=args.seed, run_dir=args.run_dir,
-                          residual=args.residual, residual_kwargs=parse_pairs(args.residual_kwargs, "--residual-kwargs"),
-                          command=command)
+                          residual=args.residual,
+                          residual_kwargs=parse_pairs(args.residual_kwargs, "--residual-kwargs"), command=command)
             resume = False
     except (ConfigError, RunError, ValueError, TypeError) as exc:
-        raise fail(exc)
+        raise fail(exc) from None
     print(f"run directory {run.path}")
     try:
         learn(run, resume=resume, progress=not args.quiet, backend=args.backend, workers=args.workers,
@@ -54,15 +54,17 @@ def cmd_train(args: argparse.Namespace) -> int:
         print(f"interrupted: the last checkpoint is kept; continue with: biped train --resume {run.path}")
         return 130
     except (ConfigError, RuntimeError, ValueError) as exc:
-        raise fail(exc)
-    print(f"finished: {run.path / 'model.zip'} (evaluate with: biped eval --env {run.meta['env']} --policy sb3:{run.path})")
+        raise fail(exc) from None
+    print(f"finished: {run.path / 'model.zip'} "
+          f"(evaluate with: biped eval --env {run.meta['env']} --policy sb3:{run.path})")
     return 0
 
 
 def add_train_command(sub: Any) -> None:
     """Add ``train`` to the ``biped`` subparsers ``sub``."""
     p = add_command(sub, "train", "train a stable-baselines3 agent (PPO or SAC) into a run directory", examples=[
-        "biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 --run-dir runs/ppo-ankle",
+        "biped train --env biped_envs/AnklePrototype-v0 --algo ppo --timesteps 600000 --seed 0 "
+        "--run-dir runs/ppo-ankle",
         "biped train --resume runs/ppo-ankle",
         "biped train --resume runs/dip --timesteps 1100000 --set \"learning_rate={schedule: constant, value: 2.0e-4}\"",
         "biped train --env biped_envs/DoublePendulum-v0 --algo ppo --env-kwargs task=balance base=foot "
@@ -76,7 +78,8 @@ def add_train_command(sub: Any) -> None:
     p.add_argument("--env", default=None, help="env id (required unless --resume)")
     p.add_argument("--algo", default=None, help="ppo or sac (required unless --resume)")
     p.add_argument("--config", default=None, help="hyperparameter file (None: configs/rl/<algo>.yaml)")
-    p.add_argument("--timesteps", type=int, default=None, help="total env steps, all envs together (None: the config's total_timesteps)")
+    p.add_argument("--timesteps", type=int, default=None,
+                   help="total env steps, all envs together (None: the config's total_timesteps)")
     p.add_argument("--seed", type=int, default=0, help="seed of the env rows, the policy and SB3")
     p.add_argument("--num-envs", type=int, default=None, help="vector env rows (None: the config's num_envs)")
     p.add_argument("--vec-env", default=None, help="native, dummy or subproc (None: the config's vec_env, native)")

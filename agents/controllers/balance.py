@@ -241,7 +241,8 @@ class BalancePolicy(BatchPolicy):
     #: 20 cm sideways of the CoM projection, and ``balance`` keeps p_d 2 cm inside it; the shifted p_d is clipped
     #: to the rectangle itself), trunk leans up to 15 deg pitch / 6 deg roll (roll smaller: both hips rolling by
     #: 6 deg already move the pelvis ~8 cm sideways over TEO's 0.8 m legs and unload one foot). White noise of std
-    #: 0.1 / 0.22 on all ten takes ``balance``'s falls under 10-30 N s pushes from 8 to 9 / 10 of 25 (configs/rl/ppo.yaml).
+    #: 0.1 / 0.22 on all ten takes ``balance``'s falls under 10-30 N s pushes from 8 to 9 / 10 of 25
+    #: (configs/rl/ppo.yaml).
     #: Foot placement up to 10 cm forward/back and 6 cm sideways, lift up to 5 cm (TEO's gait experiments step
     #: 5-15 cm with a 3-5 cm swing height; EST).
     correction_scale = (0.05, 0.05, math.radians(15.0), math.radians(6.0), 0.10, 0.06, 0.05, 0.10, 0.06, 0.05)

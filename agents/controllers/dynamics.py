@@ -1,7 +1,7 @@
 """Analytic rigid-body models the classical controllers use (batched, closed form).
 
-Both pendulum platforms as point masses, written from docs/sources.md#single-pendulum, #double-pendulum (not read from MuJoCo; tests
-check them against MuJoCo's mass matrix and bias forces). Equations of motion
+Both pendulum platforms as point masses, written from docs/sources.md#single-pendulum, #double-pendulum (not read
+from MuJoCo; tests check them against MuJoCo's mass matrix and bias forces). Equations of motion
 ``M(q) qdd + h(q, qd) = tau`` in joint coordinates, h = Coriolis + gravity + damping.
 
 Ankle prototype (pitch theta about +y, then roll phi about +x; point mass m at l):
@@ -63,8 +63,8 @@ def dip_dynamics(q: np.ndarray, qd: np.ndarray, m1: float, l1: float, m2: float,
 
 
 def sip_linearization(mass: float, length: float, gravity: float, damping: float) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of one plane of the inverted pendulum, x = [theta, thetadot], u = torque (docs/sources.md#single-pendulum):
-    xdot2 = (g/l) x1 - (k/m) x2 + T/(m l^2), with damping = k l^2."""
+    """(A, B) of one plane of the inverted pendulum, x = [theta, thetadot], u = torque
+    (docs/sources.md#single-pendulum): xdot2 = (g/l) x1 - (k/m) x2 + T/(m l^2), with damping = k l^2."""
     ml2 = mass * length ** 2
     a = np.array([[0.0, 1.0], [gravity / length, -damping / ml2]])
     b = np.array([[0.0], [1.0 / ml2]])

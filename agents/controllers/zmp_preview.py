@@ -34,7 +34,8 @@ all references in the heading frame of the measured pelvis):
      includes the swing leg's weight on the stance hip roll and the yaw moment of the swing on the stance hip
      yaw.
    * velocity lead (``velocity_feedforward``): ``+ (kv / kp) d q_t / dt``, the servo's first-order lag undone.
-   * DCM feedback (``dcm_gain``, ``dcm_max_shift``; :meth:`ZMPPreviewPolicy.dcm_shift`, :meth:`~ZMPPreviewPolicy.ankle_offsets`): the measured capture
+   * DCM feedback (``dcm_gain``, ``dcm_max_shift``; :meth:`ZMPPreviewPolicy.dcm_shift`,
+     :meth:`~ZMPPreviewPolicy.ankle_offsets`): the measured capture
      point's error relative to the stance sole shifts the ZMP through the ankle targets (Englsberger et al.
      2011), which damps the lateral sway that an open-loop pattern on compliant servos lets grow.
 
@@ -183,7 +184,8 @@ class ZMPPreviewPolicy(BatchPolicy):
         """Leg joint torques (n, 12) that move the pattern's pose: whole-body inverse dynamics
         (``mujoco.mj_inverse``, contacts and limits off) with the legs at ``q`` moving at ``qd``, ``qdd`` (the
         pattern's joint rates) and the floating base accelerating with the cart-table CoM,
-        ``c_ddot = g / z_c (c_ref - p_ref)`` (the cart-table ZMP ``p = c - z_c c_ddot / g`` of Kajita et al. 2003 inverted), minus the ground reaction
+        ``c_ddot = g / z_c (c_ref - p_ref)`` (the cart-table ZMP ``p = c - z_c c_ddot / g`` of Kajita et al. 2003
+        inverted), minus the ground reaction
         that balances the floating base, applied at the ZMP reference and shared between the soles by
         :meth:`support_shares`::
 

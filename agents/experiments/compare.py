@@ -3,7 +3,8 @@
 Each policy is scored by :func:`agents.evaluate.evaluate` (episode i from ``reset(seed=seed + i)``),
 so the rows differ only by the policy. Optionally :func:`agents.experiments.push_sweep.push_sweep` adds the
 largest recoverable pelvis impulse per direction (its trials have their own length and push schedule:
-the env kwargs ``episode_seconds`` / ``pushes`` / ``push_schedule`` apply to the evaluation only). Policy specs: a registered controller, with
+the env kwargs ``episode_seconds`` / ``pushes`` / ``push_schedule`` apply to the evaluation only).
+Policy specs: a registered controller, with
 kwargs in brackets (``model-matching[variant=thesis]``), ``sb3:PATH`` (a run directory, or a model zip with its
 ``[vecnormalize=FILE]``) or a shipped agent's name.
 
@@ -86,7 +87,8 @@ def compare(env_id: str, policies: Sequence[tuple[str, str, dict[str, Any]]], ep
             sweep = push_sweep(env_id, factory, seed=seed, env_kwargs=own, progress=progress,
                                **dict(push_kwargs or {}))
             row["push_sweep"] = {r["direction"]: {"max_recoverable_impulse": r["max_recoverable_impulse"],
-                                                  "bracketed": r["bracketed"], "ankle_only_bound": r["ankle_only_bound"]}
+                                                  "bracketed": r["bracketed"],
+                                                  "ankle_only_bound": r["ankle_only_bound"]}
                                  for r in sweep["directions"]}
         rows.append(row)
         if out["traces"]:

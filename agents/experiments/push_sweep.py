@@ -18,8 +18,8 @@ The search keeps, per direction, a recoverable ``low`` (0 at first) and an unrec
 bracket until ``high - low <= tol``; the reported maximum recoverable impulse is ``low``. All
 directions and trials of one bisection step run as rows of one native vector env (``gym.make_vec``).
 
-The ankle-only bound (docs/sources.md#capture-point; capture point of the LIPM, Pratt et al. 2006): an impulse J gives the CoM a
-velocity J / m, the capture point moves J / (m omega), and with the CoP at most at the support-polygon edge
+The ankle-only bound (docs/sources.md#capture-point; capture point of the LIPM, Pratt et al. 2006): an impulse J gives
+the CoM a velocity J / m, the capture point moves J / (m omega), and with the CoP at most at the support-polygon edge
 (distance d from the CoM projection along the push, nominal stance) the robot recovers without stepping or
 hip motion iff J <= J_max = m omega d, omega = sqrt(g / z_c) with z_c the nominal CoM height. For the
 pendulums m is the whole mass (foot included) and d is measured on the one sole; on a clamped foot the bound

@@ -101,7 +101,8 @@ def load_sweep(source: str | os.PathLike | dict[str, Any]) -> dict[str, Any]:
         if seeds < 1:
             raise _fail(where, f"seeds={seeds} must be >= 1 (a count) or a list of ints")
         seeds = list(range(seeds))
-    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+    if (not isinstance(seeds, list) or not seeds
+            or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds)):
         raise _fail(where, f"seeds={seeds!r} must be a count or a non-empty list of ints")
     if len(set(seeds)) != len(seeds):
         raise _fail(where, f"seeds={seeds!r} lists a seed twice")
@@ -113,7 +114,8 @@ def load_sweep(source: str | os.PathLike | dict[str, Any]) -> dict[str, Any]:
         raise _fail(where, f"env_kwargs={env_kwargs!r} must be a mapping")
     grid, random = data.get("grid"), data.get("random")
     if (grid is None) == (random is None):
-        raise _fail(where, "give exactly one of grid (kwarg -> list of values) or random (kwarg -> range, with samples)")
+        raise _fail(where, "give exactly one of grid (kwarg -> list of values) "
+                           "or random (kwarg -> range, with samples)")
     spec = {"env": env, "policies": list(policies), "seeds": seeds, "episodes": episodes, "env_kwargs": env_kwargs}
     if grid is not None:
         if not isinstance(grid, dict) or not grid:

@@ -148,12 +148,14 @@ def _check_mapping(cfg: Mapping[str, Any], spec: Mapping[str, Any], where: str, 
     for key, value in cfg.items():
         name = prefix + str(key)
         if key not in spec:
-            raise ConfigError(f"{where}: unknown key {name!r}; allowed keys{' under ' + prefix[:-1] if prefix else ''}: "
+            raise ConfigError(f"{where}: unknown key {name!r}; "
+                              f"allowed keys{' under ' + prefix[:-1] if prefix else ''}: "
                               f"{', '.join(sorted(spec))}")
         want = spec[key]
         if isinstance(want, dict):
             if not isinstance(value, dict):
-                raise ConfigError(f"{where}: {name} must be a mapping with keys {', '.join(sorted(want))}, got {value!r}")
+                raise ConfigError(f"{where}: {name} must be a mapping with keys {', '.join(sorted(want))}, "
+                                  f"got {value!r}")
             _check_mapping(value, want, where, name + ".")
         else:
             _check_value(name, value, want, where)

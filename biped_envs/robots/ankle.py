@@ -61,7 +61,8 @@ class AnkleParams:
 
     @property
     def damping(self) -> float:
-        """Joint damping k l^2 (N m s/rad): the friction force k l thetadot at the tip, docs/sources.md#ankle-prototype."""
+        """Joint damping k l^2 (N m s/rad): the friction force k l thetadot at the tip,
+        docs/sources.md#ankle-prototype."""
         return self.friction * self.length ** 2
 
     @property

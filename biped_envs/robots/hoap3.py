@@ -185,7 +185,8 @@ NOMINAL_COM_HEIGHT: float = 0.29
 #: stance, solved by :func:`stance_for_com_height` on the compiled model (a test checks them).
 _NOMINAL_PELVIS_HEIGHT: float = 0.290865764
 _NOMINAL_PELVIS_X: float = 0.015931215
-_FSR_PLACES: tuple[tuple[str, str], ...] = (("front", "outer"), ("front", "inner"), ("back", "outer"), ("back", "inner"))
+_FSR_PLACES: tuple[tuple[str, str], ...] = (("front", "outer"), ("front", "inner"),
+                                            ("back", "outer"), ("back", "inner"))
 #: side -> the four FSR sensor (and site) names of that sole.
 HOAP3_FSR_SENSORS: dict[str, tuple[str, ...]] = {
     side: tuple(f"{side}_fsr_{row}_{col}" for row, col in _FSR_PLACES) for side in SIDES
@@ -367,7 +368,8 @@ def build_hoap3_model(
     joints = [actuator.target for actuator in spec.actuators if actuator.target in HOAP3_JOINTS]
     kinds = [joint_kind(name) for name in joints]
     return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
-                             [HOAP3_SERVO_GAINS[k][0] for k in kinds], [HOAP3_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
+                             [HOAP3_SERVO_GAINS[k][0] for k in kinds], [HOAP3_SERVO_GAINS[k][1] for k in kinds],
+                             standing_qpos)
 
 
 # --- stances -------------------------------------------------------------------------------------------------

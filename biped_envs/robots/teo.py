@@ -6,14 +6,16 @@ there).  The MJCF asset ``assets/teo.xml`` holds the geometry, inertial data, jo
 module holds the drive-train tables (gear ratios, torques, armature, damping, servo gains) and derives the model
 variants from that one asset with :class:`mujoco.MjSpec`.
 
-Joint naming (docs/sources.md#teo-structure): TEO names a joint after the plane it moves in (Axial = yaw about z, Sagittal = roll
-about x, Frontal = pitch about y); every axis is positive about +x, +y or +z on both legs.  Signs in the zero pose:
+Joint naming (docs/sources.md#teo-structure): TEO names a joint after the plane it moves in (Axial = yaw about z,
+Sagittal = roll about x, Frontal = pitch about y); every axis is positive about +x, +y or +z on both legs.
+Signs in the zero pose:
 knee + = flexion, hip pitch + = the leg swings backward, ankle pitch + = toes down, trunk pitch + = lean forward.
 
 Estimates (EST, none of them is published; docs/sources.md#teo-actuators notes (a) and (e)):
 
 * force ranges: 1.5 x the DM design-max joint torques (``TEO_DESIGN_MAX_TORQUE``); the trunk has no published
-  design torque, so its range is 1.5 x the EST continuous torque of docs/sources.md#teo-actuators (``TEO_TRUNK_EST_TORQUE``);
+  design torque, so its range is 1.5 x the EST continuous torque of docs/sources.md#teo-actuators
+  (``TEO_TRUNK_EST_TORQUE``);
 * armature: J_rotor * N**2 with J_rotor = 1e-5 kg m^2 (EC45 flat order of magnitude) and N the total ratio;
 * joint damping: 1.0 N m s/rad on every joint (GZ's 0.001 is a simulator tuning value, not a measurement);
   no Coulomb friction (frictionloss 0);
@@ -31,7 +33,8 @@ Actuators follow :mod:`biped_envs.robots.actuation`: the control is normalized t
 target maps affinely onto the joint's soft range; a motor gives ``ctrl x limit``).
 
 Mass and CoM of the compiled model (zero pose): 55.900 kg, CoM (7.2, -2.1, 15.8) mm from the root, i.e. 0.8608 m
-above the floor (docs/sources.md#teo-inertia quotes 16.6 mm with OR's 0.202 m forearm; this model uses DM's l7 = 0.215 m).
+above the floor (docs/sources.md#teo-inertia quotes 16.6 mm with OR's 0.202 m forearm; this model uses DM's
+l7 = 0.215 m).
 
 Force-sensor convention: a MuJoCo ``force``/``torque`` sensor reads the wrench that the parent (the ankle) exerts on
 the sole plate, in the ``*_ft`` site frame (foot-aligned, z up).  In stance that is minus the ground reaction, so the
@@ -157,7 +160,7 @@ TEO_BODY_NAMES: dict[str, str] = {
     },
 }
 
-# --- drive train (docs/sources.md#teo-actuators) -------------------------------------------------------------------------------
+# --- drive train (docs/sources.md#teo-actuators) ----------------------------------------------------------------------
 #: total transmission ratio N = Harmonic Drive 160:1 x belt ratio (CF).
 TEO_GEAR_RATIO: dict[str, float] = {
     "hip_yaw": 160 * 2.5,
@@ -265,10 +268,11 @@ def joint_speed_limit(joint: str, source: str = "motor") -> float:
 UPPER_BODY_OPTIONS: tuple[str, ...] = ("rigid", "trunk_joints", "articulated", "none")
 ACTUATION_OPTIONS: tuple[str, ...] = tuple(ACTUATION_MODES)
 
-# --- published figures (docs/sources.md#teo-structure, #teo-link-lengths, #teo-foot, #teo-inertia) -----------------------------------------------------------
+# --- published figures (docs/sources.md#teo-structure, #teo-link-lengths, #teo-foot, #teo-inertia) --------------------
 _PUBLISHED: dict[str, float] = {
     "mass": 55.9,  # docs/sources.md#teo-inertia: sum of the DM link masses
-    "lower_body_mass": 24.06158,  # docs/sources.md#teo-inertia: RootWaist + both legs' links (DM), the upper_body="none" model
+    "lower_body_mass": 24.06158,  # docs/sources.md#teo-inertia: RootWaist + both legs' links (DM),
+                                  # the upper_body="none" model
     "pelvis_height": 0.845,  # docs/sources.md#teo-structure: root above the floor in the zero pose (GZ)
     "com_height": 0.862,  # docs/sources.md#teo-inertia: FK of the relative table (approx.)
     "hip_yaw_to_roll": 0.092,  # l9
@@ -429,7 +433,8 @@ def build_teo_model(
     joints = [actuator.target for actuator in spec.actuators if joint_kind(actuator.target) in TEO_GEAR_RATIO]
     kinds = [joint_kind(name) for name in joints]
     return compile_with_home(spec, joints, actuation, [actuator_force_range(name, scale) for name in joints],
-                             [TEO_SERVO_GAINS[k][0] for k in kinds], [TEO_SERVO_GAINS[k][1] for k in kinds], standing_qpos)
+                             [TEO_SERVO_GAINS[k][0] for k in kinds], [TEO_SERVO_GAINS[k][1] for k in kinds],
+                             standing_qpos)
 
 
 def upper_body_joints(upper_body: str) -> tuple[str, ...]:

@@ -559,7 +559,8 @@ def emulator_torso(
             dynamics, so a control step's constant ctrl ramps the target linearly; a piecewise-constant target
             would leave a sawtooth error ``+-qd dt / 2`` at the control rate, ``kp qd dt / 2`` of force: about
             10 N m on TEO's yaw).  A prescribed trajectory fed at run time, not a policy action; the critically
-            damped servo lags by about ``kv / kp = 2 / w`` unless the target leads (walk_torso); ``"policy"``: actuators named like the joints, configured like the robot's
+            damped servo lags by about ``kv / kp = 2 / w`` unless the target leads (walk_torso); ``"policy"``:
+            actuators named like the joints, configured like the robot's
             (``actuation``: normalized position servos or motors), i.e. actions.  For an exact reproduction of a
             wrench drive the ``"policy"`` motors (``actuation="torque"``) with inverse-dynamics torques.
         actuation: ``"position"`` or ``"torque"`` (used with ``control="policy"``).

@@ -145,7 +145,7 @@ class Task(ABC):
     def zmp(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(zmp (N, 2), valid (N,), signed margin to the support polygon (N,), normal force)."""
 
-    def close(self) -> None:
+    def close(self) -> None:  # noqa: B027 - an optional hook: the tasks that hold resources override it
         """Release resources (renderers etc.)."""
 
     def init_weight_rewards_pushes(self, settings: Any) -> None:

@@ -42,7 +42,7 @@ deterministic pushes: a ``[t, impulse_x, impulse_y]`` triple or a list of them (
 each a constant force ``impulse / duration`` on the push body for the config's ``push.duration`` from the
 first control step at or after ``t``. :meth:`TEOBalanceTask.set_push_schedule` changes the schedule of
 given rows of a batch (the push-recovery sweep gives every vector-env row its own push).
-"""
+"""  # noqa: E501 - the env card docs/envs/teo-balance-v0.md copies these lines verbatim: rewrap both together
 
 from __future__ import annotations
 

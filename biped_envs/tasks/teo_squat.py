@@ -35,7 +35,7 @@ Reward terms: ``com_tracking`` (Gaussian kernel of the CoM height error, scale
 ``capture_margin``, ``posture`` (weight 0 by default: the bend departs from the nominal pose on
 purpose), ``upright``, ``control``, ``alive``; weights in ``configs/envs/teo_squat.yaml``.
 ``info`` adds ``com_reference`` (world, m) and ``com_error`` (CoM minus reference, world, m).
-"""
+"""  # noqa: E501 - the env card docs/envs/teo-squat-v0.md copies these lines verbatim: rewrap both together
 
 from __future__ import annotations
 

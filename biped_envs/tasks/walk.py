@@ -61,7 +61,8 @@ from gymnasium import spaces
 
 from .. import physics, rewards
 from ..config import load_settings, number_table_field, section_field
-from ..gait.footsteps import LEFT, RIGHT, FootstepPlan, max_step_length, plan_footsteps, plan_from_velocity, validate_plan
+from ..gait.footsteps import (LEFT, RIGHT, FootstepPlan, max_step_length, plan_footsteps, plan_from_velocity,
+                              validate_plan)
 from ..gait.pattern_generator import GaitParameters, WalkingPatternGenerator
 from ..gait.phases import PHASE_NAMES, SINGLE_LEFT, SINGLE_RIGHT
 from ..gait.preview import preview_samples
@@ -286,8 +287,8 @@ def to_heading(vec: np.ndarray, yaw: np.ndarray) -> np.ndarray:
 
 def legs_ik(geoms: tuple[LegGeometry, LegGeometry], pelvis_pos: np.ndarray, pelvis_yaw: np.ndarray,
             feet_pos: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
-    """Leg joint angles (B, 12) (right leg, then left; :data:`biped_envs.robots.LEG_JOINT_KINDS` order) by the analytic leg IK
-    (:mod:`biped_envs.robots.leg_ik`) for an upright pelvis (B, 3) with yaw (B,) and flat soles
+    """Leg joint angles (B, 12) (right leg, then left; :data:`biped_envs.robots.LEG_JOINT_KINDS` order) by the
+    analytic leg IK (:mod:`biped_envs.robots.leg_ik`) for an upright pelvis (B, 3) with yaw (B,) and flat soles
     (B, 2, 3) with yaws (B, 2)."""
     rot = yaw_matrices(pelvis_yaw)
     return np.concatenate([leg_ik_batch(g, (pelvis_pos, rot), (feet_pos[:, f], yaw_matrices(feet_yaw[:, f])))
@@ -624,7 +625,8 @@ class WalkTask(Task):
             tick, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
             raise ValueError(f"{self.robot.env_id}: the walk needs {self.joints[j]} at "
                              f"{math.degrees(q[tick, j]):.1f} deg at t={tick * self.dt:.2f} s, outside its range "
-                             f"[{math.degrees(lo[j]):.1f}, {math.degrees(hi[j]):.1f}] deg by more than joint_limit_tolerance_deg="
+                             f"[{math.degrees(lo[j]):.1f}, {math.degrees(hi[j]):.1f}] deg by more than "
+                             "joint_limit_tolerance_deg="
                              f"{self.settings.joint_limit_tolerance_deg} (com_height="
                              f"{self.settings.com_height} m, step_length={self.settings.step_length} m)")
         self.pattern_joints = q

@@ -85,7 +85,8 @@ def thesis_sip(out: Path, progress: bool = True) -> Path:
     joints = ("ankle_pitch", "ankle_roll")
     metrics, rows = _run_controllers(env_id, env_kwargs, joints, out, progress, "sip")
     body = [
-        "Thesis §3.3.2.3 / §4.3 (docs/sources.md#ankle-prototype): the ankle prototype as a 10 kg point mass at 1 m, g = 9.8, k = 0.1,",
+        "Thesis §3.3.2.3 / §4.3 (docs/sources.md#ankle-prototype): the ankle prototype as a 10 kg point mass at 1 m, "
+        "g = 9.8, k = 0.1,",
         "a = 0.8; reference = steps between +10 and -10 deg over 10 s, seen through the motor model M(s)",
         "(critically damped, bandwidth from configs/envs/ankle_prototype.yaml: the identified model is not published).",
         "Both planes are tested; the roll schedule lags the pitch schedule by 1 s.",
@@ -114,7 +115,8 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
                   "gravity": 9.8}
     joints = ("ankle", "hip")
     metrics, rows = _run_controllers(env_id, env_kwargs, joints, out, progress, "dip")
-    # eigenvalue check: MuJoCo linearization (no damping, as eq. 2.18) in absolute coordinates vs the A of thesis eq. 2.18
+    # eigenvalue check: MuJoCo linearization (no damping, as eq. 2.18) in absolute coordinates vs the A of thesis
+    # eq. 2.18
     params = DIPParams(friction=0.0)
     model = build_dip_model(params)
     a_rel, b_rel = linearize(model, np.zeros(2))
@@ -136,12 +138,14 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
     bal = evaluate(env_id, lambda e: make_policy("lqr", e), episodes=10, seed=0,
                    env_kwargs={"task": "balance", "pushes": False}, progress=progress)
     bal_m = bal["result"]["metrics"]
-    metrics["eigenvalues"] = {"mujoco": eig_mj.tolist(), "spec_matrix": eig_spec.tolist(), "published": published.tolist(),
-                              "max_rel_error_vs_published": rel_err, "A_rel_error": a_err, "B_rel_error": b_err}
+    metrics["eigenvalues"] = {"mujoco": eig_mj.tolist(), "spec_matrix": eig_spec.tolist(),
+                              "published": published.tolist(), "max_rel_error_vs_published": rel_err,
+                              "A_rel_error": a_err, "B_rel_error": b_err}
     metrics["lqr_balance_5deg"] = {"fall_rate": bal_m["fall_rate"], "episodes": bal["result"]["episodes"],
                                    "zmp_margin_min_mm": bal_m["zmp_margin_min_mm"]}
     body = [
-        "Thesis §5.3 (docs/sources.md#double-pendulum): m1 = 50 kg at l1 = 1 m, m2 = 20 kg at l2 = 0.2 m, k = 0.1, g = 9.8, dt = 0.002 s.",
+        "Thesis §5.3 (docs/sources.md#double-pendulum): m1 = 50 kg at l1 = 1 m, m2 = 20 kg at l2 = 0.2 m, k = 0.1, "
+        "g = 9.8, dt = 0.002 s.",
         "References: the published curves are not given, so minimum-jerk transitions between set points in the",
         "thesis's ranges (ankle −27…−10°, hip −17…−10°) over 8 s (configs/envs/double_pendulum.yaml).",
         "",
@@ -152,7 +156,8 @@ def thesis_dip(out: Path, progress: bool = True) -> Path:
         "## Open-loop eigenvalues at upright",
         "",
         "MuJoCo model linearized (central differences, damping off as in eq. 2.18), mapped to absolute angles:",
-        f"{np.round(eig_mj, 3).tolist()} 1/s; the A of thesis eq. 2.18: {np.round(eig_spec, 3).tolist()}; published ±8.55, ±3.03.",
+        f"{np.round(eig_mj, 3).tolist()} 1/s; the A of thesis eq. 2.18: {np.round(eig_spec, 3).tolist()}; "
+        "published ±8.55, ±3.03.",
         f"Max relative error vs published: {100 * rel_err:.2f} %; ‖A_mujoco − A_spec‖max / ‖A_spec‖max = {a_err:.2e};",
         f"same for B: {b_err:.2e}.",
         "",

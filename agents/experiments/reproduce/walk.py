@@ -304,7 +304,8 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         f"is out of reach. The walk runs at {z} m: the highest CoM height on a {HEIGHT_GRID * 1000:.1f} mm grid whose",
         f"pattern the analytic leg IK reaches with both knees bent at least {MIN_WALK_KNEE_DEG:.0f} deg (smallest: "
         f"{knee:.1f} deg) and all joints in range. Straighter knees leave the servos no room to lengthen the legs",
-        "(the IK singularity at full stretch) and the CoM-pelvis correction of the swing leg's mass then runs out of reach.",
+        "(the IK singularity at full stretch) and the CoM-pelvis correction of the swing leg's mass then runs out "
+        "of reach.",
         "",
         "| run | fell | steps | distance (m) | ZMP RMS (mm) | ZMP max (mm) | FSR ZMP RMS (mm) | "
         "min single-support margin (mm) | single-support samples inside |",
@@ -314,7 +315,8 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
         "the margin is the signed distance to the CURRENT support polygon (convex hull of the soles in contact).",
         "The second stage is preview control on the measured ZMP error with the FIFO delay of one preview time",
         "(agents/controllers/zmp_preview.py). Its correction acts one preview time after the error was measured:",
-        f"with 0.75 s it lowers the ZMP RMS from {w0['zmp_rms_mm']:.1f} to {w2['zmp_rms_mm']:.1f} mm; with 1.6 s, longer",
+        f"with 0.75 s it lowers the ZMP RMS from {w0['zmp_rms_mm']:.1f} to {w2['zmp_rms_mm']:.1f} mm; "
+        "with 1.6 s, longer",
         f"than the {w0['plan'].single_support + w0['plan'].double_support:.1f} s step period, the correction of the"
         f" lateral sway comes out of phase ({'falls' if walks['preview 1.6 s + second stage']['fell'] else 'walks'},"
         f" {walks['preview 1.6 s + second stage']['steps_completed']}/{w0['plan_steps']} steps).",

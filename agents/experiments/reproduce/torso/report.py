@@ -71,13 +71,15 @@ def report_lines(env_id: str, r: TorsoMetrics) -> list[str]:
         f"step's forward pass computed). Every comparison leaves out the first {m['settle_s']:g} s, the reset's "
         "settling while the servos pick up the robot's weight from their unloaded start; the full torso's ranges "
         "without / with it: " + ", ".join(f"{c} {m['range'][c]:.3g} / {m['range_with_settling'][c]:.3g}"
-                                         for c in PAPER_NAMES) + " (N, N m). The diagnostic forward pass at each control tick (the integrated state with "
+                                         for c in PAPER_NAMES) + " (N, N m). The diagnostic forward pass at each "
+        "control tick (the integrated state with "
         "the ctrl the step ended with, a pairing the simulation never computes) gives k1 = "
         f"{m['k1_tick_forward']:.4f} m (R² {m['r2_k1_tick_forward']:.3f}, residual "
         f"{_fmt(m['coupling_residual_tick_forward_Mx'])}), k2 = {m['k2_tick_forward']:.4f} m (R² "
         f"{m['r2_k2_tick_forward']:.3f}, residual {_fmt(m['coupling_residual_tick_forward_Mz'])}).",
         "",
-        f"On the fixed-base wrench (the upper body embedded at O, the paper's setting): k1 = {m['k1_fixed_base']:.4f} m "
+        "On the fixed-base wrench (the upper body embedded at O, the paper's setting): "
+        f"k1 = {m['k1_fixed_base']:.4f} m "
         f"(R² {m['r2_k1_fixed_base']:.3f}), k2 = {m['k2_fixed_base']:.4f} m (R² {m['r2_k2_fixed_base']:.3f}).",
         "",
         "## Emulator replay vs full torso (RMS error / full torso's range, per component)",

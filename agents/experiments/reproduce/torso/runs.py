@@ -34,10 +34,10 @@ def walk_kwargs(robot: str, com_height: float | None = None) -> dict[str, Any]:
 
     HOAP-3 walks at the height of the package's thesis walk (``biped reproduce thesis-hoap3-walk``,
     :func:`agents.experiments.reproduce.walk.walking_height`: the highest CoM height on a 2.5 mm grid whose pattern
-    keeps both knees bent >= 20 deg, 0.28 m), where no actuator of any torso's walk reaches its torque limit.  HOAP3Walk's
-    default 0.27 m (kept for the shipped walking agent) bends the knees more: the full torso's walk holds them at
-    their 4.5 N m peak torque (manual Table 6.5-1) in about a seventh of its physics steps, and the clipping
-    differs between the torsos.  TEO walks at its env's default.  ``com_height`` (m) replaces either choice.
+    keeps both knees bent >= 20 deg, 0.28 m), where no actuator of any torso's walk reaches its torque limit.
+    HOAP3Walk's default 0.27 m (kept for the shipped walking agent) bends the knees more: the full torso's walk
+    holds them at their 4.5 N m peak torque (manual Table 6.5-1) in about a seventh of its physics steps, and the
+    clipping differs between the torsos.  TEO walks at its env's default.  ``com_height`` (m) replaces either choice.
     """
     from biped_envs.validation import check_choice, check_positive
 
