@@ -77,11 +77,11 @@ def test_capture_point_prediction_is_the_lipm_solution():
 
 
 def test_n_step_capture_distances_grow_to_their_limit():
-    r, l, t, w = 0.175, 0.4, 0.35, 3.39
-    d = [n_step_capture_distance(n, r, l, t, w) for n in range(40)]
+    r, step, t, w = 0.175, 0.4, 0.35, 3.39
+    d = [n_step_capture_distance(n, r, step, t, w) for n in range(40)]
     assert d[0] == r and d[2] > d[1] > d[0] and all(b >= a for a, b in zip(d, d[1:]))
-    assert d[1] == pytest.approx(l * math.exp(-w * t) + r)
-    assert d[-1] == pytest.approx(infinite_step_capture_distance(r, l, t, w))
+    assert d[1] == pytest.approx(step * math.exp(-w * t) + r)
+    assert d[-1] == pytest.approx(infinite_step_capture_distance(r, step, t, w))
 
 
 def test_planner_never_crosses_the_legs_and_steps_on_the_capture_points_side():

@@ -14,7 +14,8 @@ mid-line's side, for a lateral push the foot on the side the capture point leave
 * d_N (Koolen et al. 2012; :func:`agents.controllers.capture_region.n_step_capture_distance`) from the stance
   ankle and the impulse J_N = m omega (d_N - e), e the capture point's start (the CoM of the nominal stance)
   measured from the same ankle; N = 0 is the ankle-only bound m omega d of the whole double-support polygon
-  (:func:`agents.experiments.push_sweep.ankle_only_bounds`'s d), a lateral push's 1-step region uses the far foot as stance.
+  (:func:`agents.experiments.push_sweep.ankle_only_bounds`), a lateral push's 1-step region has the far foot as
+  its stance.
 """
 
 from __future__ import annotations

@@ -36,11 +36,6 @@ from numpy.typing import ArrayLike, NDArray
 FloatArray = NDArray[np.float64]
 
 
-def lipm_omega(z_c: ArrayLike, g: float) -> FloatArray:
-    """Natural frequency sqrt(g / z_c) (1/s) of the LIPM."""
-    return np.sqrt(g / np.asarray(z_c, dtype=np.float64))
-
-
 def predicted_capture_point(xi: ArrayLike, cop: ArrayLike, omega: ArrayLike, dt: ArrayLike) -> FloatArray:
     """Capture point (..., 2) after ``dt`` s with the CoP held at ``cop``: ``p + (xi - p) e^{omega dt}``."""
     p = np.asarray(cop, dtype=np.float64)

@@ -4,51 +4,57 @@ Per control step, on a batch of observations (blocks read through the task's ``o
 one of four modes:
 
 ``STAND``
-    the ``balance`` law (:class:`agents.controllers.balance.BalancePolicy`, composed through
-    :class:`agents.controllers.stance_balance.StanceBalance`: the ankle strategy, and the hip strategy where the
-    ``balance`` mapping of the config sets ``hip_gain`` > 0) while the capture point xi = c + c_dot / omega (relative
-    to the mid-feet point) stays inside the *safe region*, the support rectangle of the stance shrunk by
-    ``safe_margin``. When xi leaves it a recovery step starts, with the foot chosen by
-    :func:`agents.controllers.step_planner.swing_foot` (the foot on the side xi leaves to; for a sagittal push the
-    trailing foot, or on the symmetric stance the one on xi's side).
+    the ``balance`` law (:class:`agents.controllers.balance.BalancePolicy`, composed: its targets are this mode's
+    action; the config's ``balance`` mapping overrides ``balance.yaml``, and the roll joints take their targets from
+    a second ``BalancePolicy`` with ``balance_frontal`` on top: ``balance``'s law is separable by axis, so this is
+    ``balance`` with frontal-plane gains of its own, the hip strategy sideways only) while the capture point
+    xi = c + c_dot / omega (relative to the mid-feet point) stays inside the *safe region*, the support rectangle
+    shrunk by ``safe_margin`` (x) and ``lateral_margin`` (y). When xi leaves it a recovery step starts, with the
+    foot chosen by :func:`agents.controllers.step_planner.swing_foot` (the foot on the side xi leaves to for a side
+    step, else the foot trailing along xi's direction).
 ``SWING``
     single support on the other foot, re-planned every tick from the measured state
     (:mod:`agents.controllers.stance_frame`, the frame of the support sole). With the stance CoP ``p`` at the point
     of the support sole nearest to xi (the ankle strategy at its limit) and ``remaining`` the time left of the
     swing, the capture point at touch-down is xi_td = p + (xi - p) e^{omega remaining} (Pratt et al. 2006;
-    Englsberger et al. 2015) and the target is ``xi_td + capture_offset`` along the step
-    (:func:`~agents.controllers.step_planner.capture_step_target`; the legs never cross), moved in until both legs
-    reach it from the pelvis predicted at the touch-down (:func:`~agents.controllers.step_reach.reachable_target`:
-    the leg IK inside the commandable joint range). The target freezes after ``freeze_phase`` of the swing; the
-    sole follows the pattern generator's swing trajectory (:func:`biped_envs.gait.swing.swing_trajectory`) from its
-    lift-off position, ``step_time`` s long, ``step_height`` high. The touch-down timing is re-planned from contact:
-    the swing ends when the swing foot's normal force reaches ``touchdown_force`` m g after ``touchdown_phase`` of
-    the swing (an early touch-down), or ``touchdown_timeout`` s after the planned end (the sole is then pressed
-    down). Joint targets: the analytic leg IK (:func:`biped_envs.robots.leg_ik.leg_ik_batch`) for the pelvis at its
-    measured horizontal position (the CoM falls freely over the stance foot, as the LIPM does) and the highest
-    height at which both soles are reachable (:func:`~agents.controllers.step_reach.best_height`), the swing leg
-    for the measured pelvis orientation (its sole lands where planned however the trunk leans), the stance leg
-    for the measured tilt scaled by ``1 - upright_gain``; plus the stance leg's static feed-forward
-    (:func:`agents.controllers.leg_statics.static_leg_torques`: the ground reaction at ``p`` carried through the
-    leg, solved for the servo target, ``zmp-preview``'s deflection compensation) and the swing leg's servo-lag
-    lead ``(kv / kp) dq/dt``.
+    Englsberger et al. 2015) and the target is ``xi_td + capture_offset`` along the step (``side_offset`` for a
+    side step; :func:`~agents.controllers.step_planner.capture_step_target`, the legs never cross), moved in until
+    both legs reach it from the pelvis predicted at the touch-down (:func:`~agents.controllers.step_reach.
+    reachable_target`: the leg IK inside the commandable joint range). The target freezes after ``freeze_phase``
+    of the swing; the sole follows the pattern generator's swing trajectory (:func:`biped_envs.gait.swing.
+    swing_trajectory`) from its lift-off position, ``step_time`` s long, ``step_height`` high. The touch-down time
+    follows contact: the swing ends when the swing foot's normal force reaches ``touchdown_force`` m g after
+    ``touchdown_phase`` of the swing (an early touch-down), or ``touchdown_timeout`` s after the planned end (the
+    sole pressed down meanwhile).
 ``DOUBLE``
-    double support after a touch-down: the ``balance`` law again, with the posture of the new stance
-    (:class:`~agents.controllers.stance_balance.StanceBalance`: the leg IK of the landed soles with the upright
-    pelvis moving, as a first-order lag of ``rest_time``, to where it puts the CoM at ``balance``'s capture-point
-    reference of the soles' midpoint). If xi leaves this stance's safe region (its soles' bounding box shrunk by
-    ``safe_margin``) after ``double_min`` s, another recovery step follows (several steps where one is not enough:
-    N-step capturability, Koolen et al. 2012). A stance within ``close_tol`` of the nominal one goes back to
-    ``STAND``; with ``close_step`` a settled stance (xi within ``settle_tol`` of its reference, the CoM slower than
-    ``settle_speed``, for ``settle_time`` s) shifts its weight (``SHIFT``) for a closing step to the nominal stance.
+    double support on the landed soles: the DCM law p_d = xi + k_xi (xi - c_ref) (Englsberger et al. 2015), c_ref
+    the CoM reference moving from where the touch-down left the CoM to ``balance``'s reference of the soles'
+    midpoint (as measured: an unloaded foot may slide, and the reference follows it) as a first-order lag of
+    ``rest_time``; p_d is shared between the feet by the lever rule (:func:`agents.controllers.leg_statics.
+    distribute_cop`) and the pelvis target follows c_ref. If xi leaves this stance's safe region (the landed soles'
+    bounding box shrunk by the same margins) after ``double_min`` s, another recovery step follows (several steps
+    where one is not enough: N-step capturability, Koolen et al. 2012). A stance within ``close_tol`` of the
+    nominal one goes back to ``STAND`` (the ``balance`` law itself); with ``close_step`` a settled stance (xi
+    within ``settle_tol`` of ``balance``'s reference, the CoM slower than ``settle_speed``, ``settle_time`` s after
+    the touch-down) shifts its weight for a closing step.
 ``SHIFT``
-    the weight shift before a closing step: the DCM law p_d = xi + k_xi (xi - c_ref) (Englsberger et al. 2015)
-    towards the centre of the foot that stays (the one nearer to xi), c_ref moving there as a first-order lag of
-    ``shift_time``; within ``shift_tol`` of it, the other foot takes a closing step (a ``SWING`` to the nominal
-    stance beside it, which a push during it turns into a recovery step).
+    the weight shift of a closing step: the same DCM law with c_ref moving over the centre of the foot that stays
+    (the one nearer to xi) with ``shift_time``; within ``shift_tol`` of it, and the other foot carrying under a
+    quarter of the weight, that foot takes a closing step (a ``SWING`` to the nominal stance beside the staying
+    one; a push during it, xi_td leaving the support sole, turns it into a recovery step).
 
-Gains: ``configs/controllers/capture_step.yaml`` (its ``balance`` mapping overrides ``balance.yaml`` for the
-``balance`` law); policy kwargs override them (unknown keys are rejected).
+Joint targets outside ``STAND`` (:meth:`CaptureStepPolicy.leg_targets`): the analytic leg IK of both legs
+(:func:`biped_envs.robots.leg_ik.leg_ik_batch`) for the pelvis at its measured horizontal position (in single
+support the CoM falls freely over the stance foot, as the LIPM does) or at c_ref's (double support), at the highest
+height at which both soles are reachable (:func:`~agents.controllers.step_reach.best_height`); the swing leg for
+the measured pelvis orientation (its sole lands where planned however the trunk leans), a supporting leg for the
+measured tilt scaled by ``1 - upright_gain``; plus each loaded leg's static feed-forward ``tau / kp``
+(:func:`agents.controllers.leg_statics.static_leg_torques`: its share of the ground reaction at its CoP carried
+through the leg, ``zmp-preview``'s deflection compensation, scaled by ``feedforward_gain``) and the swing leg's
+servo-lag lead ``velocity_lead (kv / kp) dq/dt``.
+
+Gains: ``configs/controllers/capture_step.yaml``, read like ``balance.yaml`` (:func:`agents.controllers.common.
+policy_settings`); policy kwargs override them (unknown keys are rejected).
 """
 
 from __future__ import annotations
@@ -65,9 +71,9 @@ from biped_envs.validation import check_bool, check_real
 
 from ..policy import BatchPolicy
 from .capture_region import predicted_com
+from .balance import BalancePolicy
 from .common import policy_settings
 from .leg_statics import distribute_cop, static_leg_torques
-from .balance import BalancePolicy
 from .stance_frame import LEFT, RIGHT, StanceState, heading, rotation, stance_state
 from .step_planner import capture_step_target, side_step, sole_clip, swing_foot, touchdown_capture_point
 from .step_reach import LEG_KINDS, best_height, commandable_limits, reachable_target

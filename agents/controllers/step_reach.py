@@ -4,10 +4,8 @@ A step is feasible when the analytic leg IK (:func:`biped_envs.robots.leg_ik.leg
 sole, yaw 0) has a solution whose six angles lie inside the *commandable* joint range: the model's joint range
 intersected, for servos with ``action_mode="nominal"``, with the action's span ``nominal +- action_scale`` (the env
 clips the action to [-1, 1]; TEOBalance: +-0.5 rad, so e.g. TEO's knee reaches 48.6 deg, not its 82.4 deg range, and
-its hip pitch 18.6 deg backwards, not 42.3 deg). :func:`reach_table` tabulates, per pelvis height and horizontal
-direction, the largest distance of the sole from the point below the hip centre that stays feasible (bisection on
-the radius; the feasible set is star-shaped about the nominal foot position in the range of interest), which a
-step planner uses to clip its targets.
+its hip pitch 18.6 deg backwards, not 42.3 deg). :func:`feasible_heights` / :func:`best_height` give the pelvis
+heights at which a stance is feasible, :func:`reachable_target` moves a step target in until it is.
 
 :func:`min_swing_time` is the shortest swing that moves a sole between two positions under the joint speed limits
 (the env's rate limit on the servo targets, TEO ``joint_speed_limit="motor"``): the swing trajectory of the pattern
@@ -101,71 +99,6 @@ def below_hip(geom: LegGeometry) -> np.ndarray:
     return np.asarray(geom.hip_centre[:2]) + np.array([0.0, geom.shank_jog]) + np.asarray(geom.ankle_to_sole[:2])
 
 
-@dataclass(frozen=True)
-class ReachTable:
-    """Largest feasible distance ``radius[i, j]`` (m) of the sole (on the floor, z = 0) from the point below the
-    hip centre, for pelvis height ``heights[i]`` (m above the floor) and horizontal direction ``angles[j]`` (rad,
-    0 = +x, counter-clockwise); 0 where not even the point below the hip is feasible."""
-
-    heights: np.ndarray
-    angles: np.ndarray
-    radius: np.ndarray
-    hip_xy: np.ndarray    # (2,) the centre of the table relative to the pelvis: :func:`below_hip`
-
-    def max_radius(self, height: np.ndarray, direction: np.ndarray) -> np.ndarray:
-        """Interpolated largest radius (N,) at pelvis ``height`` (N,) along ``direction`` (N, 2) (any length)."""
-        ang = np.mod(np.arctan2(direction[:, 1], direction[:, 0]), 2.0 * math.pi)
-        step = self.angles[1] - self.angles[0]
-        k = ang / step
-        j0 = np.floor(k).astype(np.int64) % self.angles.size
-        j1 = (j0 + 1) % self.angles.size
-        w = k - np.floor(k)
-        h = np.clip(height, self.heights[0], self.heights[-1])
-        i = np.clip(np.searchsorted(self.heights, h) - 1, 0, self.heights.size - 2)
-        u = (h - self.heights[i]) / (self.heights[i + 1] - self.heights[i])
-        r = self.radius
-        r0 = (1 - w) * r[i, j0] + w * r[i, j1]
-        r1 = (1 - w) * r[i + 1, j0] + w * r[i + 1, j1]
-        return (1 - u) * r0 + u * r1
-
-    def clip(self, pelvis: np.ndarray, target: np.ndarray) -> np.ndarray:
-        """``target`` (N, 2) floor points moved radially towards the point below the hip (pelvis (N, 3), upright,
-        yaw 0) so that they lie within the tabulated reach."""
-        base = pelvis[:, :2] + self.hip_xy
-        d = target - base
-        r = np.linalg.norm(d, axis=1)
-        rmax = self.max_radius(pelvis[:, 2], d)
-        scale = np.where(r > rmax, rmax / np.maximum(r, 1e-12), 1.0)
-        return base + d * scale[:, None]
-
-
-def reach_table(geom: LegGeometry, limits: LegLimits, heights: Sequence[float], n_angles: int = 72,
-                r_max: float = 0.8, tol: float = 1e-3) -> ReachTable:
-    """The :class:`ReachTable` of one leg by bisection on the radius per (height, direction)."""
-    heights = np.asarray(heights, dtype=np.float64)
-    angles = np.linspace(0.0, 2.0 * math.pi, n_angles, endpoint=False)
-    base = below_hip(geom)
-    hh, aa = np.meshgrid(heights, angles, indexing="ij")
-    hh, aa = hh.ravel(), aa.ravel()
-    u = np.stack([np.cos(aa), np.sin(aa)], axis=1)
-
-    def ok(r: np.ndarray) -> np.ndarray:
-        pelvis = np.stack([np.zeros_like(hh), np.zeros_like(hh), hh], axis=1)
-        sole = np.concatenate([base + r[:, None] * u, np.zeros((hh.size, 1))], axis=1)
-        return feasible(geom, limits, pelvis, sole)
-
-    lo = np.zeros(hh.size)
-    hi = np.full(hh.size, r_max)
-    valid = ok(lo)
-    while (hi - lo).max() > tol:
-        mid = 0.5 * (lo + hi)
-        good = ok(mid)
-        lo = np.where(good, mid, lo)
-        hi = np.where(good, hi, mid)
-    radius = np.where(valid, lo, 0.0).reshape(heights.size, angles.size)
-    return ReachTable(heights, angles, radius, base)
-
-
 def min_swing_time(geom: LegGeometry, limits: LegLimits, pelvis_start: np.ndarray, pelvis_end: np.ndarray,
                    start: np.ndarray, end: np.ndarray, height: float, samples: int = 41) -> float:
     """Shortest swing duration (s) from sole ``start`` to ``end`` ((3,) floor points) with the swing trajectory of
@@ -237,7 +170,6 @@ def reachable_target(legs: tuple[LegGeometry, LegGeometry], limits: tuple[LegLim
     touch-down), at a height at which the support leg (sole at the origin) is feasible too; where no height suits
     the support leg (the pelvis predicted beyond its reach), at any height. ``home`` where no scale is feasible."""
     n = target.shape[0]
-    rows = np.arange(n)
     nh = heights.size
     stance = np.zeros((n, 2, 3))
     support_ok = np.zeros((n, nh), dtype=bool)
