@@ -167,7 +167,7 @@ TARGETS = {"+x": 2.0, "-x": 2.0, "+y": 1.3, "-y": 1.3}
 @pytest.mark.parametrize("direction", [
     pytest.param("+x", marks=pytest.mark.xfail(strict=True, reason=(
         "2.0 x m omega d forward lies outside TEO's N-step capture region under its commandable joint ranges and "
-        "speed limits (capture_analysis: J_inf 44 N s = 1.39 x); capture-step recovers 1.42 x"))),
+        "speed limits (agents.experiments.capture_regions: J_inf 44 N s = 1.39 x); capture-step recovers 1.42 x"))),
     "-x", "+y", "-y"])
 def test_push_sweep_targets(direction):
     from agents.experiments.push_sweep import push_sweep

@@ -30,7 +30,6 @@ from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
-import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: package -> its folder (``biped_envs.configs`` is installed from the top-level ``configs/``)
@@ -54,20 +53,6 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("agents experiments", ("agents.experiments", "agents.cards")),
     ("agents cli", ("agents.cli", "agents.cli_reference")),
 )
-
-#: rule-breaking imports another change removes, each with its TODO: left out of the cycle and layer tests, and
-#: reported by :func:`test_pending_imports_are_removed` (xfail while they exist, a failure once they are stale)
-PENDING: dict[tuple[str, str], str] = {
-    ("biped_envs.robots.leg_ik", "biped_envs.robots.teo"):
-        "TODO(issue 18): leg_ik.teo_leg_geometry forwards to biped_envs.robots.teo for biped_envs/tasks/walk.py, "
-        "biped_envs/robots/squat_ik.py and agents/controllers/capture_step.py (owned by others); once they import "
-        "teo_leg_geometry from biped_envs.robots.teo, delete the forward in leg_ik.py and this entry",
-    ("biped_envs.robots.leg_ik", "biped_envs.robots.hoap3"):
-        "TODO(issue 18): leg_ik.hoap3_leg_geometry forwards to biped_envs.robots.hoap3 for biped_envs/tasks/walk.py "
-        "(owned by others); once it imports hoap3_leg_geometry from biped_envs.robots.hoap3, delete the forward in "
-        "leg_ik.py and this entry",
-}
-
 
 @dataclass(frozen=True)
 class Import:
@@ -135,7 +120,7 @@ def _layer(module: str) -> int:
 
 
 def _checked() -> list[Import]:
-    return [i for i in IMPORTS if (i.source, i.target) not in PENDING and i.source != i.target]
+    return [i for i in IMPORTS if i.source != i.target]
 
 
 def _cycles(imports: list[Import]) -> list[list[Import]]:
@@ -238,10 +223,3 @@ def test_registered_controllers_sit_at_or_below_the_registry() -> None:
         module = path.partition(":")[0]
         assert module in MODULES, (name, module)
         assert _layer(module) <= _layer("agents.controllers.registry"), (name, module)
-
-
-def test_pending_imports_are_removed() -> None:
-    found = {(i.source, i.target): i for i in IMPORTS}
-    stale = [f"{s} -> {t}" for s, t in PENDING if (s, t) not in found]
-    assert not stale, "PENDING imports that no longer exist (delete their entries):\n" + "\n".join(stale)
-    pytest.xfail("; ".join(f"{found[key]}: {why}" for key, why in PENDING.items()))

@@ -66,7 +66,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from biped_envs.gait.swing import swing_trajectory
-from biped_envs.robots.leg_ik import leg_ik_batch, teo_leg_geometry
+from biped_envs.robots.leg_ik import leg_ik_batch
+from biped_envs.robots.teo import teo_leg_geometry
 from biped_envs.validation import check_bool, check_real
 
 from ..policy import BatchPolicy

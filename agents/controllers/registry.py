@@ -25,6 +25,7 @@ CONTROLLERS: dict[str, tuple[str, tuple[str, ...]]] = {
     "balance": ("agents.controllers.balance:BalancePolicy", TEO_ENVS),
     "squat": ("agents.controllers.squat:SquatPolicy", ("biped_envs/TEOSquat-v0",)),
     "zmp-preview": ("agents.controllers.zmp_preview:ZMPPreviewPolicy", WALK_ENVS),
+    "capture-step": ("agents.controllers.capture_step:CaptureStepPolicy", ("biped_envs/TEOBalance-v0",)),
 }
 
 

@@ -27,11 +27,13 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from biped_envs.robots.leg_ik import teo_leg_geometry
+from biped_envs.robots.teo import teo_leg_geometry
 from biped_envs.robots.stance import gravity, nominal_stance
 
-from .capture_region import capture_impulse, infinite_step_capture_distance, n_step_capture_distance
-from .step_reach import below_hip, commandable_limits, feasible, min_swing_time, swing_angles
+from agents.controllers.capture_region import capture_impulse, infinite_step_capture_distance, n_step_capture_distance
+from agents.controllers.step_reach import below_hip, commandable_limits, feasible, min_swing_time, swing_angles
+
+from .push_sweep import ankle_only_bounds
 
 DIRECTIONS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
 
@@ -106,8 +108,6 @@ def capture_regions(task: Any, min_width: float = 0.18, step_height: float = 0.0
     ``capture-step`` controller plans with (``margin_deg`` inside the commandable range, the ankle pitch widened by
     ``ankle_slack_deg``). The step length is the one, up to the longest feasible, whose step time (the longer of
     the speed- and the torque-limited one) gives the largest 1-step region d_1 = l e^{-omega dt} + r_max."""
-    from agents.experiments.push_sweep import ankle_only_bounds  # local: it imports the evaluation stack
-
     model = task.model
     stance = nominal_stance(model, task.standing_qpos, task.spec.feet)
     omega = math.sqrt(gravity(model) / stance.com_height)

@@ -152,27 +152,6 @@ def mirrored_leg_geometry(
     )
 
 
-def teo_leg_geometry(side: str) -> LegGeometry:
-    """Moved: :func:`biped_envs.robots.teo.teo_leg_geometry`.
-
-    TODO(issue 18): a forward for the callers outside this change (``biped_envs/tasks/walk.py``,
-    ``biped_envs/robots/squat_ik.py``, ``agents/controllers/capture_step.py``); delete it (and its import of the
-    robot module, an import cycle) once they import it from :mod:`biped_envs.robots.teo`.
-    """
-    from biped_envs.robots.teo import teo_leg_geometry as robot_leg
-    return robot_leg(side)
-
-
-def hoap3_leg_geometry(side: str) -> LegGeometry:
-    """Moved: :func:`biped_envs.robots.hoap3.hoap3_leg_geometry`.
-
-    TODO(issue 18): a forward for ``biped_envs/tasks/walk.py``; delete it (and its import of the robot module, an
-    import cycle) once walk.py imports it from :mod:`biped_envs.robots.hoap3`.
-    """
-    from biped_envs.robots.hoap3 import hoap3_leg_geometry as robot_leg
-    return robot_leg(side)
-
-
 # ----------------------------------------------------------------------------------------------------------------
 # elementary rotations (batched over a leading axis)
 # ----------------------------------------------------------------------------------------------------------------
