@@ -35,7 +35,11 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.details
-  - pymdownx.superfences
+  - pymdownx.superfences:
+      custom_fences:
+        - name: mermaid
+          class: mermaid
+          format: !!python/name:pymdownx.superfences.fence_code_format
   - pymdownx.highlight
   - pymdownx.inlinehilite
 
@@ -93,7 +97,22 @@ nav:
   - Randomization: randomization.md
   - Sweeps and Ray: sweeps.md
   - Benchmarks: benchmarks.md
-  - Results: results/index.md
+  - Results:
+      - results/index.md
+      - Push recovery: results/push-recovery.md
+      - Free-foot double pendulum: results/dip-free-foot.md
+      - TEO walking: results/teo-walk.md
+      - Shipped agents: results/agents.md
+      - Robustness: results/robustness.md
+      - Gait checks: results/gait-checks.md
+      - Models: results/models.md
+      - Torso emulator: results/paper-torso.md
+      - "Report: thesis-sip": results/thesis-sip/report.md
+      - "Report: thesis-dip": results/thesis-dip/report.md
+      - "Report: thesis-teo-squat": results/thesis-teo-squat/report.md
+      - "Report: thesis-hoap3-walk": results/thesis-hoap3-walk/report.md
+      - "Report: paper-torso, HOAP-3": results/paper-torso-hoap3/report.md
+      - "Report: paper-torso, TEO": results/paper-torso-teo/report.md
   - CLI reference: cli.md
   - API reference:
       - api/index.md

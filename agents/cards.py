@@ -244,8 +244,9 @@ def training_section(agent: Agent) -> str:
     cost += [("parallel envs", f"{config.get('num_envs', '?')} ({config.get('vec_env', '?')})"),
              ("torch threads", str(config.get("torch_threads", "?"))), ("finished", str(status.get("time", "?")))]
     note = f"\n{status['note']}\n" if status.get("note") else ""
-    return (f"```bash\n{commands}\n```\n\n(`command.txt`: one line per `biped train` invocation; a resumed run "
-            "continues the run directory.)\n\n" + table(("", "value"), cost) + note)
+    # a text block: the history names run directories of the training machine, not commands for a fresh clone
+    return (f"```text\n{commands}\n```\n\n(`command.txt`: one line per `biped train` invocation, as it was run; a "
+            "resumed run continues the run directory.)\n\n" + table(("", "value"), cost) + note)
 
 
 def env_section(agent: Agent) -> str:
