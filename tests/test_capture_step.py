@@ -129,8 +129,8 @@ def test_step_counter_counts_touch_downs_after_lift_off():
 
 # --------------------------------------------------------------------------- one large push
 def _pushed_episode(policy_class, impulse: np.ndarray, seed: int = 0, seconds: float = 4.0) -> tuple[bool, int]:
-    """(fell, steps) of one episode with one pelvis push at 1 s (the push sweep's trial), steps counted from the
-    observation's foot forces by biped_envs.stepping."""
+    """(fell, steps) of one episode with one pelvis push at 1 s (the push sweep's trial): the env's
+    ``info["steps_taken"]``, checked against a StepCounter of the observation's foot forces."""
     venv = gym.make_vec(ENV, num_envs=1, push_schedule=[[1.0, float(impulse[0]), float(impulse[1])]],
                         episode_seconds=seconds)
     policy = policy_class(venv)
@@ -140,12 +140,13 @@ def _pushed_episode(policy_class, impulse: np.ndarray, seed: int = 0, seconds: f
     starts, state = np.ones(1, dtype=bool), None
     while True:
         action, state = policy.predict(obs, state, starts)
-        obs, _, terminated, truncated, _ = venv.step(action)
+        obs, _, terminated, truncated, info = venv.step(action)
         starts = terminated | truncated
         counter.update(obs[:, forces])
+        assert info["steps_taken"].tolist() == counter.steps.tolist()
         if terminated[0] or truncated[0]:
             venv.close()
-            return bool(terminated[0]), int(counter.steps[0])
+            return bool(terminated[0]), int(info["steps_taken"][0])
 
 
 def test_large_backward_push_is_recovered_by_stepping_where_balance_falls():

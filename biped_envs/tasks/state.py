@@ -18,6 +18,9 @@ field              shape        meaning
 ``reference``      Schedule     the reference set-point schedule (pendulum tasks), else ``None``
 ``potential``      (N,)         the shaping potential Phi(s) of the row's current state (tasks with
                                 potential-based shaping; zeros otherwise)
+``feet``           StepCounter  the feet's contact history and each row's count of steps taken (biped
+                                standing tasks: ``info["steps_taken"]``; :class:`biped_envs.stepping.StepCounter`),
+                                else ``None``
 =================  ===========  ==========================================================================
 
 Who writes what:
@@ -29,6 +32,8 @@ Who writes what:
   ``observe`` and ``evaluate`` only *read* the state; then the core writes ``prev_action`` (the clipped
   action) and ``prev_ctrl`` (the ctrl sent); ``potential`` from ``info["potential"]`` when the task reports
   one (and, after a reset, from ``Task.potential`` of the initial state).
+* ``feet``: reset per row by the task's ``reset_row``; advanced once per control step by the task's ``outputs``
+  with the step's foot forces (the observation's ``foot_force`` block), the same on every path.
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ import numpy as np
 
 from ..pushes import PushState
 from ..references import Schedule
+from ..stepping import StepCounter
 
 
 @dataclass
@@ -52,6 +58,7 @@ class EpisodeState:
     push: PushState
     reference: Schedule | None = None
     potential: np.ndarray | None = None
+    feet: StepCounter | None = None
 
     def __post_init__(self) -> None:
         if self.potential is None:

@@ -27,7 +27,8 @@ ZMP's signed margin to the support polygon), ``zmp_outside`` (``physics.outside_
 deviation (RMS over the joints) from the nominal pose), ``upright`` (Gaussian kernel of the pelvis tilt), ``control`` (mean
 squared action change), ``alive``; each term in ``info["reward/<term>"]``.
 
-``info["pelvis_tilt"]``: the angle (rad) between the pelvis z axis and the world vertical.
+``info["pelvis_tilt"]``: the angle (rad) between the pelvis z axis and the world vertical. ``info["steps_taken"]``:
+the steps taken since the reset (touch-downs of a foot after it left the floor; :mod:`biped_envs.stepping`).
 
 Termination (``info["fallen"]``): a fall is any of
 
@@ -58,6 +59,7 @@ from .. import kernels, physics, rewards
 from ..config import load_settings, number_table_field
 from ..pushes import check_push_impulse, check_push_schedule
 from ..robots.spec import RobotSpec
+from ..stepping import StepCounter
 from ..robots.servo import ServoMap
 from ..robots.teo import (ACTUATION_OPTIONS, TEO_SPEC, UPPER_BODY_OPTIONS, build_teo_model, joint_speed_limit,
                           standing_qpos, upper_body_joints)
@@ -365,9 +367,17 @@ class TEOBalanceTask(Task):
         """
         self.pusher.set_schedule(state.push, rows, schedule)
 
+    def new_state(self, n: int) -> EpisodeState:
+        """:meth:`Task.new_state` with a :class:`~biped_envs.stepping.StepCounter` of the feet (``steps_taken``)."""
+        state = super().new_state(n)
+        state.feet = StepCounter(n, len(self.spec.feet))
+        return state
+
     def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
         """The nominal stance with uniform joint noise; previous action and ctrl hold the nominal pose."""
         rng = state.rng[row]
+        if state.feet is not None:
+            state.feet.reset(row)
         qpos = self.standing_qpos.copy()
         noise = math.radians(self.settings.reset_noise_deg)
         qpos[self._joint_qadr] += rng.uniform(-noise, noise, size=self.njoints)
@@ -458,10 +468,19 @@ class TEOBalanceTask(Task):
         those functions)."""
         ref = self.reference(state, t)
         if self.use_kernel:
-            return self._kernel_outputs(sensordata, action, state)
-        frames = self.sole_frames(sensordata)
-        reward, terminated, info = self.evaluate(sensordata, action, ref, state, frames)
-        return self.observe(sensordata, ref, frames), reward, terminated, info
+            obs, reward, terminated, info = self._kernel_outputs(sensordata, action, state)
+        else:
+            frames = self.sole_frames(sensordata)
+            reward, terminated, info = self.evaluate(sensordata, action, ref, state, frames)
+            obs = self.observe(sensordata, ref, frames)
+        self.count_steps(obs, state, info)
+        return obs, reward, terminated, info
+
+    def count_steps(self, obs: np.ndarray, state: EpisodeState, info: dict[str, np.ndarray]) -> None:
+        """Advance the rows' step counters with this step's foot forces (the observation's ``foot_force``
+        block: the same on the NumPy and the compiled path) and report ``info["steps_taken"]``."""
+        if state.feet is not None:  # touch-downs after a foot left the floor (biped_envs.stepping)
+            info["steps_taken"] = state.feet.update(obs[:, self.obs_layout["foot_force"]])
 
     def _kernel_outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:

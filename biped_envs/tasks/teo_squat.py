@@ -261,4 +261,6 @@ class TEOSquatTask(TEOBalanceTask):
         h, hd, hdd = ref
         obs = np.concatenate([obs, h[:, None], hd[:, None], hdd[:, None]], axis=1)
         frames = (sensordata[:, self._sole_pos_idx], None)  # com_reference reads the sole centres only
-        return obs, self._add_tracking(sensordata, ref, frames, reward, info), terminated, info
+        reward = self._add_tracking(sensordata, ref, frames, reward, info)
+        self.count_steps(obs, state, info)
+        return obs, reward, terminated, info
