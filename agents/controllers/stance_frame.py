@@ -25,23 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped_envs.robots.leg_ik import LegGeometry, leg_fk_batch
+from biped_envs.robots.leg_ik import LegGeometry, leg_fk_batch, rotation
 
 #: feet order of every (N, 2, ...) array
 RIGHT, LEFT = 0, 1
-
-
-def rotation(axis: int, angle: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) elementary rotations about ``axis`` (0 x, 1 y, 2 z) by ``angle`` (N,)."""
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros(np.shape(angle) + (3, 3))
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    out[..., axis, axis] = 1.0
-    out[..., i, i] = c
-    out[..., j, j] = c
-    out[..., i, j] = -s
-    out[..., j, i] = s
-    return out
 
 
 def heading(rot: np.ndarray) -> np.ndarray:

@@ -63,6 +63,7 @@ __all__ = [
     "leg_ik",
     "leg_fk_batch",
     "leg_ik_batch",
+    "rotation",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -157,9 +158,10 @@ def mirrored_leg_geometry(
 # ----------------------------------------------------------------------------------------------------------------
 
 
-def _rot(axis: int, angle: FloatArray) -> FloatArray:
+def rotation(axis: int, angle: ArrayLike) -> FloatArray:
+    """(..., 3, 3) elementary rotations about ``axis`` (0 x, 1 y, 2 z) by ``angle`` (...,)."""
     c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros(angle.shape + (3, 3))
+    out = np.zeros(np.shape(angle) + (3, 3))
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
     out[..., axis, axis] = 1.0
     out[..., i, i] = c
@@ -176,12 +178,12 @@ def leg_fk_batch(geom: LegGeometry, q: ArrayLike) -> tuple[FloatArray, FloatArra
         raise ValueError(f"q must have shape (N, 6), got {q.shape}")
     n = q.shape[0]
     hip = np.asarray(geom.hip_offset)
-    r1 = _rot(2, q[:, 0])
-    r2 = r1 @ _rot(0, q[:, 1])
-    r3 = r2 @ _rot(1, q[:, 2])
-    r4 = r3 @ _rot(1, q[:, 3])
-    r5 = r4 @ _rot(1, q[:, 4])
-    r6 = r5 @ _rot(0, q[:, 5])
+    r1 = rotation(2, q[:, 0])
+    r2 = r1 @ rotation(0, q[:, 1])
+    r3 = r2 @ rotation(1, q[:, 2])
+    r4 = r3 @ rotation(1, q[:, 3])
+    r5 = r4 @ rotation(1, q[:, 4])
+    r6 = r5 @ rotation(0, q[:, 5])
     pos = np.broadcast_to(hip, (n, 3)) + r1 @ np.array([0.0, 0.0, -geom.hip_yaw_to_roll])
     pos = pos + r3 @ np.array([0.0, 0.0, -geom.thigh])
     pos = pos + r4 @ np.array([0.0, geom.shank_jog, -geom.shank])
@@ -328,7 +330,7 @@ def leg_ik_batch(geom: LegGeometry, pelvis_pose: Pose, foot_pose: Pose,
     c4 = np.clip((v2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
     q4 = np.arccos(c4)
     q5 = np.arctan2(-l1 * np.sin(q4), l1 * np.cos(q4) + l2) - np.arctan2(rx, vz)
-    m = rf @ _rot(0, -q6) @ _rot(1, -(q4 + q5))
+    m = rf @ rotation(0, -q6) @ rotation(1, -(q4 + q5))
     q1 = np.arctan2(-m[:, 0, 1], m[:, 1, 1])
     q2 = np.arctan2(m[:, 2, 1], -m[:, 0, 1] * np.sin(q1) + m[:, 1, 1] * np.cos(q1))
     q3 = np.arctan2(-m[:, 2, 0], m[:, 2, 2])
