@@ -114,8 +114,7 @@ class BatchCore:
         info = {"zmp": zmp, "zmp_valid": valid, "zmp_margin": margin,
                 "physics_error": np.zeros(len(rows), dtype=bool), "speed_saturated": np.zeros(len(rows), dtype=bool),
                 "push_active": self.state.push_active[rows].copy(), "push_force": self.state.push_force[rows].copy()}
-        if self.state.feet is not None:  # biped standing tasks: no step taken yet
-            info["steps_taken"] = self.state.feet.steps[rows].copy()
+        info.update(self.task.reset_info(self.state, rows))
         if self.randomizer is not None:
             info.update(self.randomizer.info(rows))
         return info

@@ -97,6 +97,11 @@ class Task(ABC):
         """Sample row ``row``'s episode (its ``reference``, ``push``, ``prev_action``/``prev_ctrl``
         entries of ``state``, drawing from ``state.rng[row]`` only); return its initial (qpos, qvel)."""
 
+    def reset_info(self, state: EpisodeState, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """The task's own entries of freshly reset ``rows``' info (``BatchCore.reset_info`` adds them to the
+        common ones); none by default."""
+        return {}
+
     def potential(self, sensordata: np.ndarray) -> np.ndarray | None:
         """Shaping potential Phi (n,) of states read from sensordata (n, nsensordata), or None for tasks without
         potential-based shaping. The core stores it in ``state.potential`` after a reset; ``evaluate`` then

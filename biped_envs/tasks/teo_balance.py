@@ -373,11 +373,14 @@ class TEOBalanceTask(Task):
         state.feet = StepCounter(n, len(self.spec.feet))
         return state
 
+    def reset_info(self, state: EpisodeState, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """``steps_taken`` of the reset rows: none yet."""
+        return {"steps_taken": state.feet.steps[rows].copy()}
+
     def reset_row(self, row: int, state: EpisodeState) -> tuple[np.ndarray, np.ndarray]:
         """The nominal stance with uniform joint noise; previous action and ctrl hold the nominal pose."""
         rng = state.rng[row]
-        if state.feet is not None:
-            state.feet.reset(row)
+        state.feet.reset(row)
         qpos = self.standing_qpos.copy()
         noise = math.radians(self.settings.reset_noise_deg)
         qpos[self._joint_qadr] += rng.uniform(-noise, noise, size=self.njoints)
@@ -479,8 +482,7 @@ class TEOBalanceTask(Task):
     def count_steps(self, obs: np.ndarray, state: EpisodeState, info: dict[str, np.ndarray]) -> None:
         """Advance the rows' step counters with this step's foot forces (the observation's ``foot_force``
         block: the same on the NumPy and the compiled path) and report ``info["steps_taken"]``."""
-        if state.feet is not None:  # touch-downs after a foot left the floor (biped_envs.stepping)
-            info["steps_taken"] = state.feet.update(obs[:, self.obs_layout["foot_force"]])
+        info["steps_taken"] = state.feet.update(obs[:, self.obs_layout["foot_force"]])
 
     def _kernel_outputs(self, sensordata: np.ndarray, action: np.ndarray, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
