@@ -40,6 +40,15 @@ def controller_class(name: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
+def resolved_kwargs(name: str, env_id: str, kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``kwargs`` with the controller's defaults for ``env_id`` filled in, where the class can say them (a
+    ``resolved_kwargs(env_id, kwargs)`` classmethod; else ``kwargs`` as given): a run directory records these, so
+    a loaded agent's base controller is the one it was trained with whatever the defaults become."""
+    cls = controller_class(name)
+    resolve = getattr(cls, "resolved_kwargs", None)
+    return dict(resolve(env_id, dict(kwargs or {}))) if resolve is not None else dict(kwargs or {})
+
+
 def make_controller(name: str, env: Any, **kwargs: Any) -> Policy:
     """The registered controller ``name`` for ``env`` (single or vector), built with ``kwargs``; ValueError unless
     ``name`` is registered and supports the env."""

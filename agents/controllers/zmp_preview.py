@@ -55,6 +55,7 @@ import numpy as np
 
 from biped_envs.config import load_yaml
 from biped_envs.gait.preview import PreviewController
+from biped_envs.gait.step_adjustment import StepAdjuster, StepAdjustment, StepLimits
 from biped_envs.validation import check_bool, check_int, check_kwargs, check_real
 
 from ..policy import BatchPolicy
@@ -63,12 +64,24 @@ from .common import check_correction
 CONFIG = "controllers/zmp_preview.yaml"
 
 
+def without_push_recovery(env_id: str) -> dict[str, Any]:
+    """The kwargs that turn ``env_id``'s push recovery off (step adjustment, swing tilt compensation and, for
+    HOAP-3, the DCM feedback): the walk of the source documents' controller, bit for bit as before step
+    adjustment existed (the ``without_push_recovery`` section of ``configs/controllers/zmp_preview.yaml``)."""
+    table = load_yaml(CONFIG)["without_push_recovery"]
+    key = env_id.split("/")[-1]
+    if key not in table:
+        raise ValueError(f"{CONFIG}: without_push_recovery has no entry {key}; present: {', '.join(sorted(table))}")
+    return dict(table[key])
+
+
 def zmp_preview_gains(env_id: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     """Settings for ``env_id`` from ``configs/controllers/zmp_preview.yaml`` with ``overrides`` on top."""
     data = load_yaml(CONFIG)
     key = env_id.split("/")[-1]
-    if key not in data:
-        raise ValueError(f"{CONFIG} has no section {key}; present: {', '.join(sorted(data))}")
+    if key not in data or key == "without_push_recovery":
+        sections = sorted(k for k in data if k != "without_push_recovery")
+        raise ValueError(f"{CONFIG} has no section {key}; present: {', '.join(sections)}")
     gains = dict(data[key])
     overrides = dict(overrides or {})
     check_kwargs("policy 'zmp-preview'", overrides, set(gains))
@@ -81,11 +94,44 @@ def zmp_preview_gains(env_id: str, overrides: dict[str, Any] | None = None) -> d
             "velocity_feedforward": check_real("velocity_feedforward", gains.get("velocity_feedforward", 0.0),
                                                low=0.0),
             "dcm_gain": check_real("dcm_gain", gains.get("dcm_gain", 0.0), low=0.0),
-            "dcm_max_shift": check_real("dcm_max_shift", gains.get("dcm_max_shift", 0.0), low=0.0)}
+            "dcm_max_shift": check_real("dcm_max_shift", gains.get("dcm_max_shift", 0.0), low=0.0),
+            "step_adjustment": check_bool("step_adjustment", gains.get("step_adjustment", False)),
+            "swing_tilt_compensation": check_real("swing_tilt_compensation",
+                                                  gains.get("swing_tilt_compensation", 0.0), low=0.0, high=1.0),
+            **{name: check_real(name, gains[name]) for name in STEP_KWARGS if name in gains}}
+
+
+#: step-adjustment kwargs (:mod:`biped_envs.gait.step_adjustment`): law gains, then the landing limits
+STEP_KWARGS = ("step_gain", "step_max_growth", "step_deadband", "step_freeze", "step_max_forward",
+               "step_max_backward", "step_min_width", "step_max_width")
+
+
+def step_adjustment_settings(gains: dict[str, Any]) -> tuple[StepLimits, StepAdjustment]:
+    """The landing limits and the law of the ``step_*`` settings (each validated, naming the kwarg)."""
+    missing = [name for name in STEP_KWARGS if name not in gains]
+    if missing:
+        raise ValueError(f"policy 'zmp-preview': step_adjustment=true needs {', '.join(missing)} "
+                         f"(in {CONFIG} or as policy kwargs)")
+    limits = StepLimits(gains["step_max_forward"], gains["step_max_backward"], gains["step_min_width"],
+                        gains["step_max_width"])
+    law = StepAdjustment(gains["step_gain"], gains["step_max_growth"], gains["step_deadband"], gains["step_freeze"])
+    return limits, law
+
+
+def _turn(v: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Vectors (n, ..., 2) turned by ``angle`` (n,) about z (elementwise: the same bits for every batch size)."""
+    c = np.cos(angle).reshape((-1,) + (1,) * (v.ndim - 2))
+    s = np.sin(angle).reshape((-1,) + (1,) * (v.ndim - 2))
+    return np.stack([c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]], axis=-1)
 
 
 class ZMPPreviewPolicy(BatchPolicy):
     """Pattern references -> pelvis pose -> analytic leg IK -> servo targets (module docstring)."""
+
+    @classmethod
+    def resolved_kwargs(cls, env_id: str, kwargs: dict[str, Any]) -> dict[str, Any]:
+        """Every setting of ``env_id``'s section with ``kwargs`` on top (what a run directory records)."""
+        return zmp_preview_gains(env_id, kwargs)
 
     def __init__(self, env: Any, **kwargs: Any):
         from biped_envs.tasks.walk import WalkTask
@@ -111,6 +157,10 @@ class ZMPPreviewPolicy(BatchPolicy):
         self._init_feedforward(model)
         self._fifo: np.ndarray | None = None
         self.max_drop = 0.02
+        self._step_settings = step_adjustment_settings(self.gains) if self.gains["step_adjustment"] else None
+        self.adjuster: StepAdjuster | None = None
+        self.s_gravity, self.s_phase_time = lay["gravity"], lay["time_in_phase"]
+        self._swing_weight = self._swing_weights() if self.gains["swing_tilt_compensation"] > 0.0 else None
 
     # ------------------------------------------------------------------ second stage (per-row state)
     def _second_stage(self, obs: np.ndarray, episode_start: np.ndarray) -> np.ndarray:
@@ -312,7 +362,27 @@ class ZMPPreviewPolicy(BatchPolicy):
         self._tick += 1
         return k
 
-    def dcm_shift(self, obs: np.ndarray, k: np.ndarray, feet_yaw: np.ndarray) -> np.ndarray:
+    def dcm_error(self, obs: np.ndarray, k: np.ndarray, feet_yaw: np.ndarray,
+                  vel_correction: np.ndarray | None = None) -> np.ndarray:
+        """Measured minus reference DCM (n, 2; heading frame, m), relative to the stance sole (see
+        :meth:`dcm_shift`); ``vel_correction`` (n, 2; heading frame) is added to the pattern's CoM velocity (the
+        step adjustment's correction)."""
+        from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT
+        n = obs.shape[0]
+        p = self.task.pattern
+        phase = np.argmax(obs[:, self.s_phase], axis=1)
+        feet_ref = obs[:, self.s_feet][:, :6].reshape(n, 2, 3)
+        stance = np.where((phase == SINGLE_LEFT)[:, None], feet_ref[:, 1],
+                          np.where((phase == SINGLE_RIGHT)[:, None], feet_ref[:, 0], feet_ref.mean(axis=1)))
+        err = obs[:, self.s_com][:, :2] - (obs[:, self.s_com_ref][:, :2] - stance[:, :2])
+        # the pattern's CoM velocity (world) in the heading frame of the observation
+        v_ref = _turn(p["com_vel"][k, :2], feet_yaw[:, 0] - p["feet_yaw"][k, 0])
+        if vel_correction is not None:
+            v_ref = v_ref + vel_correction
+        return err + (obs[:, self.s_com_vel][:, :2] - v_ref) / self._omega
+
+    def dcm_shift(self, obs: np.ndarray, k: np.ndarray, feet_yaw: np.ndarray,
+                  vel_correction: np.ndarray | None = None) -> np.ndarray:
         """ZMP shift (n, 2) of the DCM (capture-point) feedback on the measured CoM (heading frame, m).
 
         Divergent component of motion ``xi = c + c_dot / omega``, ``omega = sqrt(g / z_c)`` (Englsberger et al.
@@ -320,23 +390,9 @@ class ZMPPreviewPolicy(BatchPolicy):
         gives ``xi_dot = omega (xi - p)``, so shifting the ZMP by ``dp = dcm_gain (xi - xi_ref)`` (``dcm_gain``
         > 1) makes the DCM error decay at ``omega (dcm_gain - 1)``. ``xi - xi_ref`` is measured relative to the
         stance sole (the observation's ``com`` block against the pattern's CoM minus the planned sole centre,
-        and the measured CoM velocity against the pattern's), ``|dp|`` is clipped to ``dcm_max_shift``."""
-        from biped_envs.gait.phases import SINGLE_LEFT, SINGLE_RIGHT
-        task = self.task
-        n = obs.shape[0]
-        p = task.pattern
-        phase = np.argmax(obs[:, self.s_phase], axis=1)
-        feet_ref = obs[:, self.s_feet][:, :6].reshape(n, 2, 3)
-        stance = np.where((phase == SINGLE_LEFT)[:, None], feet_ref[:, 1],
-                          np.where((phase == SINGLE_RIGHT)[:, None], feet_ref[:, 0], feet_ref.mean(axis=1)))
-        err = obs[:, self.s_com][:, :2] - (obs[:, self.s_com_ref][:, :2] - stance[:, :2])
-        # the pattern's CoM velocity (world) in the heading frame of the observation
-        phi = feet_yaw[:, 0] - p["feet_yaw"][k, 0]
-        c, sn = np.cos(phi), np.sin(phi)
-        vw = p["com_vel"][k, :2]
-        v_ref = np.stack([c * vw[:, 0] - sn * vw[:, 1], sn * vw[:, 0] + c * vw[:, 1]], axis=1)
-        xi_err = err + (obs[:, self.s_com_vel][:, :2] - v_ref) / self._omega
-        dp = self.gains["dcm_gain"] * xi_err
+        and the measured CoM velocity against the pattern's: :meth:`dcm_error`), ``|dp|`` is clipped to
+        ``dcm_max_shift``."""
+        dp = self.gains["dcm_gain"] * self.dcm_error(obs, k, feet_yaw, vel_correction)
         norm = np.linalg.norm(dp, axis=1, keepdims=True)
         cap = self.gains["dcm_max_shift"]
         dp *= np.minimum(1.0, cap / np.maximum(norm, 1e-12))
@@ -358,6 +414,111 @@ class ZMPPreviewPolicy(BatchPolicy):
             out[:, ir] = -share[:, f] * mg * dy / self._leg_kp[ir]
         return out
 
+    # ------------------------------------------------------------------ step adjustment (per-row state)
+    def adjust_steps(self, obs: np.ndarray, k: np.ndarray, episode_start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The observation with its pattern blocks (``com_reference``, ``zmp_reference``, ``feet_reference``)
+        moved to this row's adjusted pattern, and the CoM velocity correction (n, 2; heading frame).
+
+        Per tick: the DCM error against the adjusted pattern (:meth:`dcm_error`), turned to the world frame,
+        re-plans the footsteps (:meth:`biped_envs.gait.step_adjustment.StepAdjuster.update`); the adjuster's
+        corrections at this tick (world) are turned into the observation's heading frame and added. The adjuster
+        (one per batch size) resets the rows where ``episode_start`` is set."""
+        n = obs.shape[0]
+        task = self.task
+        if self.adjuster is None or self.adjuster.n_rows != n:
+            limits, law = self._step_settings
+            self.adjuster = StepAdjuster(task.plan, self._gains, n, limits, law)
+            episode_start = np.ones(n, dtype=bool)
+        adj = self.adjuster
+        rows = np.flatnonzero(episode_start)
+        if rows.size:
+            adj.reset(rows)
+        feet_yaw = obs[:, self.s_feet][:, 6:8]
+        phi = feet_yaw[:, 0] - task.pattern["feet_yaw"][k, 0]           # world -> heading
+        com, vel, _ = adj.corrections()
+        before = self._shift_pattern(obs, phi, com, adj.feet_offset, None)
+        err = self.dcm_error(before, k, feet_yaw, _turn(vel, phi))
+        adj.update(k, _turn(err, -phi))
+        com, vel, zmp_ref, feet = adj.tick(k)
+        return self._shift_pattern(obs, phi, com, feet, zmp_ref), _turn(vel, phi)
+
+    def _shift_pattern(self, obs: np.ndarray, phi: np.ndarray, com: np.ndarray, feet: np.ndarray,
+                       zmp_ref: np.ndarray | None) -> np.ndarray:
+        """``obs`` with world-frame offsets of the CoM (n, 2), the soles (n, 2, 2) and the ZMP reference (n, 2)
+        added to its pattern blocks (turned by ``phi`` into the heading frame)."""
+        out = obs.copy()
+        out[:, self.s_com_ref.start:self.s_com_ref.start + 2] += _turn(com, phi)
+        f = self.s_feet.start
+        block = out[:, f:f + 6].reshape(-1, 2, 3)
+        block[..., :2] += _turn(feet, phi)
+        out[:, f:f + 6] = block.reshape(-1, 6)
+        if zmp_ref is not None:
+            out[:, self.s_zmp_ref] += _turn(zmp_ref, phi)
+        return out
+
+    # ------------------------------------------------------------------ swing foot against the body's tilt
+    def _swing_weights(self) -> np.ndarray:
+        """(n_ticks, 2) weight of the tilt compensation of each leg: 1 while its foot swings (the pattern lifts
+        it), falling linearly to 0 over the double support after its touch-down."""
+        p = self.task.pattern
+        up = p["feet_pos"][:, :, 2] > 0.0
+        w = up.astype(float)
+        ramp = max(int(round(self.task.plan.double_support / self.task.dt)), 1)
+        for f in range(2):
+            last = -10 ** 9
+            for k in range(w.shape[0]):
+                if up[k, f]:
+                    last = k
+                elif k - last <= ramp:
+                    w[k, f] = 1.0 - (k - last) / ramp
+        return w
+
+    def tilt_compensated(self, obs: np.ndarray, k: np.ndarray, q: np.ndarray, feet: np.ndarray,
+                         feet_yaw: np.ndarray) -> np.ndarray:
+        """Leg angles ``q`` (n, 12) with each swinging leg re-solved for the measured pelvis: at the origin of the
+        heading frame, tilted as the IMU's gravity says (roll ``phi = atan2(-g_y, -g_z)``, pitch
+        ``theta = asin(g_x)``, ``R = R_y(theta) R_x(phi)``), so the swing sole reaches its planned pose on the
+        floor whatever the body's tilt (an upright-pelvis IK puts the foot of a body rolled by ``phi`` at a
+        lateral distance ``w`` about ``w phi`` lower: an early touch-down). Blended by
+        ``swing_tilt_compensation`` times the leg's swing weight."""
+        from biped_envs.robots.leg_ik import leg_ik_batch
+        from biped_envs.tasks.walk import yaw_matrices
+
+        w = self._swing_weight[k] * self.gains["swing_tilt_compensation"]          # (n, 2)
+        rows = np.flatnonzero(w.max(axis=1) > 0.0)
+        if rows.size == 0:
+            return q
+        g = obs[rows][:, self.s_gravity]
+        roll = np.arctan2(-g[:, 1], -g[:, 2])
+        pitch = np.arcsin(np.clip(g[:, 0], -1.0, 1.0))
+        cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+        rot = np.zeros((rows.size, 3, 3))
+        rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = cp, sp * sr, sp * cr
+        rot[:, 1, 1], rot[:, 1, 2] = cr, -sr
+        rot[:, 2, 0], rot[:, 2, 1], rot[:, 2, 2] = -sp, cp * sr, cp * cr
+        out = q.copy()
+        origin = np.zeros((rows.size, 3))
+        for f, geom in enumerate(self.task.geoms):
+            sel = w[rows, f] > 0.0
+            if not sel.any():
+                continue
+            r = rows[sel]
+            legs = slice(6 * f, 6 * f + 6)
+            pose = (origin[sel], rot[sel])
+            foot = (feet[r, f], yaw_matrices(feet_yaw[r, f]))
+            try:
+                qs = leg_ik_batch(geom, pose, foot)
+            except ValueError:          # a row out of reach keeps its upright-pelvis angles; the others do not
+                qs = q[r, legs].copy()
+                for j in range(r.size):
+                    try:
+                        qs[j] = leg_ik_batch(geom, (pose[0][j:j + 1], pose[1][j:j + 1]),
+                                             (foot[0][j:j + 1], foot[1][j:j + 1]))[0]
+                    except ValueError:
+                        pass
+            out[r, legs] = q[r, legs] + w[r, f][:, None] * (qs - q[r, legs])
+        return out
+
     #: the task-space corrections of :meth:`act_corrected` (a residual policy's inputs, ``residual_space='task'``)
     CORRECTIONS = ("zmp_shift_x", "zmp_shift_y")
     #: metres per unit of each correction for a residual policy (its action in [-1, 1] times this): ZMP shifts up
@@ -377,14 +538,22 @@ class ZMPPreviewPolicy(BatchPolicy):
         com_shift = self._second_stage(obs, episode_start) if self.gains["second_stage"] else None
         if correction is not None:
             correction = check_correction(correction, obs.shape[0], self.CORRECTIONS)
+        tick = None
+        if self.gains["dcm_gain"] > 0.0 or self._step_settings is not None or self._swing_weight is not None:
+            tick = self._ticks(obs.shape[0], episode_start)
+        vel_correction = None
+        if self._step_settings is not None:
+            obs, vel_correction = self.adjust_steps(obs, tick, episode_start)
         pelvis, yaw, feet, feet_yaw, q = self.pattern_pose(obs, com_shift)
+        if self._swing_weight is not None:
+            q = self.tilt_compensated(obs, tick, q, feet, feet_yaw)
         k = self.gains["deflection_compensation"]
         if k > 0.0:
             qd, qdd = self._rates(q, episode_start)
             q = q + k * self.leg_torques(obs, pelvis, yaw, q, qd, qdd, feet, feet_yaw) / self._leg_kp
         dp = None
         if self.gains["dcm_gain"] > 0.0:
-            dp = self.dcm_shift(obs, self._ticks(obs.shape[0], episode_start), feet_yaw)
+            dp = self.dcm_shift(obs, tick, feet_yaw, vel_correction)
         if correction is not None:
             dp = correction if dp is None else dp + correction
         if dp is not None:

@@ -43,7 +43,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from biped_envs.config import ConfigError
 
-from ..controllers.registry import CONTROLLERS, controller_class, controller_names
+from ..controllers.registry import CONTROLLERS, controller_class, controller_names, resolved_kwargs
 from ..evaluate import evaluate
 from ..provenance import versions
 from . import config as rlconfig
@@ -328,7 +328,8 @@ def prepare(env_id: str, algo: str, config_path: str | None = None, overrides: d
     if (path / "config.yaml").exists():
         raise RunError(f"run directory {str(path)!r} already holds a run; use --resume {path} or another --run-dir")
     meta = {"env": env_id, "algo": algo, "seed": int(seed),
-            "residual": {"policy": residual, "policy_kwargs": dict(residual_kwargs or {})} if residual else None,
+            "residual": {"policy": residual, "policy_kwargs": resolved_kwargs(residual, env_id, residual_kwargs)}
+            if residual else None,
             "config": cfg}
     path.mkdir(parents=True, exist_ok=True)
     _write_atomic(path / "config.yaml", yaml.safe_dump(meta, sort_keys=False))

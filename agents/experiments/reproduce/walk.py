@@ -28,6 +28,7 @@ import numpy as np
 
 from biped_envs.robots import LEG_JOINT_KINDS, SIDES
 
+from ...controllers.zmp_preview import without_push_recovery
 from ...registry import make_policy
 from ..plots import save_figure
 from .results import write_results
@@ -252,7 +253,7 @@ def thesis_hoap3_walk(out: Path, progress: bool = True) -> Path:
     walks = {}
     for label, (ek, pk) in runs.items():
         say(f"  {label}")
-        walks[label] = multibody_walk(ek, pk)
+        walks[label] = multibody_walk(ek, {**without_push_recovery(ENV_ID), **pk})   # the thesis's controller
     cart_mb = {key: cart_table_study(z, float(key), dt=0.01) for key in ("0.75", "1.6")}
     figs = _figures(out, cart, walks)
     w0, w2 = walks["preview 0.75 s"], walks["preview 0.75 s + second stage"]

@@ -3,7 +3,24 @@ algo: ppo
 seed: 0
 residual:
   policy: zmp-preview
-  policy_kwargs: {}
+  policy_kwargs:   # the base's resolved settings (defaults included) at training time
+    com_iterations: 1
+    second_stage: false
+    second_stage_gain: 0.3
+    deflection_compensation: 0.0
+    velocity_feedforward: 0.0
+    dcm_gain: 0.0
+    dcm_max_shift: 0.0
+    step_adjustment: false
+    swing_tilt_compensation: 0.0
+    step_gain: 0.5
+    step_max_growth: 3.0
+    step_deadband: 0.005
+    step_freeze: 0.25
+    step_max_forward: 0.12
+    step_max_backward: 0.06
+    step_min_width: 0.078
+    step_max_width: 0.14
 config:
   total_timesteps: 800000
   num_envs: 8

@@ -9,6 +9,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ....controllers.zmp_preview import without_push_recovery
 from ....registry import make_policy
 from .emulator import EmulatorDesign, solve_emulator
 
@@ -138,7 +139,7 @@ def walk(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
     sim = env.unwrapped.core.sim
     model = task.model
     data = mujoco.MjData(model)
-    policy = make_policy("zmp-preview", env)
+    policy = make_policy("zmp-preview", env, **without_push_recovery(env_id))     # the paper's controller
     pelvis = model.body("pelvis").id
     emu = [model.joint(j).id for j in EMULATOR_JOINTS if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) >= 0]
     keys = ("t", "wrench_tick_forward", "qpos", "pelvis", "zmp", "zmp_ref", "q_emulator", "foot_force")
