@@ -23,7 +23,9 @@ So that the whole test takes about 3 minutes, it runs some commands with a small
   value of each grid key (or 1 random sample); ``--backend ray`` is skipped where Ray is not installed;
 * ``biped eval`` / ``compare``: ``--episodes`` 1 (``--num-envs`` at most that); ``compare`` loses ``--push-sweep``
   and ``--trials`` (a push sweep of an SB3 agent takes 20-40 s even with one trial; ``biped push-sweep`` commands
-  run, with ``--trials 1``); ``biped bench`` gets ``--steps 20`` (unless it sets ``--steps``) and N = 1, 4;
+  run, with ``--trials 1``, on a walking env with ``--tol 8``); ``biped fall-rate``: ``--episodes 1``,
+  ``--num-envs 1`` and its first impulse only; ``biped bench`` gets ``--steps 20`` (unless it sets ``--steps``) and
+  N = 1, 4;
 * a command or snippet that two pages share runs once (unless it reads what an earlier command of its page wrote:
   ``--resume``, ``sb3:``, ``runs/``);
 * ``biped reproduce`` of an experiment in :data:`DEFERRED` (each 13-77 s on a 2-core machine) is checked without
@@ -252,8 +254,17 @@ def reduce(argv: list[str], page: Page) -> tuple[list[str] | None, Path, str]:
             j = _option(argv, "--trials")
             if j is not None:
                 del argv[j:j + 2]
-        elif _option(argv, "--trials") is not None:
+        else:
             _set_option(argv, "--trials", "1")
+            env = _option(argv, "--env")
+            if env is not None and "Walk" in argv[env + 1]:
+                _set_option(argv, "--tol", "8")
+    elif command == "fall-rate":
+        _set_option(argv, "--episodes", "1")
+        _set_option(argv, "--num-envs", "1")
+        j = _option(argv, "--impulses")
+        if j is not None:
+            argv[j + 1] = argv[j + 1].split(",")[0]
     elif command == "bench":
         if _option(argv, "--steps") is None:
             argv += ["--steps", "20"]

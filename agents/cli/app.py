@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .args import (POLICY_HELP, WIDTH, add_command, camera_arg, check_env, fail, package_version, parse_pairs,
-                   positive_float_arg, video_size_arg, write_json)
+                   positive_float_arg, push_time_arg, video_size_arg, write_json)
 from .train import add_train_command
 
 DEFAULT_ENV = "biped_envs/AnklePrototype-v0"
@@ -198,6 +198,36 @@ def cmd_push_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fall_rate(args: argparse.Namespace) -> int:
+    from ..experiments.compare import parse_policy_specs
+    from ..experiments.fall_rate import fall_rate_curve, format_table, plot_fall_rate
+
+    check_env(args.env)
+    try:
+        impulses = [float(v) for v in args.impulses.split(",") if v.strip()]
+    except ValueError:
+        raise fail(ValueError(f"--impulses={args.impulses!r} must be comma-separated numbers (N s)")) from None
+    if args.resume and not args.json:
+        raise SystemExit("error: --resume needs --json FILE (the curve to continue)")
+    try:
+        result = fall_rate_curve(args.env, parse_policy_specs(args.policies), impulses, episodes=args.episodes,
+                                 seed=args.seed, num_envs=args.num_envs,
+                                 env_kwargs=parse_pairs(args.env_kwargs, "--env-kwargs"), json_path=args.json,
+                                 resume=args.resume, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"interrupted; the finished cells are in {args.json} (continue with --resume)" if args.json
+              else "interrupted")
+        return 130
+    except (TypeError, ValueError) as exc:
+        raise fail(exc) from None
+    print(format_table(result))
+    if args.json:
+        print(f"wrote {args.json}")
+    if args.plot:
+        print(f"wrote {plot_fall_rate(result, args.plot)}")
+    return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from biped_envs.config import ConfigError
 
@@ -310,22 +340,46 @@ def _add_compare(sub: Any) -> None:
 
 def _add_push_sweep(sub: Any) -> None:
     p = add_command(sub, "push-sweep", "find the largest recoverable push per direction, against the ankle-only "
-                    "bound (TEO, pendulums)", examples=[
+                    "bound (TEO, pendulums); walking envs at seeded gait phases", examples=[
                         "biped push-sweep --env biped_envs/TEOBalance-v0 --policy balance --trials 3 "
-                        "--json sweep.json"])
+                        "--json sweep.json",
+                        "biped push-sweep --env biped_envs/HOAP3Walk-v0 --policy zmp-preview --push-time 3,12"])
     _add_policy_options(p, "biped_envs/TEOBalance-v0", "balance")
     p.add_argument("--trials", type=int, default=3, help="seeded trials that must all recover (K)")
     p.add_argument("--directions", default=None,
                    help="comma-separated +x,-x,+y,-y or angles in deg (None: the env's, +-x for the double pendulum)")
     p.add_argument("--seed", type=int, default=0, help="seed of the first trial")
-    p.add_argument("--push-time", type=float, default=1.0, help="s after reset")
-    p.add_argument("--episode-seconds", type=float, default=4.0, help="trial length (s)")
+    p.add_argument("--push-time", type=push_time_arg, default=1.0, metavar="T|LOW,HIGH",
+                   help="s after reset, or a range from which each trial draws its time (seed + k)")
+    p.add_argument("--episode-seconds", type=float, default=None,
+                   help="trial length (s; None: 4 s, a walking env's whole plan)")
     p.add_argument("--tol", type=float, default=0.25, help="bisection stops at this bracket width (N s)")
     p.add_argument("--start", type=float, default=None,
                    help="first upper bracket (N s; None: 2 x the largest bound)")
     p.add_argument("--json", default=None, help="write the result JSON here")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_push_sweep)
+
+
+def _add_fall_rate(sub: Any) -> None:
+    p = add_command(sub, "fall-rate", "fall rate against push size: random pushes every 2-4 s at several impulses, "
+                    "per policy (table, JSON, plot; resumable)", examples=[
+                        'biped fall-rate --env biped_envs/HOAP3Walk-v0 --policies "zmp-preview,zmp-preview[step_'
+                        'adjustment=false]" --impulses 0.5,1,1.5,2 --episodes 20 --num-envs 20 --json fr.json '
+                        "--plot fr.png"])
+    p.add_argument("--env", default="biped_envs/HOAP3Walk-v0", help="environment id (see biped list)")
+    p.add_argument("--policies", required=True, help="comma-separated policies, as biped compare takes them")
+    p.add_argument("--impulses", default="0.5,1,1.5,2", help="comma-separated impulses (N s), increasing")
+    p.add_argument("--episodes", type=int, default=20, help="episodes per cell (episode i from seed + i)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    p.add_argument("--num-envs", type=int, default=1, help="native vector env rows (results do not depend on it)")
+    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
+                   help="env kwargs (pushes and push_impulse are the command's)")
+    p.add_argument("--json", default=None, help="write the curve here (rewritten after every cell)")
+    p.add_argument("--resume", action="store_true", help="keep the finished cells of --json and run the rest")
+    p.add_argument("--plot", default=None, help="write the fall-rate plot here (PNG)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_fall_rate)
 
 
 def _add_sweep(sub: Any) -> None:
@@ -395,8 +449,8 @@ def _add_bench(sub: Any) -> None:
 
 
 #: the subcommands, in the order ``biped --help`` lists them
-COMMANDS = (_add_list, _add_eval, _add_compare, _add_push_sweep, _add_sweep, add_train_command, _add_reproduce,
-            _add_snapshot, _add_bench)
+COMMANDS = (_add_list, _add_eval, _add_compare, _add_push_sweep, _add_fall_rate, _add_sweep, add_train_command,
+            _add_reproduce, _add_snapshot, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import textwrap
 from pathlib import Path
 from typing import Any, Sequence
@@ -94,6 +95,19 @@ def video_size_arg(value: str) -> tuple[int, int]:
         return parse_size(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{value!r} is not WIDTHxHEIGHT in positive integers, e.g. 640x480") from None
+
+
+def push_time_arg(value: str) -> float | tuple[float, float]:
+    """``T`` (s) or ``LOW,HIGH`` (a range, 0 <= LOW <= HIGH), an argparse error otherwise."""
+    parts = value.split(",")
+    try:
+        numbers = [float(p) for p in parts]
+    except ValueError:
+        numbers = []
+    valid = all(math.isfinite(v) and v >= 0 for v in numbers) and numbers == sorted(numbers)
+    if len(numbers) not in (1, 2) or not valid:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a time >= 0 or a range LOW,HIGH with 0 <= LOW <= HIGH")
+    return numbers[0] if len(numbers) == 1 else (numbers[0], numbers[1])
 
 
 def positive_float_arg(value: str) -> float:

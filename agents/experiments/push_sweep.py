@@ -87,6 +87,39 @@ def ankle_only_bounds(task: Any, directions: Sequence[str | float] = tuple(DIREC
     return out
 
 
+def leg_length(model: Any, qpos: np.ndarray) -> float | None:
+    """Hip-to-sole height (m) in the pose ``qpos``: the right hip pitch axis above the right sole site (None for
+    a model without legs, the pendulums)."""
+    import mujoco
+
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "right_hip_pitch") < 0:
+        return None
+    sites = [model.site(i).name for i in range(model.nsite)]
+    sole = next((n for n in sites if n.startswith("right") and "sole" in n), None)
+    if sole is None:
+        return None
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    return float(data.joint("right_hip_pitch").xanchor[2] - data.site(sole).xpos[2])
+
+
+def capture_point_jump(task: Any) -> tuple[float, float, float | None]:
+    """``(mass, omega, leg)``: the capture point jumps ``J / (mass omega)`` under an impulse J (LIPM, Pratt et al.
+    2006); ``leg`` is :func:`leg_length` in the task's stance (None without legs). Standing tasks: their nominal
+    stance; walking tasks: the pattern's CoM height and the start stance."""
+    model = task.model
+    if hasattr(task, "plan"):                                    # walking: the cart-table height of the pattern
+        mass = float(model.body_subtreemass[1])
+        z_c = float(task.settings.com_height)
+        qpos = task.start_qpos
+    else:
+        stance = nominal_stance(model, task.standing_qpos, task.spec.feet)
+        mass, z_c, qpos = stance.mass, stance.com_height, task.standing_qpos
+    return mass, math.sqrt(gravity(model) / z_c), leg_length(model, qpos)
+
+
 def sweepable_envs() -> list[str]:
     """The registered ids whose envs take the ``push_schedule`` kwarg (the ones a push sweep can drive)."""
     import biped_envs
@@ -101,16 +134,19 @@ def sweepable_envs() -> list[str]:
     return out
 
 
-def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int], push_time: float) -> np.ndarray:
-    """One episode per row of ``venv`` with one push ``impulses[row]`` (N s, (R, 2)) at ``push_time``.
+def run_trials(venv: Any, policy: Any, impulses: np.ndarray, seeds: Sequence[int],
+               push_time: float | np.ndarray) -> np.ndarray:
+    """One episode per row of ``venv`` with one push ``impulses[row]`` (N s, (R, 2)) at ``push_time`` (s; one
+    time, or one per row).
 
     Returns (R,) bool: the row reached its time limit without a fall. ``venv.num_envs`` must equal R.
     """
     core = venv.unwrapped.core
     n = venv.num_envs
     impulses = np.asarray(impulses, dtype=np.float64).reshape(n, 2)
+    times = np.broadcast_to(np.asarray(push_time, dtype=np.float64), (n,))
     for row in range(n):
-        core.set_push_schedule(row, [[push_time, impulses[row, 0], impulses[row, 1]]])
+        core.set_push_schedule(row, [[float(times[row]), impulses[row, 0], impulses[row, 1]]])
     obs, _ = venv.reset(seed=[int(s) for s in seeds])
     state, starts = None, np.ones(n, dtype=bool)
     live = np.ones(n, dtype=bool)
@@ -134,15 +170,36 @@ def default_directions(env_id: str, env_kwargs: dict | None = None) -> tuple[str
         env.close()
 
 
+def check_push_time(push_time: Any) -> tuple[float, float]:
+    """``push_time``: one time (s) or a ``(low, high)`` range, 0 <= low <= high -> ``(low, high)``."""
+    pair = tuple(push_time) if isinstance(push_time, (list, tuple)) else (push_time, push_time)
+    if len(pair) != 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                                 for v in pair) or not 0.0 <= pair[0] <= pair[1]:
+        raise ValueError(f"push_time={push_time!r} must be a time (s) >= 0 or a range low,high with 0 <= low <= high")
+    return float(pair[0]), float(pair[1])
+
+
+def trial_push_times(push_time: tuple[float, float], seed: int, trials: int) -> np.ndarray:
+    """Trial ``k``'s push time: uniform in the range from ``numpy.random.default_rng(seed + k)`` (the same for every
+    direction and bisection step, so the bisection compares like with like); the time itself for a point range."""
+    low, high = push_time
+    return np.array([low if high == low else float(np.random.default_rng(seed + k).uniform(low, high))
+                     for k in range(trials)])
+
+
 def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 3, seed: int = 0,
-               directions: Sequence[str | float] | None = None, push_time: float = 1.0,
-               episode_seconds: float = 4.0, start: float | None = None, tol: float = 0.25,
+               directions: Sequence[str | float] | None = None, push_time: float | Sequence[float] = 1.0,
+               episode_seconds: float | None = None, start: float | None = None, tol: float = 0.25,
                max_doublings: int = 4, env_kwargs: dict | None = None, progress: bool = True) -> dict[str, Any]:
     """Bisection on the recoverable impulse per direction (module docstring); JSON-able result.
 
-    ``directions``: None for :func:`default_directions`.
-    ``start``: the first upper bracket (N s); default 2 x the largest ankle-only bound. Interrupting
-    (Ctrl-C) returns the brackets found so far with ``"interrupted": True``.
+    ``directions``: None for :func:`default_directions`. ``push_time``: s, or a ``(low, high)`` range from
+    which each trial draws its time (:func:`trial_push_times`: pushes at seeded random phases of a gait).
+    ``episode_seconds``: trial length (None: 4 s, or a walking env's own episode, its whole plan).
+    ``start``: the first upper bracket (N s); default 2 x the largest ankle-only bound (walking: 4 x the impulse
+    that moves the capture point by 10 % of the leg). Interrupting (Ctrl-C) returns the brackets found so far
+    with ``"interrupted": True``. Each direction reports ``delta_xi_mm`` (the capture point's jump
+    ``J / (m omega)`` at the recovered impulse) and ``leg_fraction`` (that over :func:`leg_length`).
     """
     from tqdm import tqdm
 
@@ -150,13 +207,16 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
         raise ValueError(f"trials={trials!r} must be an integer >= 1")
     if not (isinstance(tol, (int, float)) and tol > 0):
         raise ValueError(f"tol={tol!r} must be > 0")
-    if not (isinstance(push_time, (int, float)) and 0 <= push_time < episode_seconds):
-        raise ValueError(f"push_time={push_time!r} must lie in [0, episode_seconds={episode_seconds})")
+    times = check_push_time(push_time)
+    if episode_seconds is not None and not (isinstance(episode_seconds, (int, float)) and episode_seconds > 0):
+        raise ValueError(f"episode_seconds={episode_seconds!r} must be > 0 s")
     env_kwargs = dict(env_kwargs or {})
     for key in ("pushes", "push_schedule", "episode_seconds"):
         if key in env_kwargs:
             raise ValueError(f"env kwarg {key!r} is set by the push sweep; leave it out")
-    kw = {**env_kwargs, "push_schedule": [], "episode_seconds": float(episode_seconds)}
+    kw = {**env_kwargs, "push_schedule": []}
+    if episode_seconds is not None:
+        kw["episode_seconds"] = float(episode_seconds)
     if directions is None:
         try:
             directions = default_directions(env_id, kw)
@@ -178,10 +238,23 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
         raise ValueError(f"push-sweep needs an env with deterministic pushes (env kwarg push_schedule); "
                          f"{env_id} has none. Supported envs: {', '.join(sweepable_envs())}") from None
     task = venv.unwrapped.task
-    bounds = ankle_only_bounds(task, directions)
+    walking = hasattr(task, "plan")
+    if episode_seconds is None and not walking:
+        venv.close()
+        kw["episode_seconds"] = episode_seconds = 4.0
+        venv = gym.make_vec(env_id, num_envs=nd * trials, **kw)
+        task = venv.unwrapped.task
+    length = task.max_steps * task.dt
+    if not times[1] < length:
+        venv.close()
+        raise ValueError(f"push_time={push_time!r} must lie in [0, {length:g}) s, the trial length")
+    bounds = None if walking else ankle_only_bounds(task, directions)
+    mass, omega, leg = capture_point_jump(task)
     policy = policy_factory(venv)
     if start is None:
-        start = 2.0 * max(b["j_max"] for b in bounds.values())
+        start = (2.0 * max(b["j_max"] for b in bounds.values()) if bounds is not None
+                 else 4.0 * 0.1 * (leg or task.settings.com_height) * mass * omega)
+    push_times = np.tile(trial_push_times(times, seed, trials), nd)
     low = np.zeros(nd)
     high = np.full(nd, float(start))
     bracketed = np.zeros(nd, dtype=bool)     # high is known to be unrecoverable
@@ -199,7 +272,7 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
             test = np.where(bracketed, 0.5 * (low + high), high)
             test = np.where(active, test, 0.0)
             impulses = np.repeat(test[:, None] * units, trials, axis=0)
-            ok = run_trials(venv, policy, impulses, seeds, push_time).reshape(nd, trials).all(axis=1)
+            ok = run_trials(venv, policy, impulses, seeds, push_times).reshape(nd, trials).all(axis=1)
             history.append({"impulse": test.tolist(), "recovered": ok.tolist(), "active": active.tolist()})
             for i in np.flatnonzero(active):
                 if not bracketed[i]:
@@ -221,14 +294,21 @@ def push_sweep(env_id: str, policy_factory: Callable[[Any], Any], trials: int = 
         venv.close()
     rows = []
     for i, d in enumerate(dirs):
-        b = bounds[d]
-        rows.append({"direction": d, "max_recoverable_impulse": float(low[i]),
-                     "first_unrecoverable": float(high[i]) if bracketed[i] else None,
-                     "bracketed": bool(bracketed[i]), "ankle_only_bound": b["j_max"], "d": b["d"],
-                     "omega": b["omega"], "ratio": float(low[i] / b["j_max"]) if b["j_max"] > 0 else math.inf})
-    result = {"env": env_id, "env_kwargs": env_kwargs, "trials": trials, "seed": seed, "push_time": push_time,
-              "episode_seconds": episode_seconds, "push_duration": task.settings.push.duration, "tol": tol,
-              "start": start, "directions": rows, "history": history, "versions": versions()}
+        jump = float(low[i]) / (mass * omega)
+        row = {"direction": d, "max_recoverable_impulse": float(low[i]), "impulse_ns": float(low[i]),
+               "first_unrecoverable": float(high[i]) if bracketed[i] else None, "bracketed": bool(bracketed[i]),
+               "delta_xi_mm": 1000.0 * jump, "leg_fraction": None if leg is None else jump / leg,
+               "omega": omega, "ankle_only_bound": None, "d": None, "ratio": None}
+        if bounds is not None:
+            b = bounds[d]
+            row.update({"ankle_only_bound": b["j_max"], "d": b["d"],
+                        "ratio": float(low[i] / b["j_max"]) if b["j_max"] > 0 else math.inf})
+        rows.append(row)
+    result = {"env": env_id, "env_kwargs": env_kwargs, "trials": trials, "seed": seed,
+              "push_time": times[0] if times[0] == times[1] else list(times),
+              "trial_push_times": push_times[:trials].tolist(), "episode_seconds": length,
+              "push_duration": task.settings.push.duration, "tol": tol, "start": start, "mass": mass,
+              "leg_length": leg, "directions": rows, "history": history, "versions": versions()}
     if interrupted:
         result["interrupted"] = True
     return result
@@ -238,9 +318,14 @@ def format_table(result: dict[str, Any]) -> str:
     lines = [f"push sweep  env {result['env']}  policy {result.get('policy', '?')}  trials {result['trials']}  "
              f"seed {result['seed']}  push at {result['push_time']} s for {result['push_duration']} s  "
              f"tol {result['tol']} N s" + ("  (INTERRUPTED: partial)" if result.get("interrupted") else ""),
-             f"{'direction':<10}{'max recoverable (N s)':>23}{'ankle-only bound (N s)':>24}{'ratio':>8}{'d (m)':>8}"]
+             f"{'direction':<10}{'max recoverable (N s)':>23}{'dxi (mm)':>10}{'of leg':>8}"
+             f"{'ankle-only bound (N s)':>24}{'ratio':>8}{'d (m)':>8}"]
+
+    def num(v: float | None, fmt: str, width: int) -> str:
+        return f"{'-':>{width}}" if v is None else f"{v:>{width}{fmt}}"
     for r in result["directions"]:
         mark = "" if r["bracketed"] else " (>=)"
         lines.append(f"{r['direction']:<10}{r['max_recoverable_impulse']:>18.2f}{mark:>5}"
-                     f"{r['ankle_only_bound']:>24.2f}{r['ratio']:>8.2f}{r['d']:>8.3f}")
+                     f"{r['delta_xi_mm']:>10.1f}{num(r['leg_fraction'], '.2f', 8)}"
+                     f"{num(r['ankle_only_bound'], '.2f', 24)}{num(r['ratio'], '.2f', 8)}{num(r['d'], '.3f', 8)}")
     return "\n".join(lines)
