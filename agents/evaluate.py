@@ -93,6 +93,8 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
         raise
     n = venv.num_envs
     dt = venv.unwrapped.task.dt
+    stride_seconds = getattr(venv.unwrapped.task, "stride_seconds", None)
+    stride = None if stride_seconds is None else int(round(stride_seconds / dt))
     per_episode: list[dict[str, Any]] = []
     traces: list[Trace] = []
     bar = tqdm(total=episodes, desc=f"eval {env_id}", unit="ep", disable=not progress, file=sys.stderr)
@@ -108,7 +110,7 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
             state, starts = None, np.ones(n, dtype=bool)
             live = np.zeros(n, dtype=bool)
             live[:count] = True
-            acc = [_EpisodeAccumulator(seeds[i]) for i in range(n)]
+            acc = [_EpisodeAccumulator(seeds[i], stride) for i in range(n)]
             wave_traces = [Trace() for _ in range(min(count, max(0, trace_episodes - start)))]
             steps = 0
             while live.any():
@@ -153,8 +155,25 @@ def evaluate(env_id: str, policy_factory, episodes: int, seed: int = 0, num_envs
     return {"result": result, "traces": traces}
 
 
+def velocity_tracking_errors(command: np.ndarray, velocity: np.ndarray, yaw_rate: np.ndarray,
+                             stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per-stride errors of an episode on velocity commands: ``(|mean v_xy - c_xy| (W,), |mean w_z - c_wz| (W,))``
+    over the windows of ``stride`` samples (one stride: two steps) that lie inside one command's hold, leaving out
+    the first stride after each command change (the walk's start and the re-planned steps). ``command`` (n, 3),
+    ``velocity`` (n, 2; the CoM's, heading frame), ``yaw_rate`` (n,)."""
+    n = command.shape[0]
+    lin, ang = [], []
+    change = np.flatnonzero(np.any(np.diff(command, axis=0) != 0.0, axis=1)) + 1
+    for a, b in zip(np.concatenate([[0], change]), np.concatenate([change, [n]])):
+        for w in range(a + stride, b - stride + 1, stride):
+            c = command[w]
+            lin.append(float(np.linalg.norm(velocity[w:w + stride].mean(axis=0) - c[:2])))
+            ang.append(abs(float(yaw_rate[w:w + stride].mean()) - float(c[2])))
+    return np.array(lin), np.array(ang)
+
+
 class _EpisodeAccumulator:
-    def __init__(self, seed: int):
+    def __init__(self, seed: int, stride: int | None = None):
         self.seed = seed
         self.ret = 0.0
         self.length = 0
@@ -166,6 +185,10 @@ class _EpisodeAccumulator:
         self.physics_error = False
         self.has_tracking = False
         self.walk: dict[str, float] | None = None
+        self.stride = stride
+        self.commands: list[np.ndarray] = []
+        self.velocity: list[np.ndarray] = []
+        self.yaw_rate: list[float] = []
 
     def add(self, reward: float, info: dict, i: int) -> None:
         self.ret += float(reward)
@@ -177,6 +200,10 @@ class _EpisodeAccumulator:
         if "distance_m" in info:
             self.walk = {"distance_m": float(info["distance_m"][i]),
                          "steps_completed": int(info["steps_completed"][i])}
+        if "command" in info:
+            self.commands.append(np.asarray(info["command"][i], dtype=float).copy())
+            self.velocity.append(np.asarray(info["com_velocity"][i], dtype=float).copy())
+            self.yaw_rate.append(float(info["yaw_rate"][i]))
         if "tracking_error" in info:
             e = np.degrees(np.asarray(info["tracking_error"][i], dtype=float))
             self.has_tracking = True
@@ -198,6 +225,12 @@ class _EpisodeAccumulator:
         if self.has_tracking:
             out["tracking_rms_deg"] = math.sqrt(self.sq / max(1, self.count))
             out["tracking_max_deg"] = self.max_err
+        if self.commands and self.stride:
+            lin, ang = velocity_tracking_errors(np.array(self.commands), np.array(self.velocity),
+                                                np.array(self.yaw_rate), self.stride)
+            out["velocity_windows"] = int(lin.size)
+            out["velocity_error_sq"] = float(np.sum(lin ** 2))
+            out["yaw_rate_error_sq"] = float(np.sum(ang ** 2))
         return out
 
 
@@ -223,6 +256,13 @@ def summarize(per_episode: list[dict[str, Any]]) -> dict[str, Any]:
         metrics["steps_completed"] = float(np.mean([e["steps_completed"] for e in per_episode]))
         metrics["steps_completed_min"] = int(min(e["steps_completed"] for e in per_episode))
         metrics["fell"] = bool(falls > 0)
+    if "velocity_windows" in per_episode[0]:
+        windows = sum(e["velocity_windows"] for e in per_episode)
+        metrics["velocity_windows"] = windows
+        metrics["velocity_error_rms_mps"] = (math.sqrt(sum(e["velocity_error_sq"] for e in per_episode) / windows)
+                                             if windows else math.nan)
+        metrics["yaw_rate_error_rms_radps"] = (math.sqrt(sum(e["yaw_rate_error_sq"] for e in per_episode) / windows)
+                                               if windows else math.nan)
     if "tracking_rms_deg" in per_episode[0]:
         metrics["tracking_rms_deg"] = float(np.mean([e["tracking_rms_deg"] for e in per_episode]))
         metrics["tracking_max_deg"] = float(max(e["tracking_max_deg"] for e in per_episode))

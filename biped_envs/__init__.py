@@ -39,6 +39,12 @@ ENV_IDS: dict[str, tuple[str, str]] = {
     "biped_envs/TEOWalk-v0": (
         "biped_envs.platforms:make_teo_walk_task",
         "TEO walks a footstep plan (default: 10 steps of 0.15 m) along a ZMP-preview pattern"),
+    "biped_envs/HOAP3Joystick-v0": (
+        "biped_envs.platforms:make_hoap3_joystick_task",
+        "HOAP-3 walks on velocity commands (v_x, v_y, yaw rate) resampled every 2-6 s, footsteps planned online"),
+    "biped_envs/TEOJoystick-v0": (
+        "biped_envs.platforms:make_teo_joystick_task",
+        "TEO walks on velocity commands (v_x, v_y, yaw rate) resampled every 2-6 s, footsteps planned online"),
 }
 
 

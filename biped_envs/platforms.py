@@ -50,3 +50,15 @@ def make_hoap3_walk_task(**kwargs: Any) -> Task:
 def make_teo_walk_task(**kwargs: Any) -> Task:
     from .tasks.walk import WalkTask, teo_robot
     return WalkTask(teo_robot(), **kwargs)
+
+
+def make_hoap3_joystick_task(**kwargs: Any) -> Task:
+    from .tasks.joystick import JoystickTask, joystick_robot
+    from .tasks.walk import hoap3_robot
+    return JoystickTask(joystick_robot(hoap3_robot(), "biped_envs/HOAP3Joystick-v0"), **kwargs)
+
+
+def make_teo_joystick_task(**kwargs: Any) -> Task:
+    from .tasks.joystick import JoystickTask, joystick_robot
+    from .tasks.walk import teo_robot
+    return JoystickTask(joystick_robot(teo_robot(), "biped_envs/TEOJoystick-v0"), **kwargs)

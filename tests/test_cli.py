@@ -132,7 +132,7 @@ def test_every_subcommand_is_listed_with_its_summary_in_the_top_level_help(capsy
 
     out = _top_help(capsys)
     names = _subcommands()
-    assert len(names) == 9
+    assert len(names) == 10
     for name in names:
         assert re.search(rf"^    {re.escape(name)} +\S", out, re.M), f"{name} has no summary line in biped --help"
 

@@ -42,7 +42,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
                                "biped_envs.assets", "biped_envs.physics", "biped_envs.kernels", "biped_envs.sim",
                                "biped_envs.references", "biped_envs.rewards", "biped_envs.linearize",
                                "biped_envs.torso_wrench", "biped_envs.randomization", "biped_envs.pushes",
-                               "biped_envs.stepping")),
+                               "biped_envs.stepping", "biped_envs.commands")),
     ("biped_envs gait", ("biped_envs.gait",)),
     ("biped_envs robots", ("biped_envs.robots",)),
     ("biped_envs tasks", ("biped_envs.tasks",)),

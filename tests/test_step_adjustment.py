@@ -147,7 +147,7 @@ def _actions(env_id: str, kwargs: dict, seeds: list[int], ticks: int, **env_kwar
 
 
 #: a 2-step walk (swings at 1.4-2.2 s and 2.6-3.4 s) pushed back in its first swing and sideways in its second
-PUSHED = {"steps": 2, "push_schedule": [[1.6, -1.2, 0.0], [2.8, 0.0, 1.0]]}
+PUSHED = {"steps": 2, "push_schedule": [[1.6, -1.8, 0.0], [2.8, 0.0, 1.6]]}
 
 
 def test_no_offsets_means_the_walk_without_step_adjustment_bit_for_bit():

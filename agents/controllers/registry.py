@@ -15,6 +15,7 @@ from ..policy import Policy
 PENDULUM_ENVS = ("biped_envs/AnklePrototype-v0", "biped_envs/DoublePendulum-v0")
 TEO_ENVS = ("biped_envs/TEOBalance-v0", "biped_envs/TEOSquat-v0")
 WALK_ENVS = ("biped_envs/HOAP3Walk-v0", "biped_envs/TEOWalk-v0")
+JOYSTICK_ENVS = ("biped_envs/HOAP3Joystick-v0", "biped_envs/TEOJoystick-v0")
 
 #: controller name -> ("module:Class", env ids it supports; () = every env)
 CONTROLLERS: dict[str, tuple[str, tuple[str, ...]]] = {
@@ -24,7 +25,7 @@ CONTROLLERS: dict[str, tuple[str, tuple[str, ...]]] = {
     "zero": ("agents.policy:ZeroPolicy", ()),
     "balance": ("agents.controllers.balance:BalancePolicy", TEO_ENVS),
     "squat": ("agents.controllers.squat:SquatPolicy", ("biped_envs/TEOSquat-v0",)),
-    "zmp-preview": ("agents.controllers.zmp_preview:ZMPPreviewPolicy", WALK_ENVS),
+    "zmp-preview": ("agents.controllers.zmp_preview:ZMPPreviewPolicy", WALK_ENVS + JOYSTICK_ENVS),
     "capture-step": ("agents.controllers.capture_step:CaptureStepPolicy", ("biped_envs/TEOBalance-v0",)),
 }
 

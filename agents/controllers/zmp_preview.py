@@ -157,10 +157,17 @@ class ZMPPreviewPolicy(BatchPolicy):
         self._init_feedforward(model)
         self._fifo: np.ndarray | None = None
         self.max_drop = 0.02
+        #: the pattern comes from the observation only (the joystick envs: an online pattern per row)
+        self.online = "com_reference_vel" in task.obs_layout
+        if self.online and self.gains["step_adjustment"]:
+            raise ValueError(f"policy 'zmp-preview': step_adjustment=true needs a fixed footstep plan; "
+                             f"{task.robot.env_id} plans its footsteps online (pass step_adjustment=false)")
         self._step_settings = step_adjustment_settings(self.gains) if self.gains["step_adjustment"] else None
         self.adjuster: StepAdjuster | None = None
         self.s_gravity, self.s_phase_time = lay["gravity"], lay["time_in_phase"]
-        self._swing_weight = self._swing_weights() if self.gains["swing_tilt_compensation"] > 0.0 else None
+        tilt = self.gains["swing_tilt_compensation"] > 0.0
+        self._swing_weight = self._swing_weights() if tilt and not self.online else None
+        self._tilt = tilt
 
     # ------------------------------------------------------------------ second stage (per-row state)
     def _second_stage(self, obs: np.ndarray, episode_start: np.ndarray) -> np.ndarray:
@@ -376,7 +383,10 @@ class ZMPPreviewPolicy(BatchPolicy):
                           np.where((phase == SINGLE_RIGHT)[:, None], feet_ref[:, 0], feet_ref.mean(axis=1)))
         err = obs[:, self.s_com][:, :2] - (obs[:, self.s_com_ref][:, :2] - stance[:, :2])
         # the pattern's CoM velocity (world) in the heading frame of the observation
-        v_ref = _turn(p["com_vel"][k, :2], feet_yaw[:, 0] - p["feet_yaw"][k, 0])
+        if self.online:
+            v_ref = obs[:, self.task.obs_layout["com_reference_vel"]][:, :2]
+        else:
+            v_ref = _turn(p["com_vel"][k, :2], feet_yaw[:, 0] - p["feet_yaw"][k, 0])
         if vel_correction is not None:
             v_ref = v_ref + vel_correction
         return err + (obs[:, self.s_com_vel][:, :2] - v_ref) / self._omega
@@ -484,7 +494,11 @@ class ZMPPreviewPolicy(BatchPolicy):
         from biped_envs.robots.leg_ik import leg_ik_batch
         from biped_envs.tasks.walk import yaw_matrices
 
-        w = self._swing_weight[k] * self.gains["swing_tilt_compensation"]          # (n, 2)
+        if self._swing_weight is not None:
+            w = self._swing_weight[k] * self.gains["swing_tilt_compensation"]      # (n, 2)
+        else:       # an online pattern: the legs whose foot the pattern lifts (no ramp after the touch-down)
+            z = obs[:, self.s_feet][:, [2, 5]]
+            w = (z > 0.0) * self.gains["swing_tilt_compensation"]
         rows = np.flatnonzero(w.max(axis=1) > 0.0)
         if rows.size == 0:
             return q
@@ -539,13 +553,13 @@ class ZMPPreviewPolicy(BatchPolicy):
         if correction is not None:
             correction = check_correction(correction, obs.shape[0], self.CORRECTIONS)
         tick = None
-        if self.gains["dcm_gain"] > 0.0 or self._step_settings is not None or self._swing_weight is not None:
+        if self.gains["dcm_gain"] > 0.0 or self._step_settings is not None or self._tilt:
             tick = self._ticks(obs.shape[0], episode_start)
         vel_correction = None
         if self._step_settings is not None:
             obs, vel_correction = self.adjust_steps(obs, tick, episode_start)
         pelvis, yaw, feet, feet_yaw, q = self.pattern_pose(obs, com_shift)
-        if self._swing_weight is not None:
+        if self._tilt:
             q = self.tilt_compensated(obs, tick, q, feet, feet_yaw)
         k = self.gains["deflection_compensation"]
         if k > 0.0:

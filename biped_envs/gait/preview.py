@@ -201,6 +201,12 @@ class PreviewController:
         # do not depend on how many there are (a 1-row product takes another BLAS path)
         rows = int(np.prod(self.batch_shape, dtype=np.int64))
         self._zall = np.zeros((rows + 1, n + 6))
+        self._views()
+
+    def _views(self) -> None:
+        """The named views of the one state buffer ``_zall`` (rebuilt after unpickling: pickle copies views)."""
+        n = self.n_preview
+        rows = self._zall.shape[0] - 1
         self._new = np.empty((rows + 1, 5))
         self._z = self._zall[:rows].reshape(self.batch_shape + (n + 6,))
         #: writable view of the window part of the buffer: fill it and call ``step(None)``
@@ -209,6 +215,14 @@ class PreviewController:
         self.error_sum = self._z[..., 3]
         self.zmp = self._z[..., 4]
         self._out = (self._z[..., 0], self._z[..., 1], self._z[..., 2], self._z[..., 4])
+
+    def __getstate__(self) -> dict:
+        keep = ("gains", "batch_shape", "n_preview", "_mt", "_zall")
+        return {k: self.__dict__[k] for k in keep}
+
+    def __setstate__(self, saved: dict) -> None:
+        self.__dict__.update(saved)
+        self._views()
 
     def reset(self, index: object = (), position: ArrayLike = 0.0) -> None:
         """Reset the entries ``state[index]`` to rest at ``position`` (integral cleared).

@@ -26,21 +26,26 @@ __all__ = ["zmp_anchors", "zmp_reference", "sample_zmp_reference"]
 FloatArray = NDArray[np.float64]
 
 
-def zmp_anchors(plan: FootstepPlan) -> tuple[FloatArray, FloatArray]:
+def zmp_anchors(plan: FootstepPlan, start: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
     """``(points (M, 2), blend_start (M - 1,))``: the rest points of the ZMP and the start times
-    of the transitions between consecutive points (each lasts ``plan.double_support``)."""
+    of the transitions between consecutive points (each lasts ``plan.double_support``).
+
+    ``start`` replaces the first rest point (the midpoint of the stance pair): a plan that continues a walk
+    starts where the ZMP already is (:mod:`biped_envs.gait.online`)."""
     f = plan.positions
+    first = 0.5 * (f[0] + f[1]) if start is None else np.asarray(start, dtype=np.float64)
     if plan.n_steps == 0:
-        return 0.5 * (f[0] + f[1])[None, :], np.zeros(0)
-    pts = np.vstack([0.5 * (f[0] + f[1]), f[1:-1], 0.5 * (f[-2] + f[-1])])
+        return first[None, :], np.zeros(0)
+    pts = np.vstack([first, f[1:-1], 0.5 * (f[-2] + f[-1])])
     starts = np.concatenate([plan.lift_off[2:] - plan.double_support, [plan.walk_end]])
     return pts, starts
 
 
-def zmp_reference(plan: FootstepPlan, t: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """ZMP reference and its rate at times ``t`` (any shape): ``(p (..., 2), p_dot (..., 2))``."""
+def zmp_reference(plan: FootstepPlan, t: ArrayLike, start: ArrayLike | None = None) -> tuple[FloatArray, FloatArray]:
+    """ZMP reference and its rate at times ``t`` (any shape): ``(p (..., 2), p_dot (..., 2))``; ``start`` as
+    :func:`zmp_anchors`."""
     tt = np.asarray(t, dtype=np.float64)
-    pts, starts = zmp_anchors(plan)
+    pts, starts = zmp_anchors(plan, start)
     if starts.size == 0:
         return np.broadcast_to(pts[0], tt.shape + (2,)).copy(), np.zeros(tt.shape + (2,))
     m = np.searchsorted(starts, tt, side="right") - 1          # last transition begun

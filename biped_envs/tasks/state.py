@@ -21,6 +21,8 @@ field              shape        meaning
 ``feet``           StepCounter  the feet's contact history and each row's count of steps taken (biped
                                 standing tasks: ``info["steps_taken"]``; :class:`biped_envs.stepping.StepCounter`),
                                 else ``None``
+``gait``           JoystickRows the velocity command and the online walking pattern of each row (joystick
+                                envs: :class:`biped_envs.tasks.joystick.JoystickRows`), else ``None``
 =================  ===========  ==========================================================================
 
 Who writes what:
@@ -34,11 +36,14 @@ Who writes what:
   one (and, after a reset, from ``Task.potential`` of the initial state).
 * ``feet``: reset per row by the task's ``reset_row``; advanced once per control step by the task's ``outputs``
   with the step's foot forces (the observation's ``foot_force`` block), the same on every path.
+* ``gait``: reset per row by the joystick task's ``reset_row`` (a command drawn from ``rng[row]``); advanced
+  once per control step by its ``outputs`` (commands due at the new time, then one pattern tick).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -59,6 +64,7 @@ class EpisodeState:
     reference: Schedule | None = None
     potential: np.ndarray | None = None
     feet: StepCounter | None = None
+    gait: Any = None
 
     def __post_init__(self) -> None:
         if self.potential is None:

@@ -311,7 +311,7 @@ def fsr_zmp_batch(forces: np.ndarray, points: np.ndarray, min_force: float) -> t
     return zmp, ok
 
 
-def walk_settings(default_config: str, kwargs: dict[str, Any]) -> WalkSettings:
+def walk_settings(default_config: str, kwargs: dict[str, Any], cls: type = WalkSettings) -> WalkSettings:
     """The task's settings: the ``config`` kwarg's file (else ``default_config``) with every kwarg of
     :data:`SETTING_KWARGS` in ``kwargs`` (popped) as an override, validated once by :class:`WalkSettings`
     (a :class:`~biped_envs.config.ConfigError` naming the file, the parameter, its value and what is allowed).
@@ -323,7 +323,7 @@ def walk_settings(default_config: str, kwargs: dict[str, Any]) -> WalkSettings:
     overrides = {SETTING_KWARGS[name]: kwargs.pop(name) for name in list(kwargs) if name in SETTING_KWARGS}
     if "push.impulse" in overrides:
         overrides["push.impulse"] = check_push_impulse(overrides["push.impulse"])
-    return load_settings(WalkSettings, config, overrides)
+    return load_settings(cls, config, overrides)
 
 
 _PATTERNS: dict[tuple, dict[str, np.ndarray]] = {}
@@ -347,16 +347,22 @@ class WalkTask(Task):
     """A biped walking along a footstep plan (see the module docstring)."""
 
     KWARGS = KWARGS
+    #: the settings class of the task's config (a subclass may extend it)
+    SETTINGS: type = WalkSettings
 
     def __init__(self, robot: WalkRobot, **kwargs: Any):
-        check_kwargs(robot.env_id, kwargs, KWARGS)
+        check_kwargs(robot.env_id, kwargs, self.KWARGS)
         self.robot = robot
         self.torso_options = torso_options(robot.env_id, kwargs, robot.upper_body_swing, robot.swing_defaults)
         self.torso = self.torso_options.torso
         self.pushes_enabled = check_bool("pushes", kwargs.pop("pushes", False))
         schedule = kwargs.pop("push_schedule", None)
         self.push_schedule = None if schedule is None else check_push_schedule(schedule)
-        self.settings = s = walk_settings(robot.config, kwargs)
+        extra = self._settings_overrides()
+        self.settings = s = walk_settings(robot.config, {**kwargs, **extra}, self.SETTINGS) if not extra else \
+            load_settings(self.SETTINGS, kwargs.pop("config", robot.config),
+                          {**{SETTING_KWARGS[k]: kwargs.pop(k) for k in list(kwargs) if k in SETTING_KWARGS},
+                           **extra})
         self.model = self._build_model(s)
         self.spec = robot.spec
         self.frame_skip = s.frame_skip
@@ -373,6 +379,10 @@ class WalkTask(Task):
         self._build_reference_tables()
         self._init_spaces()
         self._readout_memo: tuple[np.ndarray, dict[str, np.ndarray]] | None = None
+
+    def _settings_overrides(self) -> dict[str, Any]:
+        """Dotted settings overrides of a subclass's own kwargs (none here)."""
+        return {}
 
     def _build_model(self, s: WalkSettings) -> mujoco.MjModel:
         """The robot's position-servo model at the config's time step, its servo gains scaled for walking
@@ -529,19 +539,27 @@ class WalkTask(Task):
         else:
             plan = plan_footsteps(s.steps, s.step_length, s.step_width - 2.0 * s.zmp_inset, s.turn_deg, s.lateral,
                                   **timing)
-        g = self.geoms[0]
-        hip_height = self._hip_height(s.com_height)
-        # foot-to-foot reach: the sagittal bound of the straight legs (max_step_length) across the stance width;
-        # the exact check is the leg IK along the whole pattern (_check_pattern_ik)
-        reach = math.hypot(max_step_length(g.thigh + g.shank, hip_height), s.step_width + abs(s.lateral))
         try:
-            soles = dataclasses.replace(plan, positions=self.sole_centres(plan.positions, plan.yaw, plan.side))
-            validate_plan(soles, self.foot.length, self.foot.width, reach)
-            return plan
+            return self.validate_footsteps(plan)
         except ValueError as err:
             length = f"velocity={s.velocity:g} m/s" if s.velocity is not None else f"step_length={s.step_length} m"
             raise ValueError(f"{self.robot.env_id}: bad footstep plan (steps={s.steps}, {length}, step_width="
                              f"{s.step_width} m, lateral={s.lateral} m, turn_deg={s.turn_deg}): {err}") from err
+
+    def validate_footsteps(self, plan: FootstepPlan, lateral: float | None = None) -> FootstepPlan:
+        """``plan`` unchanged, or ``ValueError``: its sole rectangles must not overlap and each footstep must lie
+        within the legs' reach of the one before (:func:`~biped_envs.gait.footsteps.validate_plan` on the sole
+        centres). Reach: the sagittal bound of the straight legs (max_step_length) across the stance width plus
+        the plan's sideways advance per step ``lateral`` (default the ``lateral`` setting); the exact check is the
+        leg IK along the whole pattern (:meth:`check_pattern_joints`)."""
+        s = self.settings
+        g = self.geoms[0]
+        hip_height = self._hip_height(s.com_height)
+        side = s.lateral if lateral is None else lateral
+        reach = math.hypot(max_step_length(g.thigh + g.shank, hip_height), s.step_width + abs(side))
+        soles = dataclasses.replace(plan, positions=self.sole_centres(plan.positions, plan.yaw, plan.side))
+        validate_plan(soles, self.foot.length, self.foot.width, reach)
+        return plan
 
     def _hip_height(self, com_height: float) -> float:
         """Hip centre above the ankle centres for a CoM at ``com_height`` (from the standing pose's offsets)."""
@@ -604,7 +622,13 @@ class WalkTask(Task):
         return np.stack([com[:, 0] - (c * ox - sn * oy), com[:, 1] - (sn * ox + c * oy), com[:, 2] - oz], axis=1)
 
     def _check_pattern_ik(self) -> None:
-        p = self.pattern
+        self.pattern_joints, excess = self.check_pattern_joints(self.pattern)
+        self.pattern_joint_excess_deg = excess
+
+    def check_pattern_joints(self, p: Mapping[str, np.ndarray]) -> tuple[np.ndarray, float]:
+        """The leg IK angles (n, 12) of pattern ``p`` (sole centres) and how far (deg, >= 0) the farthest passes its
+        range, or ``ValueError``: every foot within reach, both knees bent at least ``min_knee_deg``, every joint
+        within its range up to ``joint_limit_tolerance_deg``."""
         yaw = p["feet_yaw"].mean(axis=1)
         try:
             q = legs_ik(self.geoms, self.pelvis_reference(p["com"], yaw), yaw, p["feet_pos"], p["feet_yaw"])
@@ -620,7 +644,6 @@ class WalkTask(Task):
         lo = np.array([self.model.jnt_range[self.model.joint(j).id, 0] for j in self.joints])
         hi = np.array([self.model.jnt_range[self.model.joint(j).id, 1] for j in self.joints])
         excess = np.maximum(lo - q, q - hi)
-        self.pattern_joint_excess_deg = max(0.0, math.degrees(float(excess.max())))
         if excess.max() > math.radians(self.settings.joint_limit_tolerance_deg):
             tick, j = np.unravel_index(int(np.argmax(excess)), excess.shape)
             raise ValueError(f"{self.robot.env_id}: the walk needs {self.joints[j]} at "
@@ -629,7 +652,7 @@ class WalkTask(Task):
                              "joint_limit_tolerance_deg="
                              f"{self.settings.joint_limit_tolerance_deg} (com_height="
                              f"{self.settings.com_height} m, step_length={self.settings.step_length} m)")
-        self.pattern_joints = q
+        return q, max(0.0, math.degrees(float(excess.max())))
 
     def _build_reference_tables(self) -> None:
         """Per-tick tables of the pattern used by observe/evaluate."""
@@ -804,13 +827,23 @@ class WalkTask(Task):
 
 def walk_observation(task: WalkTask, sensordata: np.ndarray, k: np.ndarray, r: dict[str, np.ndarray]) -> np.ndarray:
     """The observation (module docstring) of rows with sensordata (N, ns) at pattern samples k (N,)."""
+    return np.concatenate(observation_blocks(task, sensordata, r, task.ref_phase[k], task.ref_time_in_phase[k],
+                                             task.ref_next[k], task.ref_zmp[k], task.ref_com[k], task.ref_feet[k],
+                                             task.ref_feet_yaw[k]), axis=1)
+
+
+def observation_blocks(task: WalkTask, sensordata: np.ndarray, r: dict[str, np.ndarray], phase: np.ndarray,
+                       time_in_phase: np.ndarray, next_steps: np.ndarray, zmp_ref: np.ndarray, com_ref: np.ndarray,
+                       feet: np.ndarray, feet_yaw: np.ndarray) -> list[np.ndarray]:
+    """The walking observation's blocks (module docstring) from the read-outs ``r`` and each row's pattern sample
+    (world frame: ``phase`` (N,), ``time_in_phase`` (N,), ``next_steps`` (N, 2, 3: sole centre x, y, yaw),
+    ``zmp_ref`` (N, 2), ``com_ref`` (N, 3), ``feet`` (N, 2, 3: sole centres), ``feet_yaw`` (N, 2))."""
     n = sensordata.shape[0]
     pelvis = sensordata[:, task._pelvis_pos]
     yaw = task.pelvis_yaw(sensordata)
     w, x, y, z = sensordata[:, task._imu_quat].T
     gravity = -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
     centres = r["sole_centre"]
-    phase = task.ref_phase[k]
     stance = np.where((phase == SINGLE_LEFT)[:, None], centres[:, 1],
                       np.where((phase == SINGLE_RIGHT)[:, None], centres[:, 0], centres.mean(axis=1)))
     com = to_heading(r["com"] - stance, yaw)
@@ -818,20 +851,20 @@ def walk_observation(task: WalkTask, sensordata: np.ndarray, k: np.ndarray, r: d
     fz = r["normal_force"] / task.weight
     onehot = np.zeros((n, len(PHASE_NAMES)))
     onehot[np.arange(n), phase] = 1.0
-    nxt = task.ref_next[k].copy()                                                 # (N, 2, 3)
+    nxt = next_steps.copy()                                                       # (N, 2, 3)
     nxt[..., :2] = to_heading(nxt[..., :2] - pelvis[:, None, :2], yaw)
     nxt[..., 2] = wrap_angle(nxt[..., 2] - yaw[:, None])
     zmp = to_heading(r["zmp"] - pelvis[:, :2], yaw)
-    zmp_ref = to_heading(task.ref_zmp[k] - pelvis[:, :2], yaw)
-    com_ref = to_heading(task.ref_com[k] - pelvis, yaw)
-    feet = to_heading(task.ref_feet[k] - pelvis[:, None, :], yaw).reshape(n, 6)
-    feet_yaw = wrap_angle(task.ref_feet_yaw[k] - yaw[:, None])
+    zmp_ref = to_heading(zmp_ref - pelvis[:, :2], yaw)
+    com_ref = to_heading(com_ref - pelvis, yaw)
+    feet = to_heading(feet - pelvis[:, None, :], yaw).reshape(n, 6)
+    feet_yaw = wrap_angle(feet_yaw - yaw[:, None])
     blocks = [sensordata[:, task._q], sensordata[:, task._qd], pelvis[:, 2:3], gravity,
               sensordata[:, task._gyro], com, com_vel, fz, onehot,
-              task.ref_time_in_phase[k][:, None], nxt.reshape(n, 6), zmp, zmp_ref, com_ref, feet, feet_yaw]
+              time_in_phase[:, None], nxt.reshape(n, 6), zmp, zmp_ref, com_ref, feet, feet_yaw]
     if task._emulator_q is not None:
         blocks += [sensordata[:, task._emulator_q], sensordata[:, task._emulator_qd]]
-    return np.concatenate(blocks, axis=1)
+    return blocks
 
 
 def walk_reward(task: WalkTask, sensordata: np.ndarray, action: np.ndarray, prev_action: np.ndarray,

@@ -1,5 +1,5 @@
 # policy zmp-preview (agents/controllers/zmp_preview.py); policy kwargs override these.
-HOAP3Walk-v0:
+HOAP3Walk-v0: &hoap3
   com_iterations: 1        # fixed-point iterations of the pelvis on the model's whole-body CoM
   second_stage: false      # preview control on the measured ZMP error (FIFO delay of one preview time)
   second_stage_gain: 0.3  # on the stage-2 CoM correction (1.0 and 0.5 make the 12-step walk fall)
@@ -20,7 +20,7 @@ HOAP3Walk-v0:
   step_max_backward: 0.06  # m
   step_min_width: 0.078    # m: sole width 0.073 + 5 mm, the legs never cross
   step_max_width: 0.14     # m
-TEOWalk-v0:
+TEOWalk-v0: &teo
   com_iterations: 2
   second_stage: false
   second_stage_gain: 0.3
@@ -39,6 +39,13 @@ TEOWalk-v0:
   step_max_backward: 0.10
   step_min_width: 0.07     # m between rest points (inset 0.04 each): sole centres 0.15 apart, sole width 0.14
   step_max_width: 0.30
+# The joystick envs: the walking sections; step adjustment needs a fixed plan (not yet the online one)
+HOAP3Joystick-v0:
+  <<: *hoap3
+  step_adjustment: false
+TEOJoystick-v0:
+  <<: *teo
+  step_adjustment: false
 # The walks before push recovery (the source documents' controller), bit for bit: these kwargs on top of a
 # section (agents/controllers/zmp_preview.py without_push_recovery; the reproduce experiments use them).
 without_push_recovery:
