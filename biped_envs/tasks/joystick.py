@@ -7,8 +7,8 @@ command over the preview window, re-planned at every touch-down and whenever the
 ending in a double-support stop.
 
 Observation: the walking envs' blocks (:data:`biped_envs.tasks.walk` module docstring; the pattern blocks from the
-row's online pattern), then ``com_reference_vel`` (2: the pattern's horizontal CoM velocity, heading frame) and ``command`` (3:
-v_x, v_y in m/s, yaw rate in rad/s). Action: the walking envs' (all servo targets).
+row's online pattern), then ``com_reference_vel`` (2: the pattern's horizontal CoM velocity, heading frame) and
+``command`` (3: v_x, v_y in m/s, yaw rate in rad/s). Action: the walking envs' (all servo targets).
 
 Reward terms (weights and scales in ``configs/envs/*_joystick.yaml``; each in ``info["reward/<term>"]``):
 ``tracking_lin_vel`` ``exp(-|v_xy - c_xy|^2 / s)`` with the CoM velocity in the heading frame,
