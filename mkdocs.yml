@@ -85,6 +85,8 @@ nav:
       - TEOSquat-v0: envs/teo-squat-v0.md
       - HOAP3Walk-v0: envs/hoap3-walk-v0.md
       - TEOWalk-v0: envs/teo-walk-v0.md
+      - HOAP3Joystick-v0: envs/hoap3-joystick-v0.md
+      - TEOJoystick-v0: envs/teo-joystick-v0.md
   - Controllers: controllers.md
   - RL: rl.md
   - Shipped agents:

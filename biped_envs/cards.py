@@ -63,6 +63,8 @@ BASELINE_POLICIES: dict[str, str] = {
     "biped_envs/TEOSquat-v0": "squat",
     "biped_envs/HOAP3Walk-v0": "zmp-preview",
     "biped_envs/TEOWalk-v0": "zmp-preview",
+    "biped_envs/HOAP3Joystick-v0": "zmp-preview",
+    "biped_envs/TEOJoystick-v0": "zmp-preview",
 }
 BASELINE_EPISODES = 3
 BASELINE_SEED = 0
@@ -96,6 +98,8 @@ BLOCK_MEANINGS: dict[str, tuple[str, str]] = {
     "feet_reference": ("m, rad", "the pattern's feet: right x, y, z, left x, y, z, right yaw, left yaw"),
     "emulator_q": ("rad, m", "torso-emulator joints (yaw, fore-aft, vertical, lateral)"),
     "emulator_qd": ("rad/s, m/s", "torso-emulator joint velocities"),
+    "com_reference_vel": ("m/s", "the pattern's horizontal CoM velocity (x, y), heading frame"),
+    "command": ("m/s, m/s, rad/s", "the velocity command: v_x, v_y (walking path frame), yaw rate"),
 }
 
 _ROLE = re.compile(r":(?:py:)?[a-z]+:`(~?)([^`<]+?)(?:\s*<[^>]+>)?`")

@@ -584,9 +584,10 @@ WALK_PUSH = {"config": "envs/hoap3_walk_push.yaml", "pushes": True}
 
 
 def test_shipped_residual_walker_loads_and_predicts_deterministically():
-    """residual-hoap3-walk (a task-space PPO residual on zmp-preview) loads by name, is < 2 MB, records its base, its
-    residual space and the push benchmark's env kwargs; it acts deterministically, and its action is zmp-preview's
-    with the ankle targets moved (the ZMP shift) and every other servo target unchanged."""
+    """residual-hoap3-walk (a task-space PPO residual on zmp-preview) loads by name, is < 2 MB, records its base (with
+    every setting, so new defaults leave it as trained), its residual space and the push benchmark's env kwargs; it
+    acts deterministically, and its action is its base's with the ankle targets moved (the ZMP shift) and every other
+    servo target unchanged."""
     from agents.rl.artifact import ZOO, ZOO_DIR, model_files, read_run_config
 
     assert ZOO["residual-hoap3-walk"][1] == WALK
@@ -600,7 +601,7 @@ def test_shipped_residual_walker_loads_and_predicts_deterministically():
     obs, _ = env.reset(seed=0)
     agent = make_policy("residual-hoap3-walk", env)
     action = agent.predict(obs)[0]
-    base_policy = make_policy("zmp-preview", env)
+    base_policy = make_policy("zmp-preview", env, **run["residual"]["policy_kwargs"])   # the base it was trained on
     base = base_policy.predict(obs)[0]
     names = [base_policy.task.model.actuator(i).name for i in range(base.shape[1])]
     env.close()

@@ -6,15 +6,23 @@ an online pattern generator per row (:class:`biped_envs.gait.online.CommandPatte
 command over the preview window, re-planned at every touch-down and whenever the command changes, a zero command
 ending in a double-support stop.
 
+Kwargs (besides the walking envs' robot, gait and push kwargs; a fixed plan's ``steps``, ``step_length``, ``lateral``,
+``turn_deg``, ``velocity`` and the task-driven upper body are not theirs): ``command_range`` (``[[vx_lo, vx_hi],
+[vy_lo, vy_hi], [wz_lo, wz_hi]]`` in m/s, m/s, rad/s; every corner must be walkable, checked at construction),
+``command_interval`` (``[low, high]`` s each random command is held), ``command`` (one fixed ``[vx, vy, yaw_rate]``
+inside the range), ``command_schedule`` (``[t, vx, vy, yaw_rate]`` rows, the first at t = 0) and
+``stand_probability`` (the chance of a zero command at each draw).
+
 Observation: the walking envs' blocks (:data:`biped_envs.tasks.walk` module docstring; the pattern blocks from the
 row's online pattern), then ``com_reference_vel`` (2: the pattern's horizontal CoM velocity, heading frame) and
 ``command`` (3: v_x, v_y in m/s, yaw rate in rad/s). Action: the walking envs' (all servo targets).
 
-Reward terms (weights and scales in ``configs/envs/*_joystick.yaml``; each in ``info["reward/<term>"]``):
-``tracking_lin_vel`` ``exp(-|v_xy - c_xy|^2 / s)`` with the CoM velocity in the heading frame,
-``tracking_ang_vel`` ``exp(-(w_z - c_wz)^2 / s)`` with the pelvis yaw rate (as MuJoCo Playground's joystick
-rewards), and the walking envs' ZMP-stability terms ``zmp_margin``, ``zmp_outside``, ``capture_margin``, with
-``control`` and ``alive``.
+Reward terms (weights and scales in ``configs/envs/*_joystick.yaml``; each in ``info["reward/<term>"]``; the tracking
+kernels as MuJoCo Playground's joystick rewards): ``tracking_lin_vel`` (``exp(-|v_xy - c_xy|^2 / scale)``, the CoM
+velocity in the heading frame against the command), ``tracking_ang_vel`` (``exp(-(w_z - c_wz)^2 / scale)``, the
+pelvis yaw rate against the command), ``zmp_margin`` (``physics.zmp_kernel`` of the ZMP's signed margin to the
+current support polygon), ``zmp_outside`` (``physics.outside_penalty``), ``capture_margin`` (kernel of the capture
+point's margin), ``control`` (mean squared action change), ``alive``.
 
 Info: the walking envs' read-outs and fall flags, ``command`` (N, 3), ``com_velocity`` (N, 2, heading frame),
 ``yaw_rate`` (N,), ``phase``, ``steps_completed`` (touch-downs since reset), ``distance_m`` and the pattern's
