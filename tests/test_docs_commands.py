@@ -254,7 +254,7 @@ def reduce(argv: list[str], page: Page) -> tuple[list[str] | None, Path, str]:
             j = _option(argv, "--trials")
             if j is not None:
                 del argv[j:j + 2]
-        else:
+        elif command == "push-sweep":
             _set_option(argv, "--trials", "1")
             env = _option(argv, "--env")
             if env is not None and "Walk" in argv[env + 1]:
