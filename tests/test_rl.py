@@ -613,10 +613,15 @@ def test_shipped_residual_walker_loads_and_predicts_deterministically():
 @pytest.mark.slow
 def test_shipped_residual_walker_falls_less_than_zmp_preview_under_pushes():
     """On the push benchmark's first 20 seeds (episode i from reset(seed=1000 + i)), the residual walker falls in fewer
-    episodes than zmp-preview alone (50 episodes: 8 against 28, agents/zoo/residual-hoap3-walk/README.md)."""
+    episodes than its base alone, the walk without push recovery it was trained on (50 episodes: 8 against 28,
+    agents/zoo/residual-hoap3-walk/README.md); today's zmp-preview, with push recovery, falls no more than it."""
+    from agents.controllers.zmp_preview import without_push_recovery
     from agents.evaluate import evaluate
 
-    falls = {name: evaluate(WALK, lambda env, name=name: make_policy(name, env), 20, seed=1000, num_envs=10,
-                            env_kwargs=WALK_PUSH, progress=False)["result"]["metrics"]["fall_rate"]
-             for name in ("zmp-preview", "residual-hoap3-walk")}
-    assert falls["residual-hoap3-walk"] < falls["zmp-preview"], falls
+    specs = {"base": ("zmp-preview", without_push_recovery(WALK)), "residual": ("residual-hoap3-walk", {}),
+             "zmp-preview": ("zmp-preview", {})}
+    falls = {label: evaluate(WALK, lambda env, n=name, kw=kw: make_policy(n, env, **kw), 20, seed=1000, num_envs=10,
+                             env_kwargs=WALK_PUSH, progress=False)["result"]["metrics"]["fall_rate"]
+             for label, (name, kw) in specs.items()}
+    assert falls["residual"] < falls["base"], falls
+    assert falls["zmp-preview"] <= falls["residual"], falls

@@ -165,7 +165,9 @@ class ZMPPreviewPolicy(BatchPolicy):
         self._step_settings = step_adjustment_settings(self.gains) if self.gains["step_adjustment"] else None
         self.adjuster: StepAdjuster | None = None
         self.s_gravity, self.s_phase_time = lay["gravity"], lay["time_in_phase"]
-        tilt = self.gains["swing_tilt_compensation"] > 0.0
+        # the IMU sits in the chest (HOAP-3) or the torso (TEO): its tilt is the pelvis's only while the upper body
+        # is held still, so a task-driven upper body (gait-synchronized trunk motion, the emulator) turns it off
+        tilt = self.gains["swing_tilt_compensation"] > 0.0 and task.drive.ctrl_table is None
         self._swing_weight = self._swing_weights() if tilt and not self.online else None
         self._tilt = tilt
 
