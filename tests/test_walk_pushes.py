@@ -104,3 +104,48 @@ def test_fall_rate_command(tmp_path, capsys):
     assert "| `zmp-preview` | 0.00 [" in text and js.exists() and png.stat().st_size > 10_000
     with pytest.raises(SystemExit):
         main(["fall-rate", "--policies", "zmp-preview", "--impulses", "1,x"])
+
+
+def _walks(env_id: str, kwargs: dict) -> bool:
+    env = gym.make(env_id, **kwargs)
+    policy = make_policy("zmp-preview", env)
+    obs, _ = env.reset(seed=0)
+    start = True
+    while True:
+        action, _ = policy.predict(obs, None, np.array([start]))
+        start = False
+        obs, _, term, trunc, info = env.step(action)
+        if term or trunc:
+            env.close()
+            return not term and info["steps_completed"] == kwargs["steps"] + 1
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="one accepted plan of the 120 falls: 4 steps of -0.04 m, 0.12 m wide, -20 deg "
+                   "per step at com_height 0.28 m; it walks without the push-recovery terms (swing tilt and deflection "
+                   "compensation), so zmp-preview's defaults, not the plan checks, are at fault")
+def test_every_accepted_plan_of_a_coarse_grid_is_walked():
+    """Plans that cannot be walked are refused at construction, naming a parameter of the plan, and every plan that
+    HOAP3Walk-v0 accepts on a coarse grid (length, width, turn, CoM height; 4 steps) is walked by zmp-preview without a
+    fall. The grid is not the documented plans: it spans backward to long steps, crouched to stretched legs. With the
+    knee bounds (min_knee_deg 20, max_knee_deg 85) six of the seven accepted falls of the first grid are refused."""
+    import itertools
+
+    grid = dict(step_length=[-0.04, 0.0, 0.04, 0.08, 0.10], step_width=[0.088, 0.12], turn_deg=[0.0, 10.0, -20.0],
+                com_height=[0.25, 0.27, 0.28, 0.29])
+    accepted, refused, fell = 0, 0, []
+    names = ("step_length", "step_width", "turn_deg", "com_height", "min_knee_deg", "max_knee_deg",
+             "joint_limit_tolerance_deg", "lateral")
+    for values in itertools.product(*grid.values()):
+        kw = dict(zip(grid, values), steps=4)
+        try:
+            gym.make(HOAP3, **kw).close()
+        except ValueError as err:
+            refused += 1
+            assert any(n in str(err) for n in names), err
+            continue
+        accepted += 1
+        if not _walks(HOAP3, kw):
+            fell.append(kw)
+    assert not fell, fell
+    assert accepted >= 30 and refused >= 30, (accepted, refused)

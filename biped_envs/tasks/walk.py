@@ -209,6 +209,7 @@ class WalkSettings:
     final_hold: float = 1.0
     episode_extra: float = 0.0
     min_knee_deg: float = 5.0
+    max_knee_deg: float = 180.0
     joint_limit_tolerance_deg: float = 0.0
     servo_kp_scale: float = 1.0
     servo_kv_scale: float = 1.0
@@ -249,6 +250,7 @@ class WalkSettings:
             check_positive(name, getattr(self, name))
         for name in ("initial_hold", "final_hold", "episode_extra", "min_knee_deg", "joint_limit_tolerance_deg"):
             check_real(name, getattr(self, name), low=0.0)
+        check_real("max_knee_deg", self.max_knee_deg, low=self.min_knee_deg, low_open=True)
         check_real("fall_height_fraction", self.fall_height_fraction, low=0.0, high=1.0)
         check_real("fall_tilt_deg", self.fall_tilt_deg, low=0.0, low_open=True, high=180.0)
         check_bool("fall_on_contact", self.fall_on_contact)
@@ -641,6 +643,11 @@ class WalkTask(Task):
             raise ValueError(f"{self.robot.env_id}: the walk straightens a knee to {knee:.1f} deg, below "
                              f"min_knee_deg={self.settings.min_knee_deg} (com_height={self.settings.com_height} m "
                              f"too high or steps too long for the leg IK)")
+        bent = np.degrees(q[:, [3, 9]].max())
+        if bent > self.settings.max_knee_deg:
+            raise ValueError(f"{self.robot.env_id}: the walk bends a knee to {bent:.1f} deg, above "
+                             f"max_knee_deg={self.settings.max_knee_deg} (com_height={self.settings.com_height} m "
+                             "too low: a crouch the knee servos cannot carry)")
         lo = np.array([self.model.jnt_range[self.model.joint(j).id, 0] for j in self.joints])
         hi = np.array([self.model.jnt_range[self.model.joint(j).id, 1] for j in self.joints])
         excess = np.maximum(lo - q, q - hi)

@@ -23,7 +23,10 @@ initial_hold: 1.0          # s before the first transfer (raised to the preview 
 final_hold: 1.0
 episode_extra: 0.0
 episode_seconds: 20.0      # s per episode (env kwarg)
-min_knee_deg: 5.0          # the pattern's leg IK must keep both knees bent at least this much
+min_knee_deg: 20.0         # the pattern's leg IK must keep both knees bent at least this much (the thesis walk's
+                           # own criterion; a 4-step grid walked every plan with knees >= 23.7 deg and fell at 16-17 deg)
+max_knee_deg: 85.0         # ... and at most this much: the grid walked every plan up to 80.6 deg and fell at 97 deg
+                           # (com_height 0.25 m, a crouch the knee servos' 4.5 N m cannot carry)
 joint_limit_tolerance_deg: 0.0   # how far (deg) the pattern's joints may pass the joint ranges (targets clipped)
 # Servo gains for walking: x2 the HOAP-3 builder's estimated kp and kv (same kv/kp lag of 20 ms); with the
 # builder's gains the swing-side sag of the stance hip roll tips the robot at the first full stride.
