@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from biped_envs.physics import sole_corners
 from biped_envs.validation import check_bool, check_int, check_positive, check_real
 
-__all__ = ["LEFT", "RIGHT", "FootstepPlan", "plan_footsteps", "plan_from_velocity",
+__all__ = ["LEFT", "RIGHT", "FootstepPlan", "place_footstep", "plan_footsteps", "plan_from_velocity",
            "validate_plan", "max_step_length"]
 
 #: ``side`` codes of a footstep.
@@ -89,7 +89,9 @@ class FootstepPlan:
         return self.walk_end + self.double_support + self.final_hold
 
 
-def _place(center: FloatArray, heading: float, side: int, width: float) -> FloatArray:
+def place_footstep(center: FloatArray, heading: float, side: int, width: float) -> FloatArray:
+    """The sole position of a footstep on ``side`` (:data:`LEFT` / :data:`RIGHT`) ``width / 2`` to the side of the
+    walking path's centre ``center`` at ``heading``."""
     off = 0.5 * width * side
     return center + np.array([-math.sin(heading) * off, math.cos(heading) * off])
 
@@ -135,8 +137,8 @@ def plan_footsteps(steps: int, step_length: float, step_width: float, turn_deg: 
 
     center = np.array([x0, y0])
     heading = th0
-    pos = [_place(center, heading, first_side, step_width),
-           _place(center, heading, -first_side, step_width)]
+    pos = [place_footstep(center, heading, first_side, step_width),
+           place_footstep(center, heading, -first_side, step_width)]
     yaw = [heading, heading]
     side = [first_side, -first_side]
     for k in range(steps):
@@ -144,12 +146,12 @@ def plan_footsteps(steps: int, step_length: float, step_width: float, turn_deg: 
         c, s = math.cos(heading), math.sin(heading)
         center = center + np.array([c * step_length - s * lateral, s * step_length + c * lateral])
         sd = first_side if k % 2 == 0 else -first_side
-        pos.append(_place(center, heading, sd, step_width))
+        pos.append(place_footstep(center, heading, sd, step_width))
         yaw.append(heading)
         side.append(sd)
     if close and steps > 0:
         sd = -side[-1]
-        pos.append(_place(center, heading, sd, step_width))
+        pos.append(place_footstep(center, heading, sd, step_width))
         yaw.append(heading)
         side.append(sd)
     k_total = len(pos)

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from biped_envs.gait.footsteps import LEFT, RIGHT, FootstepPlan
+from biped_envs.gait.footsteps import LEFT, RIGHT, FootstepPlan, place_footstep
 from biped_envs.gait.pattern_generator import GaitParameters
 from biped_envs.gait.phases import support_phase
 from biped_envs.gait.preview import PreviewController
@@ -69,11 +69,6 @@ class CommandGait:
     @property
     def step_period(self) -> float:
         return self.single_support + self.double_support
-
-
-def _place(centre: FloatArray, heading: float, side: int, width: float) -> FloatArray:
-    off = 0.5 * width * side
-    return centre + np.array([-math.sin(heading) * off, math.cos(heading) * off])
 
 
 class CommandPatternGenerator:
@@ -138,7 +133,7 @@ class CommandPatternGenerator:
         if stop:
             if not closing:
                 sd = -side
-                pos.append(_place(centre, heading, sd, g.step_width))
+                pos.append(place_footstep(centre, heading, sd, g.step_width))
                 yaw.append(heading)
                 sides.append(sd)
                 centres.append(centre.copy())
@@ -150,7 +145,7 @@ class CommandPatternGenerator:
             c = c + np.array([math.cos(th) * vx * ts - math.sin(th) * vy * ts,
                               math.sin(th) * vx * ts + math.cos(th) * vy * ts])
             sd = -sd
-            pos.append(_place(c, th, sd, g.step_width))
+            pos.append(place_footstep(c, th, sd, g.step_width))
             yaw.append(th)
             sides.append(sd)
             centres.append(c.copy())

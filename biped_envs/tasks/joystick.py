@@ -42,14 +42,15 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .. import physics, rewards
+from .. import rewards
 from ..commands import CommandRows, CommandSettings, check_command, check_command_schedule, range_overrides
 from ..config import number_table_field, section_field
 from ..gait.footsteps import LEFT, RIGHT, plan_from_velocity
 from ..gait.online import CommandGait, CommandPatternGenerator
 from .state import EpisodeState
 from .walk import KWARGS as WALK_KWARGS
-from .walk import WalkRobot, WalkSettings, WalkTask, observation_blocks, to_heading, walking_pattern
+from .walk import (WalkRobot, WalkSettings, WalkTask, observation_blocks, stability_terms, to_heading,
+                   walking_pattern)
 
 __all__ = ["JoystickSettings", "JoystickTask", "JoystickRows", "JOYSTICK_KWARGS", "joystick_robot"]
 
@@ -237,7 +238,6 @@ class JoystickTask(WalkTask):
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: dict[str, Any], state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         r = self.readouts(sensordata)
-        n = sensordata.shape[0]
         sc = self.scales
         v, wz = self.heading_velocity(sensordata)
         cmd = ref["command"]
@@ -245,19 +245,11 @@ class JoystickTask(WalkTask):
         terms = {
             "tracking_lin_vel": np.exp(-(dv[:, 0] ** 2 + dv[:, 1] ** 2) / sc["tracking_lin_vel"]),
             "tracking_ang_vel": np.exp(-((wz - cmd[:, 2]) ** 2) / sc["tracking_ang_vel"]),
-            "zmp_margin": physics.zmp_kernel(r["zmp_margin"], sc["zmp_margin"]),
-            "zmp_outside": physics.outside_penalty(r["zmp_margin"]),
-            "capture_margin": physics.zmp_kernel(r["capture_point_margin"], sc["capture_margin"]),
-            "control": rewards.control_cost(action - state.prev_action),
-            "alive": np.ones(n),
+            **stability_terms(self, action, state.prev_action, r),
         }
         reward, parts = rewards.compose(terms, self.weights)
-        flags = self.fall_flags(sensordata)
-        fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
-        info = {key: r[key] for key in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
-                                        "capture_point_margin", "support_polygon", "support_count", "normal_force")}
-        if self.robot.fsr:
-            info["zmp_fsr"], info["zmp_fsr_valid"] = r["zmp_fsr"], r["zmp_fsr_valid"]
+        flags, fallen = self.fall_state(sensordata)
+        info = self.readout_info(r)
         info["com_reference"] = ref["com"]
         info["zmp_reference"] = ref["zmp_ref"]
         info["zmp_cart_table"] = ref["zmp"]

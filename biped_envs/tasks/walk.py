@@ -806,19 +806,28 @@ class WalkTask(Task):
                 "fall_height": height < self.settings.fall_height_fraction * self.start_pelvis_height,
                 "fall_tilt": cos_tilt < self._cos_fall}
 
+    def fall_state(self, sensordata: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """``(fall flags, fallen)``: :meth:`fall_flags` and their union."""
+        flags = self.fall_flags(sensordata)
+        return flags, flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
+
+    def readout_info(self, r: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """The read-outs ``r`` every walking step reports in its info (HOAP-3's FSR ZMP included)."""
+        info = {key: r[key] for key in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
+                                        "capture_point_margin", "support_polygon", "support_count",
+                                        "normal_force")}
+        if self.robot.fsr:
+            info["zmp_fsr"], info["zmp_fsr_valid"] = r["zmp_fsr"], r["zmp_fsr_valid"]
+        return info
+
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, sensordata: np.ndarray, action: np.ndarray, ref: np.ndarray, state: EpisodeState) -> tuple[
             np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         k = ref
         r = self.readouts(sensordata)
         reward, parts = walk_reward(self, sensordata, action, state.prev_action, r)
-        flags = self.fall_flags(sensordata)
-        fallen = flags["fall_contact"] | flags["fall_height"] | flags["fall_tilt"]
-        info = {key: r[key] for key in ("zmp", "zmp_valid", "zmp_margin", "com", "capture_point",
-                                        "capture_point_margin", "support_polygon", "support_count",
-                                        "normal_force")}
-        if self.robot.fsr:
-            info["zmp_fsr"], info["zmp_fsr_valid"] = r["zmp_fsr"], r["zmp_fsr_valid"]
+        flags, fallen = self.fall_state(sensordata)
+        info = self.readout_info(r)
         info["com_reference"] = self.ref_com[k]
         info["zmp_reference"] = self.ref_zmp[k]
         info["zmp_cart_table"] = self.ref_zmp_cart[k]
@@ -877,15 +886,19 @@ def observation_blocks(task: WalkTask, sensordata: np.ndarray, r: dict[str, np.n
 def walk_reward(task: WalkTask, sensordata: np.ndarray, action: np.ndarray, prev_action: np.ndarray,
                 r: dict[str, np.ndarray]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """(reward (N,), info reward/<term>) of the module docstring's terms."""
-    n = sensordata.shape[0]
-    sc = task.scales
     advance = (sensordata[:, task._com_vel][:, :2] @ task.plan_direction) * task.dt
-    terms = {
-        "progress": advance,
+    return rewards.compose({"progress": advance, **stability_terms(task, action, prev_action, r)}, task.weights)
+
+
+def stability_terms(task: WalkTask, action: np.ndarray, prev_action: np.ndarray,
+                    r: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The ZMP-stability, effort and alive terms every walking task rewards (module docstring), in this order:
+    ``zmp_margin``, ``zmp_outside``, ``capture_margin``, ``control``, ``alive``."""
+    sc = task.scales
+    return {
         "zmp_margin": physics.zmp_kernel(r["zmp_margin"], sc["zmp_margin"]),
         "zmp_outside": physics.outside_penalty(r["zmp_margin"]),
         "capture_margin": physics.zmp_kernel(r["capture_point_margin"], sc["capture_margin"]),
         "control": rewards.control_cost(action - prev_action),
-        "alive": np.ones(n),
+        "alive": np.ones(action.shape[0]),
     }
-    return rewards.compose(terms, task.weights)
